@@ -1,0 +1,6 @@
+add_executable(liuw main.cpp cmd_run.cpp cmd_sim.cpp cmd_eval.cpp cmd_report.cpp cmd_bench.cpp)
+target_include_directories(liuw PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(liuw PRIVATE liuw_core liuw_io liuw_sim liuw_eval CLI11::CLI11 Threads::Threads)
+target_compile_definitions(liuw PRIVATE LIUW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+liuw_set_warnings(liuw)
+install(TARGETS liuw RUNTIME DESTINATION bin)

@@ -1,0 +1,32 @@
+# Debian's packages only (scripts/install-deps.sh installs them).
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+find_package(TBB CONFIG QUIET)
+if(TBB_FOUND)
+  message(STATUS "TBB found: parallel per-point loops enabled")
+endif()
+
+# ROS1 message and bag libraries (plain CMake config files shipped by Debian's ROS packages).
+find_package(rosbag_storage REQUIRED)
+find_package(roscpp_serialization REQUIRED)
+find_package(sensor_msgs REQUIRED)
+find_package(nav_msgs REQUIRED)
+find_package(geometry_msgs REQUIRED)
+find_package(std_msgs REQUIRED)
+
+# Interface target bundling what bag I/O needs.
+add_library(liuw_ros_msgs INTERFACE)
+target_include_directories(liuw_ros_msgs SYSTEM INTERFACE
+  ${rosbag_storage_INCLUDE_DIRS} ${roscpp_serialization_INCLUDE_DIRS} ${sensor_msgs_INCLUDE_DIRS}
+  ${nav_msgs_INCLUDE_DIRS} ${geometry_msgs_INCLUDE_DIRS} ${std_msgs_INCLUDE_DIRS})
+target_link_libraries(liuw_ros_msgs INTERFACE ${rosbag_storage_LIBRARIES} ${roscpp_serialization_LIBRARIES})
+
+set(LIUW_HAVE_ROSCPP OFF)
+find_package(roscpp QUIET)
+find_package(tf2_ros QUIET)
+find_package(diagnostic_msgs QUIET)
+if(roscpp_FOUND AND tf2_ros_FOUND AND diagnostic_msgs_FOUND)
+  set(LIUW_HAVE_ROSCPP ON)
+endif()

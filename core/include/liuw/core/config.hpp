@@ -1,0 +1,166 @@
+// Configuration: plain structs with documented defaults. Parsing and validation live in io/config_yaml
+// (the YAML key of every field is given in brackets). Units are SI unless a name says otherwise.
+// The paper's gaps (noise values, r_max, eigenvalue normalisation, the and/or of eq. 17) are chosen here;
+// docs/config.md explains each choice.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+namespace liuw {
+
+/// A rigid extrinsic T_I_X (maps points from sensor frame X to the IMU frame I) and how it is estimated.
+struct ExtrinsicConfig {
+  Eigen::Vector3d p_I_X = Eigen::Vector3d::Zero();                    ///< [translation]
+  Eigen::Quaterniond q_I_X = Eigen::Quaterniond::Identity();          ///< [rpy_deg] or [quaternion_xyzw]
+  bool estimate = false;   ///< [estimate] true: refined online in the state; false: held fixed
+  double rot_std = 0.01;   ///< [rot_std] prior std of the rotation when estimated [rad]
+  double pos_std = 0.01;   ///< [pos_std] prior std of the translation when estimated [m]
+};
+
+/// Topics and message types read from a bag / subscribed by the node.  [topics]
+struct TopicsConfig {
+  std::string imu = "/imu/data";                ///< [imu] sensor_msgs/Imu
+  std::string lidar = "/rslidar_points";        ///< [lidar] sensor_msgs/PointCloud2
+  std::string wheel = "/odom";                  ///< [wheel] nav_msgs/Odometry or geometry_msgs/TwistStamped
+  std::string uwb_range = "/uwb/range";         ///< [uwb_range] sensor_msgs/Range, frame_id "anchor_<id>"
+  std::string uwb_position = "/uwb/position";   ///< [uwb_position] geometry_msgs/PointStamped in G
+};
+
+/// IMU noise of the filter's process model (continuous-time densities), eq. (1).  [imu]
+/// Defaults are inflated over an Xsens MTi-G-710 datasheet (1.75e-4 rad/s/sqrt(Hz), 5.9e-4 m/s^2/sqrt(Hz)),
+/// as FAST-LIO2 does, to absorb vibration and unmodelled effects; see docs/config.md.
+struct ImuConfig {
+  double gyro_noise = 2.0e-3;     ///< [gyro_noise] rad/s/sqrt(Hz)
+  double accel_noise = 2.0e-2;    ///< [accel_noise] m/s^2/sqrt(Hz)
+  double gyro_bias_rw = 2.0e-5;   ///< [gyro_bias_rw] rad/s^2/sqrt(Hz)
+  double accel_bias_rw = 2.0e-4;  ///< [accel_bias_rw] m/s^3/sqrt(Hz)
+  double gravity = 9.81;          ///< [gravity] local gravity magnitude used at initialisation [m/s^2]
+  double max_gap = 0.5;           ///< [max_gap] an IMU gap longer than this [s] is reported as an event
+};
+
+/// Initialisation from the stationary start.  [init]
+struct InitConfig {
+  double stationary_time = 1.0;      ///< [stationary_time] seconds of IMU averaged for gravity and gyro bias
+  double max_accel_std = 0.2;        ///< [max_accel_std] stationarity check on the accel norm std [m/s^2]
+  bool has_pose = false;             ///< set when [p_G_I] is given: the surveyed start in G
+  Eigen::Vector3d p_G_I = Eigen::Vector3d::Zero();  ///< [p_G_I] initial IMU position in G
+  double yaw_deg = 0.0;              ///< [yaw_deg] initial heading in G; roll and pitch come from gravity
+  double pos_std = 0.01;             ///< [pos_std] initial position std [m]
+  double rot_std = 0.01;             ///< [rot_std] initial roll/pitch std [rad]
+  double yaw_std = 0.01;             ///< [yaw_std] initial yaw std [rad]
+  double vel_std = 0.01;             ///< [vel_std] [m/s]
+  double gyro_bias_std = 1e-3;       ///< [gyro_bias_std] [rad/s]
+  double accel_bias_std = 5e-2;      ///< [accel_bias_std] [m/s^2]
+  double gravity_std = 1e-3;         ///< [gravity_std] per axis [m/s^2]
+};
+
+/// LiDAR preprocessing and point-to-plane model, eq. (14).  [lidar]
+struct LidarConfig {
+  std::string time_policy = "require";  ///< [time_policy] "require": a cloud without a per-point time field
+                                        ///< is an error; "uniform": assume a uniform sweep of scan_period
+  double scan_period = 0.1;      ///< [scan_period] sweep duration for time_policy uniform [s]
+  double blind = 0.5;            ///< [blind] points closer than this to the LiDAR are dropped [m]
+  double max_range = 100.0;      ///< [max_range] [m]
+  int point_stride = 2;          ///< [point_stride] keep every n-th raw point (FAST-LIO2's point_filter_num)
+  double voxel_size = 0.4;       ///< [voxel_size] downsampling leaf of the scan [m]
+  double noise_std = 0.03;       ///< [noise_std] point-to-plane residual std [m]
+  int num_neighbors = 5;         ///< [num_neighbors] k of the k-nearest-neighbour plane fit
+  double max_neighbor_dist = 1.5;///< [max_neighbor_dist] farthest neighbour accepted [m]
+  double plane_threshold = 0.1;  ///< [plane_threshold] max distance of a neighbour to its fitted plane [m]
+  double max_residual = 0.5;     ///< [max_residual] point-to-plane outlier rejection in the first iteration [m]
+  bool deskew = true;            ///< [deskew] backward propagation of every point to the scan end
+  int min_matches = 20;          ///< [min_matches] fewer matched planes than this: the scan brings no update
+};
+
+/// The incremental local map (hashed voxels, as Faster-LIO's iVox).  [map]
+struct MapConfig {
+  double voxel_size = 1.0;          ///< [voxel_size] hash cell edge [m]; kNN is exact within half of it
+  int max_points_per_voxel = 20;    ///< [max_points_per_voxel]
+  double min_point_distance = 0.15; ///< [min_point_distance] a new point closer than this to a stored one is dropped
+  double local_radius = 100.0;      ///< [local_radius] voxels farther than this from the robot are removed [m]
+  double output_resolution = 0.2;   ///< [output_resolution] leaf of the saved global map.pcd [m]
+};
+
+/// The iterated update, eq. (4).  [iekf]
+struct IekfConfig {
+  int max_iterations = 5;           ///< [max_iterations]
+  double convergence_eps = 1e-3;    ///< [convergence_eps] stop when max |delta x| is below this
+};
+
+struct Anchor {
+  int id = 0;
+  Eigen::Vector3d p_G = Eigen::Vector3d::Zero();  ///< surveyed position p_G_f in G
+};
+
+/// UWB measurements, eq. (5)-(9), and the range sphere of eq. (18).  [uwb]
+struct UwbConfig {
+  bool enabled = true;               ///< [enabled] false = the paper's "w/o UWB" ablation
+  std::string measurement = "ranges";///< [measurement] "ranges", "position" or "both"; see docs/config.md
+  std::vector<Anchor> anchors;       ///< [anchors] list of {id, position: [x, y, z]}
+  double range_std = 0.05;           ///< [range_std] [m]
+  double range_bias = 0.0;           ///< [range_bias] subtracted from every range [m]
+  double position_std = 0.10;        ///< [position_std] per axis [m]
+  double gate_chi2_range = 6.63;     ///< [gate_chi2_range] 99% of chi2(1)
+  double gate_chi2_position = 11.34; ///< [gate_chi2_position] 99% of chi2(3)
+  Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();  ///< [sphere_center] P0 of eq. (18)
+  double sphere_radius = 21.0;       ///< [sphere_radius] r_max of eq. (18) [m]
+  double max_age = 0.2;              ///< [max_age] measurements older than this at the update are dropped [s]
+};
+
+/// Wheel odometer with NHC and lever arm, eq. (10)-(13).  [wheel]
+struct WheelConfig {
+  bool enabled = true;                ///< [enabled] false = the paper's "w/o wheel" ablation
+  Eigen::Vector3d noise_std{0.05, 0.02, 0.02};  ///< [noise_std] sigma_x, sigma_y (NHC), sigma_z (NHC) [m/s]
+  std::string fuse_in = "liw";        ///< [fuse_in] "liw": only in LIW mode (the paper); "always"
+  bool estimate_scale = true;         ///< [estimate_scale] learn the wheel scale in LIU/LIO, use it in LIW
+  double scale_std = 0.05;            ///< [scale_std] prior std of the scale factor
+  double scale_rw = 1e-4;             ///< [scale_rw] random walk of the scale per sqrt(s)
+  double min_speed_for_scale = 0.1;   ///< [min_speed_for_scale] [m/s]
+  double max_age = 0.2;               ///< [max_age] [s]
+};
+
+/// Degeneracy detection from the pose covariance, eq. (15)-(17).  [degeneracy]
+struct DegeneracyConfig {
+  std::string matrix = "BtB";          ///< [matrix] "BtB": M = B^T B as the paper; "B": M = B
+  std::string normalization = "sqrt";  ///< [normalization] "sqrt": sigma = sqrt(eig(M_xx)) (variance units
+                                       ///< for BtB); "none": raw eigenvalues; "trace": eig / trace(M_xx)
+  std::string combine = "or";          ///< [combine] "or", "and" (eq. 17 literally) or "translation"
+  double threshold_p = 0.05;           ///< [threshold_p] D_p (the paper's 0.05)
+  double threshold_r = 0.003;          ///< [threshold_r] D_r
+};
+
+/// Adaptive mode switching, eq. (18)-(19), with hysteresis.  [modes]
+struct ModeConfig {
+  double sphere_margin = 0.5;   ///< [sphere_margin] leave LIU at r_max, re-enter at r_max - margin [m]
+  double exit_ratio = 0.5;      ///< [exit_ratio] leave LIW when sigma_max < ratio * threshold
+  int min_scans = 3;            ///< [min_scans] consecutive scans a new condition must hold before switching
+};
+
+/// Time ordering and buffering.  [pipeline]
+struct PipelineConfig {
+  double max_lidar_gap = 0.3;   ///< [max_lidar_gap] with no scan for this long, UWB/wheel updates run alone [s]
+  double buffer_window = 1.0;   ///< [buffer_window] late messages older than this behind the IMU are dropped [s]
+  int threads = 1;              ///< [threads] worker threads for the per-point loops (0 = all cores)
+};
+
+struct Config {
+  TopicsConfig topics;          ///< [topics]
+  ImuConfig imu;                ///< [imu]
+  InitConfig init;              ///< [init]
+  LidarConfig lidar;            ///< [lidar]
+  MapConfig map;                ///< [map]
+  IekfConfig iekf;              ///< [iekf]
+  UwbConfig uwb;                ///< [uwb]
+  WheelConfig wheel;            ///< [wheel]
+  DegeneracyConfig degeneracy;  ///< [degeneracy]
+  ModeConfig modes;             ///< [modes]
+  PipelineConfig pipeline;      ///< [pipeline]
+  ExtrinsicConfig T_I_L;        ///< [extrinsics.T_I_L]
+  ExtrinsicConfig T_I_U;        ///< [extrinsics.T_I_U]
+  ExtrinsicConfig T_I_W;        ///< [extrinsics.T_I_W]
+};
+
+}  // namespace liuw

@@ -1,0 +1,5 @@
+file(GLOB LIUW_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(liuw_io ${LIUW_IO_SOURCES})
+target_include_directories(liuw_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(liuw_io PUBLIC liuw_core liuw_ros_msgs PRIVATE yaml-cpp)
+liuw_set_warnings(liuw_io)

@@ -1,0 +1,49 @@
+// sensor_msgs/PointCloud2 decoding by field name and datatype (never fixed offsets), ROS-free so that the
+// fuzzer and the tests can drive it. Supported layouts: RoboSense XYZIRT (timestamp float64 absolute),
+// Velodyne (time float32 relative), Ouster (t uint32 ns relative), Hesai (timestamp float64 absolute),
+// Livox as PointCloud2 (timestamp float64 absolute or offset_time uint32 ns relative).
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "liuw/core/types.hpp"
+
+namespace liuw::io {
+
+class DecodeError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One entry of PointCloud2.fields. datatype uses sensor_msgs/PointField's codes (INT8=1 ... FLOAT64=8).
+struct PointFieldView {
+  std::string name;
+  uint32_t offset = 0;
+  uint8_t datatype = 0;
+  uint32_t count = 1;
+};
+
+/// The parts of a PointCloud2 the decoder reads.
+struct PointCloud2View {
+  double stamp = 0.0;  ///< header.stamp [s]
+  uint32_t height = 1, width = 0, point_step = 0, row_step = 0;
+  bool is_bigendian = false;
+  std::vector<PointFieldView> fields;
+  const uint8_t* data = nullptr;
+  size_t data_size = 0;
+};
+
+struct DecodeOptions {
+  bool uniform_time_if_missing = false;  ///< LidarConfig::time_policy == "uniform"
+  double scan_period = 0.1;              ///< used with uniform_time_if_missing
+};
+
+/// Decodes to a LidarScan: t_start = earliest point time (header stamp for relative layouts), each point's dt
+/// relative to it, t_end = t_start + max dt. NaN/Inf points are dropped. Throws DecodeError naming the field
+/// (missing x/y/z or time, unknown datatype, point_step/row_step inconsistent with the data length).
+LidarScan decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& options = {});
+
+}  // namespace liuw::io

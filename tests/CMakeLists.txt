@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# liuw_add_test(name SOURCES... LIBS...): one GoogleTest executable registered with CTest.
+function(liuw_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main Threads::Threads)
+  target_compile_definitions(${name} PRIVATE LIUW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             LIUW_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  liuw_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(sim)
+add_subdirectory(eval)
+add_subdirectory(apps)

@@ -1,0 +1,1 @@
+# tests of apps/ (owner adds liuw_add_test calls here)

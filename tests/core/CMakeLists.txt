@@ -1,0 +1,1 @@
+# tests of core/ (owner adds liuw_add_test calls here)

@@ -1,0 +1,1 @@
+# tests of eval/ (owner adds liuw_add_test calls here)

@@ -1,0 +1,1 @@
+# tests of io/ (owner adds liuw_add_test calls here)
