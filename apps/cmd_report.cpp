@@ -1,15 +1,38 @@
-// Placeholder until the report subcommand lands (replaced by its owner).
+// `liuw report DIR... [--out REPORT_DIR] [--gt GT] [--points CP]`: thin CLI11 wrapper around
+// liuw::eval::run_report (eval/src/report.cpp). Figures come from scripts/report.py run with /usr/bin/python3.
 #include <iostream>
+#include <memory>
 
 #include "commands.hpp"
+#include "liuw/eval/eval_error.hpp"
+#include "liuw/eval/report.hpp"
+
+#ifndef LIUW_SOURCE_DIR
+#define LIUW_SOURCE_DIR ""
+#endif
 
 namespace liuw::apps {
 
 void add_report_command(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("report", "(not built yet)");
-  cmd->callback([&exit_code]() {
-    std::cerr << "liuw report: not built yet\n";
-    exit_code = 2;
+  auto* cmd = app.add_subcommand("report", "Table II-style Markdown and paper-like figures for `liuw run` folders");
+  auto options = std::make_shared<eval::ReportOptions>();
+  cmd->add_option("DIR", options->run_dirs, "one or more `liuw run` output folders")->required();
+  cmd->add_option("--out", options->out_dir, "report folder (default: <parent of the first DIR>/report)");
+  cmd->add_option("--gt", options->gt_path, "ground truth TUM for every run (default: each run_info.json's)");
+  cmd->add_option("--points", options->points_path, "control points CSV for every run (default: run_info.json's)");
+  cmd->add_option("--python", options->python, "Python with matplotlib")->capture_default_str();
+  cmd->add_flag("!--no-figures", options->figures, "write report.md and the plot data only");
+  cmd->callback([options, &exit_code]() {
+    if (options->figures) {
+      try {
+        options->script = eval::find_report_script(LIUW_SOURCE_DIR);
+      } catch (const eval::EvalError& e) {
+        std::cerr << "liuw report: error: " << e.what() << "\n";
+        exit_code = 1;
+        return;
+      }
+    }
+    exit_code = eval::run_report(*options, std::cout, std::cerr);
   });
 }
 

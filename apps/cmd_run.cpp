@@ -1,16 +1,269 @@
-// Placeholder until the run subcommand lands (replaced by its owner).
+// `liuw run BAG --config CFG --out DIR`: the odometry offline on a ROS1 bag, as fast as the CPU allows.
+// Writes DIR/trajectory.tum, DIR/scans.csv, DIR/map.pcd and DIR/run_info.json; every trajectory and CSV row is
+// flushed as it is computed, so a run that fails part-way keeps what it had computed.
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
 #include <iostream>
+#include <memory>
+#include <sstream>
+#include <unordered_set>
 
 #include "commands.hpp"
+#include "liuw/core/pipeline.hpp"
+#include "liuw/io/bag_reader.hpp"
+#include "liuw/io/config_yaml.hpp"
+#include "liuw/io/pointcloud2.hpp"
+#include "liuw/io/writers.hpp"
 
 namespace liuw::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunOptions {
+  std::string bag, config, out, label;
+  bool no_uwb = false, no_wheel = false, quiet = false, no_map = false;
+  int threads = -1;
+};
+
+const std::vector<std::string> kScanColumns = {
+    "t", "mode", "x", "y", "z", "qx", "qy", "qz", "qw", "var_rx", "var_ry", "var_rz", "var_px", "var_py",
+    "var_pz", "sigma_p_max", "sigma_r_max", "degen_x", "degen_y", "degen_z", "degenerate", "points_in",
+    "points_used", "matched", "iterations", "converged", "uwb_ranges_used", "uwb_ranges_rejected",
+    "uwb_positions_used", "uwb_positions_rejected", "wheel_used", "wheel_scale", "ms_preprocess", "ms_update",
+    "ms_map", "ms_total", "event"};
+
+std::vector<std::string> scan_row(const EpochResult& r) {
+  using C = io::CsvWriter;
+  std::ostringstream t;
+  t << std::fixed << std::setprecision(6) << r.t;
+  return {t.str(), to_string(r.mode), C::cell(r.p_G_I.x()), C::cell(r.p_G_I.y()), C::cell(r.p_G_I.z()),
+          C::cell(r.q_G_I.x()), C::cell(r.q_G_I.y()), C::cell(r.q_G_I.z()), C::cell(r.q_G_I.w()),
+          C::cell(r.pose_cov_diag(0)), C::cell(r.pose_cov_diag(1)), C::cell(r.pose_cov_diag(2)),
+          C::cell(r.pose_cov_diag(3)), C::cell(r.pose_cov_diag(4)), C::cell(r.pose_cov_diag(5)),
+          C::cell(r.sigma_p_max), C::cell(r.sigma_r_max), C::cell(r.degenerate_dir_p.x()),
+          C::cell(r.degenerate_dir_p.y()), C::cell(r.degenerate_dir_p.z()), r.degenerate ? "1" : "0",
+          std::to_string(r.points_in), std::to_string(r.points_used), std::to_string(r.matched),
+          std::to_string(r.iterations), r.converged ? "1" : "0", std::to_string(r.uwb_ranges_used),
+          std::to_string(r.uwb_ranges_rejected), std::to_string(r.uwb_positions_used),
+          std::to_string(r.uwb_positions_rejected), std::to_string(r.wheel_used), C::cell(r.wheel_scale),
+          C::cell(r.ms_preprocess), C::cell(r.ms_update), C::cell(r.ms_map), C::cell(r.ms_total), r.event};
+}
+
+std::string json_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o;
+}
+
+/// Downsampled global map for map.pcd: one point per output_resolution cell.
+class GlobalMap {
+ public:
+  explicit GlobalMap(double res) : inv_(1.0 / res) {}
+  void add(const std::vector<Eigen::Vector3f>& pts) {
+    for (const auto& p : pts) {
+      const int64_t kx = static_cast<int64_t>(std::floor(p.x() * inv_)), ky = static_cast<int64_t>(std::floor(p.y() * inv_)),
+                    kz = static_cast<int64_t>(std::floor(p.z() * inv_));
+      const uint64_t key = (static_cast<uint64_t>(kx & 0x1FFFFF) << 42) | (static_cast<uint64_t>(ky & 0x1FFFFF) << 21) |
+                           static_cast<uint64_t>(kz & 0x1FFFFF);
+      if (cells_.insert(key).second) points_.push_back(p);
+    }
+  }
+  const std::vector<Eigen::Vector3f>& points() const { return points_; }
+
+ private:
+  double inv_;
+  std::unordered_set<uint64_t> cells_;
+  std::vector<Eigen::Vector3f> points_;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())) - 1));
+  return v[i];
+}
+
+std::string sibling(const std::string& bag, const std::string& name) {
+  const fs::path p = fs::path(bag).parent_path() / name;
+  return fs::exists(p) ? fs::absolute(p).string() : std::string();
+}
+
+int run(const RunOptions& o) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  if (!fs::exists(o.bag)) {
+    std::cerr << "liuw run: error: bag file '" << o.bag << "' does not exist\n";
+    return 1;
+  }
+  std::string cfg_path = o.config;
+  if (cfg_path.empty()) cfg_path = sibling(o.bag, "config.yaml");
+  if (cfg_path.empty()) {
+    std::cerr << "liuw run: error: no --config given and no config.yaml next to " << o.bag << "\n";
+    return 1;
+  }
+  Config cfg;
+  try {
+    cfg = io::load_config(cfg_path);
+    if (o.no_uwb) cfg.uwb.enabled = false;
+    if (o.no_wheel) cfg.wheel.enabled = false;
+    if (o.threads >= 0) cfg.pipeline.threads = o.threads;
+    io::validate_config(cfg, cfg_path);
+  } catch (const std::exception& e) {
+    std::cerr << "liuw run: error: " << e.what() << "\n";
+    return 1;
+  }
+  if (!cfg.uwb.enabled) {
+    cfg.topics.uwb_range.clear();
+    cfg.topics.uwb_position.clear();
+  }
+  if (!cfg.wheel.enabled) cfg.topics.wheel.clear();
+
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec) {
+    std::cerr << "liuw run: error: cannot create output folder '" << o.out << "': " << ec.message() << "\n";
+    return 1;
+  }
+  std::unique_ptr<io::BagReader> reader;
+  try {
+    reader = std::make_unique<io::BagReader>(o.bag, cfg.topics, cfg.lidar);
+  } catch (const std::exception& e) {
+    std::cerr << "liuw run: error: " << e.what() << "\n";
+    return 1;
+  }
+  reader->on_warning = [&](const std::string& w) {
+    if (!o.quiet) std::cerr << "\rliuw run: warning: " << w << "\n";
+  };
+
+  io::TumWriter tum((fs::path(o.out) / "trajectory.tum").string());
+  io::CsvWriter csv((fs::path(o.out) / "scans.csv").string(), kScanColumns);
+  GlobalMap gmap(cfg.map.output_resolution);
+  std::vector<double> ms;
+  size_t epochs = 0;
+  std::map<std::string, int> mode_changes;
+  std::string last_mode;
+  std::vector<std::string> switches;
+
+  Pipeline pipe(cfg);
+  pipe.set_logger([&](LogLevel l, const std::string& m) {
+    if (o.quiet && l < LogLevel::kWarn) return;
+    if (l >= LogLevel::kInfo) std::cerr << "\rliuw run: " << (l >= LogLevel::kWarn ? "warning: " : "") << m << "\n";
+  });
+  pipe.on_epoch = [&](const EpochResult& r) {
+    tum.write(r.t, r.p_G_I, r.q_G_I);
+    csv.write_row(scan_row(r));
+    if (r.has_lidar) ms.push_back(r.ms_total);
+    if (!o.no_map && r.has_lidar) gmap.add(pipe.last_scan_G());
+    const std::string m = to_string(r.mode);
+    if (m != last_mode) {
+      std::ostringstream s;
+      s << std::fixed << std::setprecision(2) << "t=" << r.t << " -> " << m << " at (" << r.p_G_I.x() << ", "
+        << r.p_G_I.y() << ", " << r.p_G_I.z() << ")";
+      switches.push_back(s.str());
+      last_mode = m;
+    }
+    ++epochs;
+  };
+
+  const bool tty = isatty(STDERR_FILENO) && !o.quiet;
+  auto last_draw = std::chrono::steady_clock::now();
+  io::BagVisitor vis;
+  vis.on_imu = [&](const ImuSample& s) { pipe.feed_imu(s); };
+  vis.on_scan = [&](LidarScan&& s) { pipe.feed_scan(std::move(s)); };
+  vis.on_wheel = [&](const WheelSample& s) { pipe.feed_wheel(s); };
+  vis.on_uwb_range = [&](const UwbRange& s) { pipe.feed_uwb_range(s); };
+  vis.on_uwb_position = [&](const UwbPosition& s) { pipe.feed_uwb_position(s); };
+  vis.on_progress = [&](double f) {
+    if (!tty) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_draw < std::chrono::milliseconds(200) && f < 1.0) return;
+    last_draw = now;
+    const double el = std::chrono::duration<double>(now - wall0).count();
+    const double eta = f > 1e-6 ? el * (1.0 - f) / f : 0.0;
+    const int w = 30, n = static_cast<int>(f * w);
+    std::fprintf(stderr, "\r[%s%s] %5.1f%%  %6.1f scans/s  ETA %4.0fs ", std::string(static_cast<size_t>(n), '#').c_str(),
+                 std::string(static_cast<size_t>(w - n), '.').c_str(), 100.0 * f, static_cast<double>(epochs) / std::max(el, 1e-9), eta);
+  };
+  int rc = 0;
+  io::BagSummary summary;
+  try {
+    summary = reader->read(vis);
+    pipe.finish();
+  } catch (const std::exception& e) {
+    if (tty) std::fprintf(stderr, "\n");
+    std::cerr << "liuw run: error: " << e.what() << " (results up to the failure are in " << o.out << ")\n";
+    rc = 1;
+  }
+  if (tty) std::fprintf(stderr, "\n");
+  if (!o.no_map) {
+    try {
+      io::write_pcd((fs::path(o.out) / "map.pcd").string(), gmap.points());
+    } catch (const std::exception& e) {
+      std::cerr << "liuw run: error: " << e.what() << "\n";
+      rc = 1;
+    }
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double data_span = reader->duration();
+  const double rtf = wall > 0 ? data_span / wall : 0.0;
+  const double med = percentile(ms, 0.5), p99 = percentile(ms, 0.99);
+  {
+    std::ofstream js(fs::path(o.out) / "run_info.json");
+    const std::string label = !o.label.empty() ? o.label
+                              : (o.no_uwb && o.no_wheel) ? "w/o both"
+                              : o.no_uwb                 ? "w/o UWB"
+                              : o.no_wheel               ? "w/o wheel"
+                                                         : "full";
+    js << std::setprecision(10) << "{\n  \"label\": \"" << json_escape(label) << "\",\n  \"bag\": \""
+       << json_escape(fs::absolute(o.bag).string()) << "\",\n  \"config\": \"" << json_escape(fs::absolute(cfg_path).string())
+       << "\",\n  \"groundtruth\": \"" << json_escape(sibling(o.bag, "groundtruth.tum")) << "\",\n  \"control_points\": \""
+       << json_escape(sibling(o.bag, "control_points.csv")) << "\",\n  \"threshold_p\": " << cfg.degeneracy.threshold_p
+       << ",\n  \"threshold_r\": " << cfg.degeneracy.threshold_r << ",\n  \"scans\": " << ms.size()
+       << ",\n  \"epochs\": " << epochs << ",\n  \"median_ms\": " << med << ",\n  \"p99_ms\": " << p99
+       << ",\n  \"realtime_factor\": " << rtf << ",\n  \"wall_s\": " << wall << ",\n  \"threads\": "
+       << cfg.pipeline.threads << ",\n  \"completed\": " << (rc == 0 ? "true" : "false") << "\n}\n";
+  }
+  const auto c = pipe.counters();
+  if (!o.quiet) {
+    for (const auto& s : switches) std::cerr << "liuw run: mode " << s << "\n";
+  }
+  std::fprintf(stderr,
+               "liuw run: %zu scans (%zu epochs) in %.1f s: real-time factor %.1fx, %.2f ms median, %.2f ms p99 per "
+               "scan; dropped imu %zu scans %zu wheel %zu uwb %zu; output in %s\n",
+               ms.size(), epochs, wall, rtf, med, p99, c.imu_dropped, c.scans_dropped, c.wheel_dropped, c.uwb_dropped,
+               o.out.c_str());
+  if (epochs == 0 && rc == 0) {
+    std::cerr << "liuw run: error: no scan was processed (IMU never initialised or no LiDAR data)\n";
+    rc = 1;
+  }
+  return rc;
+}
+
+}  // namespace
 
 void add_run_command(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("run", "(not built yet)");
-  cmd->callback([&exit_code]() {
-    std::cerr << "liuw run: not built yet\n";
-    exit_code = 2;
-  });
+  auto opt = std::make_shared<RunOptions>();
+  auto* cmd = app.add_subcommand("run", "Run the odometry offline on a ROS1 bag");
+  cmd->add_option("bag", opt->bag, "Input bag (ROS1)")->required();
+  cmd->add_option("--config,-c", opt->config, "YAML config (default: config.yaml next to the bag)");
+  cmd->add_option("--out,-o", opt->out, "Output folder")->required();
+  cmd->add_flag("--no-uwb", opt->no_uwb, "Ablation: do not use UWB");
+  cmd->add_flag("--no-wheel", opt->no_wheel, "Ablation: do not use the wheel odometer");
+  cmd->add_option("--label", opt->label, "Label of this run in reports (default from the ablation flags)");
+  cmd->add_option("--threads,-j", opt->threads, "Worker threads for per-point loops (0 = all cores)");
+  cmd->add_flag("--quiet,-q", opt->quiet, "No progress bar and no info messages");
+  cmd->add_flag("--no-map", opt->no_map, "Do not write map.pcd");
+  cmd->callback([opt, &exit_code]() { exit_code = run(*opt); });
 }
 
 }  // namespace liuw::apps

@@ -1,15 +1,90 @@
-// Placeholder until the sim subcommand lands (replaced by its owner).
+// `liuw sim [SCENARIO] --out DIR`: simulates a shipped scenario or a scenario file into a ROS1 bag with ground truth.
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <memory>
+#include <optional>
 
 #include "commands.hpp"
+#include "liuw/sim/scenario.hpp"
+#include "liuw/sim/simulator.hpp"
 
 namespace liuw::apps {
 
+namespace {
+
+struct SimArgs {
+  std::string scenario = "default";
+  std::string out;
+  std::optional<uint64_t> seed;
+  double duration = 0.0;
+  int threads = 2;
+  bool list = false;
+  bool quiet = false;
+};
+
+std::string exe_path() {
+  std::error_code ec;
+  const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : p.string();
+}
+
+int run_sim(const SimArgs& a) {
+  if (a.list) {
+    for (const std::string& n : sim::list_scenarios(exe_path())) std::cout << n << "\n";
+    return 0;
+  }
+  if (a.out.empty()) {
+    std::cerr << "liuw sim: --out DIR is required\n";
+    return 2;
+  }
+  const std::string path = sim::resolve_scenario(a.scenario, exe_path());
+  sim::Scenario sc = sim::load_scenario(path);
+  if (a.seed) sc.seed = *a.seed;
+  if (a.duration > 0.0) sc.duration = sc.duration > 0.0 ? std::min(sc.duration, a.duration) : a.duration;
+  sim::SimOptions opt;
+  opt.out_dir = a.out;
+  opt.threads = a.threads;
+  if (!a.quiet) {
+    std::cerr << "liuw sim: scenario " << sc.name << " (" << path << "), seed " << sc.seed << "\n";
+    opt.on_progress = [](double f) {
+      std::fprintf(stderr, "\r  %5.1f %%", 100.0 * f);
+      std::fflush(stderr);
+    };
+  }
+  const sim::SimResult r = sim::simulate(sc, opt);
+  if (!a.quiet) std::fprintf(stderr, "\r  100.0 %%\n");
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(r.bag_path, ec);
+  std::printf("liuw sim: %s: %.1f s of data, %.1f m driven, %zu scans (%zu points), %zu IMU, %zu odom, "
+              "%zu UWB ranges, %zu UWB positions\n",
+              r.bag_path.c_str(), r.data_duration, r.travel, r.scans, r.points, r.imu, r.wheel, r.uwb_ranges,
+              r.uwb_positions);
+  std::printf("liuw sim: bag %.2f GB; generated in %.1f s (%d LiDAR threads)\n",
+              ec ? 0.0 : static_cast<double>(bytes) / 1e9, r.wall_seconds, a.threads);
+  return 0;
+}
+
+}  // namespace
+
 void add_sim_command(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("sim", "(not built yet)");
-  cmd->callback([&exit_code]() {
-    std::cerr << "liuw sim: not built yet\n";
-    exit_code = 2;
+  auto args = std::make_shared<SimArgs>();
+  auto* cmd = app.add_subcommand("sim", "Simulate a coal-mine tunnel drive into a ROS1 bag with ground truth");
+  cmd->add_option("scenario", args->scenario, "shipped scenario name or scenario YAML file (default: default)");
+  cmd->add_option("--out,-o", args->out, "output folder (data.bag, groundtruth.tum, control_points.csv, config.yaml)");
+  cmd->add_option("--seed", args->seed, "override the scenario's random seed");
+  cmd->add_option("--duration", args->duration, "cut the data after S seconds")->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", args->threads, "LiDAR worker threads (results do not depend on it)")
+      ->check(CLI::Range(1, 64));
+  cmd->add_flag("--list", args->list, "list the shipped scenarios");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress output");
+  cmd->callback([args, &exit_code]() {
+    try {
+      exit_code = run_sim(*args);
+    } catch (const std::exception& e) {
+      std::cerr << "liuw sim: error: " << e.what() << "\n";
+      exit_code = 1;
+    }
   });
 }
 

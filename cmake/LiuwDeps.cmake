@@ -8,6 +8,16 @@ if(TBB_FOUND)
   message(STATUS "TBB found: parallel per-point loops enabled")
 endif()
 
+# Debian's ROS packages run Python helpers at configure time (pluginlib pulls ament_cmake_core); they need
+# Debian's python3, not a pyenv or venv one that may be first on PATH.
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+if(NOT PYTHON_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(PYTHON_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
 # ROS1 message and bag libraries (plain CMake config files shipped by Debian's ROS packages).
 find_package(rosbag_storage REQUIRED)
 find_package(roscpp_serialization REQUIRED)

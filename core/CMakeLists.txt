@@ -10,6 +10,9 @@ add_library(liuw_core
   src/degeneracy.cpp
   src/mode_switch.cpp
   src/preprocess.cpp
+  src/deskew.cpp
+  src/parallel.cpp
+  src/wheel_scale.cpp
   src/pipeline.cpp)
 target_include_directories(liuw_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(liuw_core PUBLIC Eigen3::Eigen Threads::Threads)

@@ -1,1 +1,7 @@
-# tests of core/ (owner adds liuw_add_test calls here)
+liuw_add_test(test_so3 SOURCES test_so3.cpp LIBS liuw_core)
+liuw_add_test(test_state_imu SOURCES test_state_imu.cpp LIBS liuw_core)
+liuw_add_test(test_ieskf SOURCES test_ieskf.cpp LIBS liuw_core)
+liuw_add_test(test_models SOURCES test_models.cpp LIBS liuw_core)
+liuw_add_test(test_voxel_map SOURCES test_voxel_map.cpp LIBS liuw_core)
+liuw_add_test(test_degeneracy_modes SOURCES test_degeneracy_modes.cpp LIBS liuw_core)
+liuw_add_test(test_registration SOURCES test_registration.cpp LIBS liuw_core)

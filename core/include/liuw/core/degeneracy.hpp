@@ -1,0 +1,27 @@
+// Degeneracy detection from the pose covariance, eq. (15)-(17).
+// B = the 6x6 rotation/translation block of P; M = B^T B (or B, config); eigen-decomposition of M_rr and M_pp;
+// sigma = normalised eigenvalues ("sqrt": sqrt(eig), which for M = B^T B is back in covariance units;
+// "none": raw; "trace": eig / trace); degenerate when sigma_max reaches D_p and/or D_r (config "combine").
+#pragma once
+
+#include <Eigen/Core>
+
+#include "liuw/core/config.hpp"
+#include "liuw/core/state.hpp"
+
+namespace liuw {
+
+struct DegeneracyResult {
+  Eigen::Vector3d sigma_p = Eigen::Vector3d::Zero();  ///< descending
+  Eigen::Vector3d sigma_r = Eigen::Vector3d::Zero();  ///< descending
+  Eigen::Matrix3d V_p = Eigen::Matrix3d::Identity();  ///< eigenvectors (columns, matching sigma_p)
+  Eigen::Matrix3d V_r = Eigen::Matrix3d::Identity();
+  bool degenerate_p = false, degenerate_r = false;
+  bool degenerate = false;  ///< combined per config
+  double sigma_p_max() const { return sigma_p(0); }
+  double sigma_r_max() const { return sigma_r(0); }
+};
+
+DegeneracyResult detect_degeneracy(const StateMat& P, const DegeneracyConfig& config);
+
+}  // namespace liuw

@@ -1,0 +1,71 @@
+// The iterated update of eq. (4): Gauss-Newton on the MAP cost
+//   || x (-) x_hat ||^2_{P_hat} + sum_i || r_i(x) ||^2_{R_i^{-1}}
+// over the error state, with the boxminus Jacobian J of the prior term as in FAST-LIO2. Each measurement model
+// adds its rows' normal-equation contribution H^T R^{-1} H (only the columns it touches) and H^T R^{-1} r, so
+// the cost is O(n^3) per iteration for the 36-dim solve plus O(m k^2) for m rows touching k columns.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "liuw/core/state.hpp"
+
+namespace liuw {
+
+/// Accumulated Gauss-Newton normal equations of the measurement terms.
+/// Convention: residual r = z - h(x), H = dh/d(dx), so r(x (+) dx) ~ r - H dx.
+struct NormalEquations {
+  StateMat HtWH = StateMat::Zero();
+  StateVec HtWr = StateVec::Zero();
+  double cost = 0.0;  ///< sum r^T W r
+  int rows = 0;
+  void clear();
+  /// Adds rows touching the state blocks whose start indices are `cols` (3 columns each):
+  /// H is m x (3 * cols.size()), W is the m x m information matrix.
+  void add(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& r,
+           const Eigen::Ref<const Eigen::MatrixXd>& W, const std::vector<int>& cols);
+  /// Adds an already reduced contribution (HtWH over the listed 3-blocks, HtWr, cost).
+  void add_reduced(const Eigen::Ref<const Eigen::MatrixXd>& HtWH_k, const Eigen::Ref<const Eigen::VectorXd>& HtWr_k,
+                   double cost_k, int rows_k, const std::vector<int>& cols);
+};
+
+struct LinearizeContext {
+  int iteration = 0;
+  const State* x_prior = nullptr;
+  const StateMat* P_prior = nullptr;
+};
+
+/// One measurement type (LiDAR planes, UWB ranges, UWB positions, wheel velocity).
+class MeasurementModel {
+ public:
+  virtual ~MeasurementModel() = default;
+  /// Linearises at x and adds its terms to ne. Models may gate (e.g. chi-square) at iteration 0 and keep the
+  /// decision in later iterations.
+  virtual void linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) = 0;
+  /// Asked when an iteration converged at x: return true to re-associate (e.g. new nearest neighbours at the
+  /// next linearisation) and go on iterating.
+  virtual bool wants_reassociation(const State& /*x*/) { return false; }
+};
+
+struct IekfOptions {
+  int max_iterations = 5;
+  double convergence_eps = 1e-3;
+  /// Which error-state indices are estimated; the others (e.g. fixed extrinsics) are held.
+  std::vector<bool> active = std::vector<bool>(kStateDim, true);
+};
+
+struct UpdateResult {
+  int iterations = 0;
+  bool converged = false;
+  double cost_before = 0.0;  ///< MAP cost at the prior
+  double cost_after = 0.0;   ///< MAP cost at the last linearisation point
+  int rows = 0;              ///< measurement rows of the last iteration
+  StateMat P_post = StateMat::Zero();
+  bool ok = true;            ///< false if the normal equations were not positive definite
+};
+
+/// Iterated update: x is the prior on entry and the posterior on exit; P is replaced by P_post.
+UpdateResult iterated_update(State& x, StateMat& P, const std::vector<MeasurementModel*>& models,
+                             const IekfOptions& options);
+
+}  // namespace liuw

@@ -1,0 +1,54 @@
+// Point-to-plane LiDAR residuals, eq. (14): r_j = u_j^T (T_G_I T_I_L p_L_j - q_j), against planes fitted to the
+// k nearest map neighbours of each deskewed point.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "liuw/core/config.hpp"
+#include "liuw/core/ieskf.hpp"
+#include "liuw/core/voxel_map.hpp"
+
+namespace liuw {
+
+/// A plane n^T x + d = 0 with |n| = 1.
+struct Plane {
+  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  double d = 0.0;
+};
+
+/// Fits a plane to points by PCA (centroid + smallest eigenvector); false if any point is farther than
+/// `threshold` from it or fewer than 3 points are given.
+bool fit_plane(const Eigen::Vector3f* pts, int n, double threshold, Plane& plane);
+
+/// eq. (14) for one point: residual h = n^T (R_G_I (R_I_L p_L + p_I_L) + p_G_I) + d and its Jacobian
+/// w.r.t. [dtheta_G_I, dp_G_I, dtheta_I_L, dp_I_L] (1 x 12).
+double point_to_plane(const State& x, const Eigen::Vector3d& p_L, const Plane& plane,
+                      Eigen::Matrix<double, 1, 12>* H);
+
+class LidarModel : public MeasurementModel {
+ public:
+  LidarModel(const LidarConfig& config, const VoxelMap& map, bool estimate_extrinsic, int threads);
+  /// The deskewed, downsampled scan in L at the scan end time.
+  void set_points(const std::vector<Eigen::Vector3f>* points_L) { points_L_ = points_L; }
+  void linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
+  /// Re-associate when the pose moved more than 1 cm / 0.05 deg since the last association.
+  bool wants_reassociation(const State& x) override;
+  int matched() const { return matched_; }
+
+ private:
+  void associate(const State& x);
+  LidarConfig cfg_;
+  const VoxelMap& map_;
+  bool estimate_extrinsic_;
+  int threads_;
+  const std::vector<Eigen::Vector3f>* points_L_ = nullptr;
+  std::vector<Plane> planes_;
+  std::vector<char> valid_;
+  bool search_next_ = true;
+  Eigen::Matrix3d R_assoc_ = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p_assoc_ = Eigen::Vector3d::Zero();
+  int matched_ = 0;
+};
+
+}  // namespace liuw

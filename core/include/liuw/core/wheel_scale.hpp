@@ -1,0 +1,28 @@
+// Online wheel scale factor (beyond the paper). Real wheels on coal and mud read 1-2 % off, which dominates the
+// drift along the tunnel in LIW mode. While UWB or a non-degenerate LiDAR constrains the motion (LIU, LIO), a
+// scalar Kalman filter learns s in z_forward = s * v_forward_true from the filter's posterior velocity; in LIW
+// the wheel model uses z / s, with the remaining scale variance added to the measurement noise.
+#pragma once
+
+#include "liuw/core/config.hpp"
+
+namespace liuw {
+
+class WheelScaleEstimator {
+ public:
+  explicit WheelScaleEstimator(const WheelConfig& config);
+  /// Random walk of s over dt seconds.
+  void predict(double dt);
+  /// One observation: measured forward speed z, filter's forward speed v with variance var_v.
+  void update(double z, double v, double var_v);
+  double scale() const { return s_; }
+  double variance() const { return var_; }
+  int updates() const { return updates_; }
+
+ private:
+  WheelConfig cfg_;
+  double s_ = 1.0, var_;
+  int updates_ = 0;
+};
+
+}  // namespace liuw

@@ -1,0 +1,116 @@
+#include "liuw/core/ieskf.hpp"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+
+namespace liuw {
+
+void NormalEquations::clear() {
+  HtWH.setZero();
+  HtWr.setZero();
+  cost = 0.0;
+  rows = 0;
+}
+
+void NormalEquations::add(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& r,
+                          const Eigen::Ref<const Eigen::MatrixXd>& W, const std::vector<int>& cols) {
+  const Eigen::MatrixXd HtW = H.transpose() * W;
+  add_reduced(HtW * H, HtW * r, r.dot(W * r), static_cast<int>(r.size()), cols);
+}
+
+void NormalEquations::add_reduced(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
+                                  double cost_k, int rows_k, const std::vector<int>& cols) {
+  const int nb = static_cast<int>(cols.size());
+  for (int i = 0; i < nb; ++i) {
+    HtWr.segment<3>(cols[i]) += b.segment<3>(3 * i);
+    for (int j = 0; j < nb; ++j) HtWH.block<3, 3>(cols[i], cols[j]) += A.block<3, 3>(3 * i, 3 * j);
+  }
+  cost += cost_k;
+  rows += rows_k;
+}
+
+UpdateResult iterated_update(State& x, StateMat& P, const std::vector<MeasurementModel*>& models,
+                             const IekfOptions& opt) {
+  UpdateResult res;
+  const State x_prior = x;
+  const StateMat P_prior = P;
+  std::vector<int> act;
+  for (int i = 0; i < kStateDim; ++i)
+    if (opt.active[static_cast<size_t>(i)]) act.push_back(i);
+  const int na = static_cast<int>(act.size());
+
+  // Prior information on the active block.
+  const Eigen::MatrixXd Pa = P_prior(act, act);
+  Eigen::LDLT<Eigen::MatrixXd> ldlt_prior(Pa);
+  if (ldlt_prior.info() != Eigen::Success) {
+    res.ok = false;
+    return res;
+  }
+  Eigen::MatrixXd Pinv = ldlt_prior.solve(Eigen::MatrixXd::Identity(na, na));
+  Pinv = 0.5 * (Pinv + Pinv.transpose()).eval();
+
+  NormalEquations ne;
+  LinearizeContext ctx;
+  ctx.x_prior = &x_prior;
+  ctx.P_prior = &P_prior;
+  Eigen::MatrixXd Lambda(na, na);
+  for (int it = 0; it < opt.max_iterations; ++it) {
+    ctx.iteration = it;
+    ne.clear();
+    for (auto* m : models) m->linearize(x, ctx, ne);
+    const StateVec e_full = x.boxminus(x_prior);
+    const StateMat J_full = boxminus_jacobian(e_full);
+    const Eigen::MatrixXd J = J_full(act, act);
+    const Eigen::VectorXd e = e_full(act);
+    const Eigen::MatrixXd JtPinv = J.transpose() * Pinv;
+    Lambda = JtPinv * J + ne.HtWH(act, act);
+    const Eigen::VectorXd b = ne.HtWr(act) - JtPinv * e;
+    const double prior_cost = e.dot(Pinv * e);
+    if (it == 0) res.cost_before = prior_cost + ne.cost;
+    res.cost_after = prior_cost + ne.cost;
+    res.rows = ne.rows;
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(Lambda);
+    if (ldlt.info() != Eigen::Success || ldlt.isNegative()) {
+      res.ok = false;
+      break;
+    }
+    const Eigen::VectorXd delta = ldlt.solve(b);
+    if (!delta.allFinite()) {
+      res.ok = false;
+      break;
+    }
+    StateVec dx = StateVec::Zero();
+    dx(act) = delta;
+    x = x.boxplus(dx);
+    res.iterations = it + 1;
+    if (dx.cwiseAbs().maxCoeff() < opt.convergence_eps) {
+      bool again = false;
+      for (auto* m : models) again = m->wants_reassociation(x) || again;
+      if (!again) {
+        res.converged = true;
+        break;
+      }
+    }
+  }
+  if (!res.ok) {
+    x = x_prior;
+    P = P_prior;
+    res.P_post = P_prior;
+    return res;
+  }
+  // Posterior covariance: inverse of the Gauss-Newton Hessian at the last linearisation point.
+  Eigen::MatrixXd Pa_post = Lambda.ldlt().solve(Eigen::MatrixXd::Identity(na, na));
+  Pa_post = 0.5 * (Pa_post + Pa_post.transpose()).eval();
+  StateMat Pp = P_prior;
+  for (int i = 0; i < na; ++i)
+    for (int j = 0; j < na; ++j) Pp(act[static_cast<size_t>(i)], act[static_cast<size_t>(j)]) = Pa_post(i, j);
+  // Cross-covariance between active and held states is dropped: held states carry no uncertainty.
+  for (int i = 0; i < kStateDim; ++i)
+    for (int j = 0; j < kStateDim; ++j)
+      if (opt.active[static_cast<size_t>(i)] != opt.active[static_cast<size_t>(j)]) Pp(i, j) = 0.0;
+  P = Pp;
+  res.P_post = Pp;
+  return res;
+}
+
+}  // namespace liuw

@@ -1,0 +1,115 @@
+#include "liuw/core/lidar_model.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "liuw/core/parallel.hpp"
+#include "liuw/core/so3.hpp"
+
+namespace liuw {
+
+bool fit_plane(const Eigen::Vector3f* pts, int n, double threshold, Plane& plane) {
+  if (n < 3) return false;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) c += pts[i].cast<double>();
+  c /= n;
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d d = pts[i].cast<double>() - c;
+    C += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(C);
+  plane.n = es.eigenvectors().col(0).normalized();
+  plane.d = -plane.n.dot(c);
+  for (int i = 0; i < n; ++i)
+    if (std::abs(plane.n.dot(pts[i].cast<double>()) + plane.d) > threshold) return false;
+  // Reject lines (two small eigenvalues): the plane normal would be arbitrary.
+  return es.eigenvalues()(1) > 1e-6;
+}
+
+double point_to_plane(const State& x, const Eigen::Vector3d& p_L, const Plane& plane,
+                      Eigen::Matrix<double, 1, 12>* H) {
+  const Eigen::Vector3d p_I = x.R_I_L * p_L + x.p_I_L;
+  const Eigen::Vector3d p_G = x.R_G_I * p_I + x.p_G_I;
+  if (H) {
+    const Eigen::RowVector3d nR = plane.n.transpose() * x.R_G_I;
+    H->segment<3>(0) = -nR * so3::hat(p_I);
+    H->segment<3>(3) = plane.n.transpose();
+    H->segment<3>(6) = -nR * x.R_I_L * so3::hat(p_L);
+    H->segment<3>(9) = nR;
+  }
+  return plane.n.dot(p_G) + plane.d;
+}
+
+LidarModel::LidarModel(const LidarConfig& config, const VoxelMap& map, bool estimate_extrinsic, int threads)
+    : cfg_(config), map_(map), estimate_extrinsic_(estimate_extrinsic), threads_(threads) {}
+
+bool LidarModel::wants_reassociation(const State& x) {
+  const double dp = (x.p_G_I - p_assoc_).norm();
+  const double dr = so3::Log(R_assoc_.transpose() * x.R_G_I).norm();
+  search_next_ = dp > 0.01 || dr > 0.05 * M_PI / 180.0;
+  return search_next_;
+}
+
+void LidarModel::associate(const State& x) {
+  const size_t n = points_L_->size();
+  planes_.resize(n);
+  valid_.assign(n, 0);
+  R_assoc_ = x.R_G_I;
+  p_assoc_ = x.p_G_I;
+  const Eigen::Matrix3d R_G_L = x.R_G_I * x.R_I_L;
+  const Eigen::Vector3d p_G_L = x.R_G_I * x.p_I_L + x.p_G_I;
+  const int k = cfg_.num_neighbors;
+  const float max_d2 = static_cast<float>(cfg_.max_neighbor_dist * cfg_.max_neighbor_dist);
+  parallel_for(n, threads_, [&](size_t i) {
+    Eigen::Vector3f nn[16];
+    float d2[16];
+    const Eigen::Vector3d p_G = R_G_L * (*points_L_)[i].cast<double>() + p_G_L;
+    const int found = map_.knn(p_G.cast<float>(), k, max_d2, nn, d2);
+    if (found < k) return;
+    Plane pl;
+    if (!fit_plane(nn, found, cfg_.plane_threshold, pl)) return;
+    const double r = pl.n.dot(p_G) + pl.d;
+    if (std::abs(r) > cfg_.max_residual) return;
+    planes_[i] = pl;
+    valid_[i] = 1;
+  });
+}
+
+void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
+  if (!points_L_) return;
+  if (ctx.iteration == 0 || search_next_) {
+    associate(x);
+    search_next_ = false;
+  }
+  const double w = 1.0 / (cfg_.noise_std * cfg_.noise_std);
+  Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
+  Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
+  double cost = 0.0;
+  int m = 0;
+  Eigen::Matrix<double, 1, 12> H;
+  for (size_t i = 0; i < points_L_->size(); ++i) {
+    if (!valid_[i]) continue;
+    const double h = point_to_plane(x, (*points_L_)[i].cast<double>(), planes_[i], &H);
+    const double r = -h;  // z = 0
+    if (estimate_extrinsic_) {
+      A.selfadjointView<Eigen::Upper>().rankUpdate(H.transpose(), w);
+    } else {
+      A.topLeftCorner<6, 6>().selfadjointView<Eigen::Upper>().rankUpdate(H.leftCols<6>().transpose(), w);
+    }
+    b += H.transpose() * (w * r);
+    cost += w * r * r;
+    ++m;
+  }
+  matched_ = m;
+  if (m < cfg_.min_matches) return;
+  A.triangularView<Eigen::StrictlyLower>() = A.transpose();
+  if (estimate_extrinsic_) {
+    ne.add_reduced(A, b, cost, m, {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL});
+  } else {
+    ne.add_reduced(A.topLeftCorner<6, 6>(), b.head<6>(), cost, m, {idx::kRot, idx::kPos});
+  }
+}
+
+}  // namespace liuw

@@ -1,0 +1,264 @@
+#include "liuw/eval/report.hpp"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <utility>
+
+#include "liuw/eval/eval_error.hpp"
+#include "liuw/eval/json_text.hpp"
+
+namespace liuw::eval {
+namespace fs = std::filesystem;
+namespace {
+
+/// The figures scripts/report.py writes, with their captions (paper figure in brackets).
+const std::array<std::pair<const char*, const char*>, 4> kFigures{{
+    {"fig_xz_time.png", "X and Z against time, every run and the ground truth (cf. Fig. 7)"},
+    {"fig_covariance.png", "X and Z position covariance along the tunnel with the degeneracy threshold (cf. Fig. 9)"},
+    {"fig_top_view.png", "Top view (x-y) of all trajectories and the ground truth"},
+    {"fig_modes.png", "Motion mode of every scan against time, one row per run"},
+}};
+
+std::ofstream open_output(const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw EvalError(where(path, 0, "cannot write"));
+  out.precision(17);
+  return out;
+}
+
+/// Cumulative path length of `traj` at time t (linear between poses, clamped to the ends).
+class ArcLength {
+ public:
+  explicit ArcLength(const Trajectory& traj) : stamps_(traj.stamps), s_(traj.size(), 0.0) {
+    for (std::size_t i = 1; i < traj.size(); ++i) {
+      s_[i] = s_[i - 1] + (traj.poses[i].p_G_I - traj.poses[i - 1].p_G_I).norm();
+    }
+  }
+  double at(double t) const {
+    if (t <= stamps_.front()) return s_.front();
+    if (t >= stamps_.back()) return s_.back();
+    const auto k = static_cast<std::size_t>(std::lower_bound(stamps_.begin(), stamps_.end(), t) - stamps_.begin());
+    const double a = (t - stamps_[k - 1]) / (stamps_[k] - stamps_[k - 1]);
+    return (1.0 - a) * s_[k - 1] + a * s_[k];
+  }
+
+ private:
+  std::vector<double> stamps_;
+  std::vector<double> s_;
+};
+
+/// Per scan: position, covariance, degeneracy measure, distance along the tunnel and mode.
+void write_series(const RunFolder& run, const Trajectory* gt, const std::string& path) {
+  std::ofstream out = open_output(path);
+  out << "t,x,y,z,var_px,var_py,var_pz,sigma_p_max,dist,mode\n";
+  std::optional<ArcLength> along_gt;
+  if (gt != nullptr) along_gt.emplace(*gt);
+  double dist_est = 0.0;
+  for (std::size_t i = 0; i < run.scans.size(); ++i) {
+    const ScanRow& r = run.scans[i];
+    if (i > 0) {
+      const ScanRow& p = run.scans[i - 1];
+      dist_est += std::sqrt((r.x - p.x) * (r.x - p.x) + (r.y - p.y) * (r.y - p.y) + (r.z - p.z) * (r.z - p.z));
+    }
+    out << r.t << ',' << r.x << ',' << r.y << ',' << r.z << ',' << r.var_px << ',' << r.var_py << ',' << r.var_pz
+        << ',' << r.sigma_p_max << ',' << (along_gt ? along_gt->at(r.t) : dist_est) << ',' << r.mode << '\n';
+  }
+}
+
+void write_positions(const Trajectory& traj, const std::string& path) {
+  std::ofstream out = open_output(path);
+  out << "t,x,y,z\n";
+  for (std::size_t i = 0; i < traj.size(); ++i) {
+    const auto& p = traj.poses[i].p_G_I;
+    out << traj.stamps[i] << ',' << p.x() << ',' << p.y() << ',' << p.z() << '\n';
+  }
+}
+
+void write_points(const std::vector<ControlPoint>& points, const std::string& path) {
+  std::ofstream out = open_output(path);
+  out << "t,x,y,z\n";
+  for (const ControlPoint& p : points) out << p.t << ',' << p.p_G.x() << ',' << p.p_G.y() << ',' << p.p_G.z() << '\n';
+}
+
+/// Copies each distinct source file once into data/, returning its name there ("" when unreadable).
+class DataFiles {
+ public:
+  explicit DataFiles(std::string dir) : dir_(std::move(dir)) {}
+
+  const Trajectory* gt(const std::string& path, std::string& name) {
+    name.clear();
+    if (path.empty()) return nullptr;
+    if (gts_.count(path) == 0) {
+      try {
+        gts_[path] = read_tum(path);
+        gt_names_[path] = "gt_" + std::to_string(gt_names_.size()) + ".csv";
+        write_positions(gts_[path], (fs::path(dir_) / gt_names_[path]).string());
+      } catch (const EvalError&) {
+        gts_.erase(path);
+        return nullptr;  // the table already lists why
+      }
+    }
+    name = gt_names_[path];
+    return &gts_[path];
+  }
+
+  std::string points(const std::string& path) {
+    if (path.empty()) return "";
+    if (point_names_.count(path) == 0) {
+      try {
+        const std::string name = "points_" + std::to_string(point_names_.size()) + ".csv";
+        write_points(read_control_points(path), (fs::path(dir_) / name).string());
+        point_names_[path] = name;
+      } catch (const EvalError&) {
+        return "";
+      }
+    }
+    return point_names_[path];
+  }
+
+ private:
+  std::string dir_;
+  std::map<std::string, Trajectory> gts_;
+  std::map<std::string, std::string> gt_names_;
+  std::map<std::string, std::string> point_names_;
+};
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string exe_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string() : exe.parent_path().string();
+}
+
+std::string report_markdown(const std::vector<RunMetrics>& metrics, const std::string& out_dir) {
+  std::ostringstream md;
+  md << "# liuw report\n\n"
+     << "Errors in metres at the control points (TotalErr = sum |p_gt - p_es|, AvgErr = TotalErr / N, the paper's "
+        "Table II) and against the ground truth (ATE = translation RMSE after time association with max. 0.01 s, "
+        "no alignment; final error = error of the last associated pose). Times per scan from run_info.json.\n\n"
+     << format_metrics_table(metrics) << "\nRuns:\n";
+  for (const RunMetrics& m : metrics) {
+    md << "- " << m.label << ": ground truth `" << (m.gt_path.empty() ? "none" : m.gt_path) << "`, control points `"
+       << (m.points_path.empty() ? "none" : m.points_path) << "`\n";
+  }
+  bool header = false;
+  for (const auto& [file, caption] : kFigures) {
+    if (!fs::exists(fs::path(out_dir) / file)) continue;
+    if (!header) md << "\n## Figures\n";
+    header = true;
+    md << "\n" << caption << "\n\n![" << caption << "](" << file << ")\n";
+  }
+  return md.str();
+}
+
+}  // namespace
+
+std::string default_report_dir(const std::vector<std::string>& run_dirs) {
+  if (run_dirs.empty()) throw EvalError("no run folder given");
+  fs::path first = fs::absolute(run_dirs.front()).lexically_normal();
+  if (!first.has_filename()) first = first.parent_path();  // trailing '/'
+  return (first.parent_path() / "report").string();
+}
+
+std::string find_report_script(const std::string& source_dir) {
+  std::vector<fs::path> candidates;
+  if (const char* env = std::getenv("LIUW_REPORT_SCRIPT")) candidates.emplace_back(env);
+  if (!source_dir.empty()) candidates.push_back(fs::path(source_dir) / "scripts" / "report.py");
+  const std::string exe = exe_dir();
+  if (!exe.empty()) candidates.push_back(fs::path(exe) / ".." / "share" / "liuw" / "scripts" / "report.py");
+  std::string tried;
+  for (const fs::path& c : candidates) {
+    if (fs::is_regular_file(c)) return c.lexically_normal().string();
+    tried += " " + c.string();
+  }
+  throw EvalError("cannot find scripts/report.py (tried:" + tried + "); set LIUW_REPORT_SCRIPT");
+}
+
+void write_plot_data(const std::vector<RunFolder>& runs, const std::vector<RunMetrics>& metrics,
+                     const std::string& data_dir) {
+  fs::create_directories(data_dir);
+  DataFiles files(data_dir);
+  std::ofstream index = open_output((fs::path(data_dir) / "index.json").string());
+  index << "{\"runs\": [";
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    std::string gt_name;
+    const Trajectory* gt = files.gt(metrics[k].gt_path, gt_name);
+    const std::string series = "run_" + std::to_string(k) + ".csv";
+    write_series(runs[k], gt, (fs::path(data_dir) / series).string());
+    index << (k ? ", " : "") << "{\"label\": " << json_string(runs[k].info.label)
+          << ", \"series\": " << json_string(series) << ", \"gt\": " << json_string(gt_name)
+          << ", \"points\": " << json_string(files.points(metrics[k].points_path))
+          << ", \"threshold_p\": " << json_number(runs[k].info.threshold_p) << "}";
+  }
+  index << "]}\n";
+}
+
+void run_plot_script(const ReportOptions& options, const std::string& data_dir, const std::string& out_dir) {
+  const std::string command = shell_quote(options.python) + " " + shell_quote(options.script) + " --data " +
+                              shell_quote(data_dir) + " --out " + shell_quote(out_dir) + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) throw EvalError("cannot start " + options.python);
+  std::string output;
+  std::array<char, 512> buf{};
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr) output += buf.data();
+  const int status = pclose(pipe);
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == 0) return;
+  std::string hint;
+  if (code == 127) hint = " (interpreter not found: install Debian's python3)";
+  if (output.find("matplotlib") != std::string::npos) hint = " (install Debian's python3-matplotlib)";
+  throw EvalError("figure script " + options.script + " failed with exit code " + std::to_string(code) + hint +
+                  ":\n" + output);
+}
+
+int run_report(const ReportOptions& options, std::ostream& out, std::ostream& err) {
+  try {
+    const std::string out_dir = options.out_dir.empty() ? default_report_dir(options.run_dirs) : options.out_dir;
+    std::vector<RunFolder> runs;
+    std::vector<RunMetrics> metrics;
+    for (const std::string& dir : options.run_dirs) {
+      runs.push_back(read_run_folder(dir));
+      metrics.push_back(compute_run_metrics(runs.back(), options.gt_path, options.points_path));
+    }
+    fs::create_directories(out_dir);
+    const std::string data_dir = (fs::path(out_dir) / "data").string();
+    write_plot_data(runs, metrics, data_dir);
+    std::string figure_error;
+    if (options.figures) {
+      try {
+        run_plot_script(options, data_dir, out_dir);
+      } catch (const EvalError& e) {
+        figure_error = e.what();
+      }
+    }
+    const std::string md_path = (fs::path(out_dir) / "report.md").string();
+    open_output(md_path) << report_markdown(metrics, out_dir);
+    out << format_metrics_table(metrics) << "\nwrote " << md_path << "\n";
+    if (!figure_error.empty()) {
+      err << "liuw report: error: " << figure_error << "\n(report.md was written without figures)\n";
+      return 1;
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    err << "liuw report: error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace liuw::eval

@@ -1,0 +1,20 @@
+// The fuzz harnesses, shared by the libFuzzer targets and by the gtest that replays tests/io/corpus/.
+// Each returns normally for accepted or cleanly rejected input and calls std::abort() when an invariant of the
+// output is broken; any other crash (ASan, UBSan, an escaping exception) is a bug too.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+namespace liuw::fuzz {
+
+/// Input bytes: [flags][height][width lo][width hi][point_step][row_step lo][row_step hi][stamp: 8 bytes]
+/// [field count] then per field [name index][offset][datatype][count], then the point data.
+/// flags: bit 0 big-endian, bit 1 uniform time if missing, bit 2 row_step = width * point_step + row_step lo.
+/// Checks: every point finite, 0 <= dt <= t_end - t_start, t_start and t_end finite.
+void run_pointcloud2(const uint8_t* data, size_t size);
+
+/// Input bytes: YAML text. Checks: an accepted config passes validate_config and survives to_yaml / parse.
+void run_config(const uint8_t* data, size_t size);
+
+}  // namespace liuw::fuzz

@@ -1,0 +1,216 @@
+#include "node.hpp"
+
+#include <geometry_msgs/PointStamped.h>
+#include <geometry_msgs/TwistStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/PointCloud2.h>
+#include <sensor_msgs/Range.h>
+
+#include <exception>
+#include <stdexcept>
+#include <type_traits>
+#include <utility>
+
+#include "liuw/io/ros_convert.hpp"
+
+namespace liuw::ros_node {
+namespace {
+
+void log_from_core(LogLevel level, const std::string& message) {
+  switch (level) {
+    case LogLevel::kDebug: ROS_DEBUG_NAMED("core", "%s", message.c_str()); break;
+    case LogLevel::kInfo: ROS_INFO_NAMED("core", "%s", message.c_str()); break;
+    case LogLevel::kWarn: ROS_WARN_NAMED("core", "%s", message.c_str()); break;
+    case LogLevel::kError: ROS_ERROR_NAMED("core", "%s", message.c_str()); break;
+  }
+}
+
+// Subscription on `topic` whose callback converts with `convert` and hands the result to `sink`.
+// A message that fails to convert is skipped with a throttled warning naming the topic.
+template <typename Msg, typename Convert, typename Sink>
+ros::Subscriber subscribe_converted(ros::NodeHandle& nh, const std::string& topic, uint32_t queue_size,
+                                    Convert convert, Sink sink) {
+  boost::function<void(const typename Msg::ConstPtr&)> callback = [topic, convert, sink](
+                                                                      const typename Msg::ConstPtr& msg) {
+    try {
+      sink(convert(*msg));
+    } catch (const std::exception& e) {
+      ROS_WARN_THROTTLE(5.0, "liuw: skipped a message on %s: %s", topic.c_str(), e.what());
+    }
+  };
+  return nh.subscribe<Msg>(topic, queue_size, callback, ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+}
+
+double now_s() { return ros::Time::now().toSec(); }
+
+}  // namespace
+
+NodeOptions read_options(const ros::NodeHandle& private_nh) {
+  NodeOptions options;
+  if (!private_nh.getParam("config", options.config_path) || options.config_path.empty()) {
+    throw std::invalid_argument("parameter ~config (path to the YAML config) is required");
+  }
+  private_nh.param("map_frame", options.frames.map, options.frames.map);
+  private_nh.param("body_frame", options.frames.body, options.frames.body);
+  private_nh.param("wheel_msg_type", options.wheel_msg_type, options.wheel_msg_type);
+  private_nh.param("max_queued_clouds", options.max_queued_clouds, options.max_queued_clouds);
+  private_nh.param("max_lag", options.max_lag, options.max_lag);
+  private_nh.param("map_period", options.map_period, options.map_period);
+  private_nh.param("path_period", options.path_period, options.path_period);
+  private_nh.param("path_max_poses", options.path_max_poses, options.path_max_poses);
+  private_nh.param("publish_tf", options.publish_tf, options.publish_tf);
+  private_nh.param("finish_on_shutdown", options.finish_on_shutdown, options.finish_on_shutdown);
+  if (options.wheel_msg_type != "nav_msgs/Odometry" && options.wheel_msg_type != "geometry_msgs/TwistStamped") {
+    throw std::invalid_argument("~wheel_msg_type must be nav_msgs/Odometry or geometry_msgs/TwistStamped, not '" +
+                                options.wheel_msg_type + "'");
+  }
+  if (options.max_queued_clouds < 1) throw std::invalid_argument("~max_queued_clouds must be >= 1");
+  if (options.max_lag <= 0.0) throw std::invalid_argument("~max_lag must be > 0");
+  if (options.map_period < 0.0) throw std::invalid_argument("~map_period must be >= 0");
+  if (options.path_period < 0.0) throw std::invalid_argument("~path_period must be >= 0");
+  if (options.path_max_poses < 0) throw std::invalid_argument("~path_max_poses must be >= 0");
+  if (options.frames.map.empty() || options.frames.body.empty()) {
+    throw std::invalid_argument("~map_frame and ~body_frame must not be empty");
+  }
+  return options;
+}
+
+Node::Node(ros::NodeHandle& nh, const Config& config, const NodeOptions& options)
+    : config_(config),
+      options_(options),
+      pipeline_(config),
+      queue_(static_cast<size_t>(options.max_queued_clouds)) {
+  pipeline_.set_logger(log_from_core);
+  pipeline_.on_epoch = [this](const EpochResult& result) { publish(result); };
+
+  ros::NodeHandle out(nh, "liuw");
+  pub_odometry_ = out.advertise<nav_msgs::Odometry>("odometry", 100);
+  pub_path_ = out.advertise<nav_msgs::Path>("path", 1);
+  pub_cloud_ = out.advertise<sensor_msgs::PointCloud2>("cloud_registered", 10);
+  pub_map_ = out.advertise<sensor_msgs::PointCloud2>("map", 1, /*latch=*/true);
+  pub_status_ = out.advertise<diagnostic_msgs::DiagnosticArray>("status", 100);
+  pub_mode_ = out.advertise<visualization_msgs::Marker>("mode_marker", 10);
+  if (options_.publish_tf) tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
+  path_.header.frame_id = options_.frames.map;
+
+  worker_ = std::thread([this] { run_worker(); });
+  subscribe(nh);
+}
+
+Node::~Node() { stop(); }
+
+void Node::subscribe(ros::NodeHandle& nh) {
+  const TopicsConfig& topics = config_.topics;
+  auto sink = [this](auto measurement) { enqueue(Measurement(std::move(measurement))); };
+  // Large queues: the callbacks only convert, so nothing should wait at the transport (IMU is never dropped).
+  if (!topics.imu.empty()) {
+    subscribers_.push_back(subscribe_converted<sensor_msgs::Imu>(
+        nh, topics.imu, 2000, [](const sensor_msgs::Imu& m) { return io::to_imu(m); }, sink));
+  }
+  if (!topics.lidar.empty()) {
+    const LidarConfig lidar = config_.lidar;
+    subscribers_.push_back(subscribe_converted<sensor_msgs::PointCloud2>(
+        nh, topics.lidar, 100, [lidar](const sensor_msgs::PointCloud2& m) { return io::to_scan(m, lidar); }, sink));
+  }
+  if (!topics.wheel.empty()) {
+    if (options_.wheel_msg_type == "geometry_msgs/TwistStamped") {
+      subscribers_.push_back(subscribe_converted<geometry_msgs::TwistStamped>(
+          nh, topics.wheel, 1000, [](const geometry_msgs::TwistStamped& m) { return io::to_wheel(m); }, sink));
+    } else {
+      subscribers_.push_back(subscribe_converted<nav_msgs::Odometry>(
+          nh, topics.wheel, 1000, [](const nav_msgs::Odometry& m) { return io::to_wheel(m); }, sink));
+    }
+  }
+  if (!topics.uwb_range.empty()) {
+    subscribers_.push_back(subscribe_converted<sensor_msgs::Range>(
+        nh, topics.uwb_range, 1000, [](const sensor_msgs::Range& m) { return io::to_uwb_range(m); }, sink));
+  }
+  if (!topics.uwb_position.empty()) {
+    subscribers_.push_back(subscribe_converted<geometry_msgs::PointStamped>(
+        nh, topics.uwb_position, 1000, [](const geometry_msgs::PointStamped& m) { return io::to_uwb_position(m); },
+        sink));
+  }
+  for (const ros::Subscriber& sub : subscribers_) ROS_INFO("liuw: subscribed to %s", sub.getTopic().c_str());
+}
+
+void Node::enqueue(Measurement measurement) {
+  const PushResult pushed = queue_.push(QueueItem{std::move(measurement), now_s()});
+  if (pushed.dropped_cloud) {
+    ROS_WARN_THROTTLE(2.0, "liuw: processing fell behind, dropped the oldest waiting cloud (%zu dropped so far)",
+                      queue_.clouds_dropped());
+  }
+}
+
+void Node::stop() {
+  if (stopped_.exchange(true)) return;
+  for (ros::Subscriber& sub : subscribers_) sub.shutdown();
+  queue_.close();
+  if (worker_.joinable()) worker_.join();
+  ROS_INFO("liuw: stopped after %zu epochs (%zu clouds dropped by the node)", epochs_, queue_.clouds_dropped());
+}
+
+void Node::run_worker() {
+  auto feed = [this](auto&& m) {
+    using T = std::decay_t<decltype(m)>;
+    if constexpr (std::is_same_v<T, ImuSample>) pipeline_.feed_imu(m);
+    if constexpr (std::is_same_v<T, LidarScan>) pipeline_.feed_scan(std::move(m));
+    if constexpr (std::is_same_v<T, WheelSample>) pipeline_.feed_wheel(m);
+    if constexpr (std::is_same_v<T, UwbRange>) pipeline_.feed_uwb_range(m);
+    if constexpr (std::is_same_v<T, UwbPosition>) pipeline_.feed_uwb_position(m);
+  };
+  while (std::optional<QueueItem> item = queue_.pop()) {
+    // Lag = how long the input waited in the queue, in ROS time (sim time under use_sim_time). A zero
+    // reception time means no /clock had arrived yet.
+    if (item->t_received > 0.0) {
+      lag_ = now_s() - item->t_received;
+      if (lag_ > options_.max_lag) {
+        ROS_WARN_THROTTLE(5.0, "liuw: processing lags %.2f s behind %s time (%zu inputs, %zu clouds waiting)", lag_,
+                          ros::Time::isSimTime() ? "sim" : "real", queue_.size(), queue_.clouds_waiting());
+      }
+    }
+    try {
+      std::visit(feed, std::move(item->measurement));
+    } catch (const std::exception& e) {
+      ROS_ERROR_THROTTLE(5.0, "liuw: pipeline error: %s", e.what());
+    }
+  }
+  if (options_.finish_on_shutdown) {
+    try {
+      pipeline_.finish();
+    } catch (const std::exception& e) {
+      ROS_ERROR("liuw: pipeline error in finish(): %s", e.what());
+    }
+  }
+}
+
+void Node::publish(const EpochResult& result) {
+  ++epochs_;
+  pub_odometry_.publish(to_odometry(result, options_.frames));
+  if (tf_) tf_->sendTransform(to_transform(result, options_.frames));
+
+  path_.poses.push_back(to_pose_stamped(result, options_.frames));
+  if (options_.path_max_poses > 0 && path_.poses.size() > static_cast<size_t>(options_.path_max_poses)) {
+    path_.poses.erase(path_.poses.begin());
+  }
+  if (result.t - last_path_t_ >= options_.path_period && pub_path_.getNumSubscribers() > 0) {
+    path_.header.stamp = ros::Time(result.t);
+    pub_path_.publish(path_);
+    last_path_t_ = result.t;
+  }
+  if (result.has_lidar && pub_cloud_.getNumSubscribers() > 0) {
+    pub_cloud_.publish(to_cloud(pipeline_.last_scan_G(), result.t, options_.frames.map));
+  }
+  if (result.t - last_map_t_ >= options_.map_period && pub_map_.getNumSubscribers() > 0) {
+    pub_map_.publish(to_cloud(pipeline_.local_map_points(), result.t, options_.frames.map));
+    last_map_t_ = result.t;
+  }
+  NodeStats stats;
+  stats.queue_size = queue_.size();
+  stats.clouds_dropped = queue_.clouds_dropped();
+  stats.lag = lag_;
+  pub_status_.publish(to_status(result, stats));
+  pub_mode_.publish(to_mode_marker(result, options_.frames));
+}
+
+}  // namespace liuw::ros_node

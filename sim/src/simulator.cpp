@@ -1,0 +1,226 @@
+#include "liuw/sim/simulator.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "liuw/io/bag_writer.hpp"
+#include "liuw/io/config_yaml.hpp"
+#include "liuw/sim/imu_model.hpp"
+#include "liuw/sim/lidar_model.hpp"
+#include "liuw/sim/trajectory.hpp"
+#include "liuw/sim/uwb_model.hpp"
+#include "liuw/sim/wheel_model.hpp"
+#include "liuw/sim/world.hpp"
+
+namespace liuw::sim {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::ofstream open_out(const fs::path& p) {
+  std::ofstream f(p);
+  if (!f) throw std::runtime_error("sim: cannot write " + p.string());
+  f << std::fixed;
+  return f;
+}
+
+void write_groundtruth(const Scenario& sc, const Trajectory& traj, double duration, const fs::path& path) {
+  std::ofstream f = open_out(path);
+  const auto n = static_cast<size_t>(std::ceil(duration * sc.imu.rate - 1e-9));
+  for (size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / sc.imu.rate;
+    const TrueState s = traj.state(t);
+    const Eigen::Quaterniond q(s.R_G_I);
+    f << std::setprecision(6) << sc.t0 + t << std::setprecision(6) << ' ' << s.p_G_I.x() << ' ' << s.p_G_I.y()
+      << ' ' << s.p_G_I.z() << std::setprecision(9) << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' '
+      << q.w() << '\n';
+  }
+  if (!f) throw std::runtime_error("sim: writing " + path.string() + " failed");
+}
+
+/// 15 total-station points evenly spaced along the distance driven within the data (IMU positions).
+void write_control_points(const Scenario& sc, const Trajectory& traj, double travel, const fs::path& path) {
+  std::ofstream f = open_out(path);
+  f << "t,x,y,z\n";
+  for (int i = 0; i < 15; ++i) {
+    const double t = traj.time_at_distance(travel * i / 14.0);
+    const TrueState s = traj.state(t);
+    f << std::setprecision(6) << sc.t0 + t << ',' << s.p_G_I.x() << ',' << s.p_G_I.y() << ',' << s.p_G_I.z()
+      << '\n';
+  }
+  if (!f) throw std::runtime_error("sim: writing " + path.string() + " failed");
+}
+
+/// The non-LiDAR messages merged in time order.
+struct SmallStreams {
+  std::vector<ImuSample> imu;
+  std::vector<WheelSample> wheel;
+  UwbData uwb;
+  size_t i = 0, w = 0, r = 0, p = 0;
+
+  /// Writes every message with time <= t (all of them for t = +inf).
+  void write_until(double t, io::BagWriter& bag) {
+    const double inf = std::numeric_limits<double>::infinity();
+    while (true) {
+      const double ti = i < imu.size() ? imu[i].t : inf, tw = w < wheel.size() ? wheel[w].t : inf;
+      const double tr = r < uwb.ranges.size() ? uwb.ranges[r].t : inf;
+      const double tp = p < uwb.positions.size() ? uwb.positions[p].t : inf;
+      const double tm = std::min({ti, tw, tr, tp});
+      if (tm == inf || tm > t) return;
+      if (ti == tm) bag.write_imu(imu[i++]);
+      else if (tw == tm) bag.write_odom(wheel[w++]);
+      else if (tr == tm) bag.write_uwb_range(uwb.ranges[r++]);
+      else bag.write_uwb_position(uwb.positions[p++]);
+    }
+  }
+};
+
+bool blacked_out(const Scenario& sc, double t_begin, double t_end) {
+  for (const TimeWindow& w : sc.faults.lidar_blackout) {
+    if (t_end > w.t_begin && t_begin < w.t_end) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Config make_config(const Scenario& sc) {
+  Config c;
+  if (sc.lidar.layout == "velodyne") c.topics.lidar = "/velodyne_points";
+  c.lidar.time_policy = "require";
+  auto ext = [](const Extrinsic& e) {
+    ExtrinsicConfig x;
+    x.p_I_X = e.p_I_X, x.q_I_X = e.q_I_X, x.estimate = false;
+    return x;
+  };
+  c.T_I_L = ext(sc.lidar.extrinsic);
+  c.T_I_U = ext(sc.uwb.extrinsic);
+  c.T_I_W = ext(sc.wheel.extrinsic);
+  const Trajectory traj(sc);
+  const TrueState s0 = traj.state(0.0);
+  c.init.has_pose = true;
+  c.init.p_G_I = s0.p_G_I;
+  c.init.yaw_deg = std::atan2(s0.R_G_I(1, 0), s0.R_G_I(0, 0)) * 180.0 / M_PI;
+  c.uwb.enabled = sc.uwb.enabled && !sc.uwb.anchors.empty();
+  c.uwb.anchors = sc.uwb.anchors;
+  c.uwb.range_std = std::max(0.01, sc.uwb.range_std);
+  c.uwb.sphere_center = sc.uwb.sphere_center;
+  c.uwb.sphere_radius = sc.uwb.sphere_radius;
+  c.wheel.noise_std = Eigen::Vector3d(std::max(0.02, 2.0 * sc.wheel.speed_noise), 0.02, 0.02);
+  return c;
+}
+
+SimResult simulate(const Scenario& sc, const SimOptions& opt) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const Trajectory traj(sc);
+  const World world(sc.tunnel, sc.seed);
+  const LidarModel lidar(sc, world, traj);
+  SimResult res;
+  res.data_duration = sc.duration > 0.0 ? std::min(sc.duration, traj.duration()) : traj.duration();
+  const double T = res.data_duration;
+  res.travel = traj.state(T).u;
+
+  const fs::path dir(opt.out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("sim: cannot create output folder " + dir.string() + ": " + ec.message());
+
+  SmallStreams small;
+  small.imu = simulate_imu(sc, traj, T);
+  small.wheel = simulate_wheel(sc, traj, T);
+  small.uwb = simulate_uwb(sc, traj, T);
+  res.imu = small.imu.size(), res.wheel = small.wheel.size();
+  res.uwb_ranges = small.uwb.ranges.size(), res.uwb_positions = small.uwb.positions.size();
+  write_groundtruth(sc, traj, T, dir / "groundtruth.tum");
+  write_control_points(sc, traj, res.travel, dir / "control_points.csv");
+  if (opt.write_config) io::save_config(make_config(sc), (dir / "config.yaml").string());
+
+  io::BagTopics topics;
+  if (sc.lidar.layout == "velodyne") topics.lidar = "/velodyne_points", topics.lidar_frame = "velodyne";
+  io::RangeLimits limits;
+  limits.max_range = static_cast<float>(sc.uwb.sphere_radius + 10.0);
+  res.bag_path = (dir / "data.bag").string();
+  io::BagWriter bag(res.bag_path, topics,
+                    sc.lidar.layout == "velodyne" ? io::CloudLayout::kVelodyne : io::CloudLayout::kRobosense, limits);
+
+  // LiDAR sweeps: workers generate ahead (bounded), this thread writes them in order between the small messages.
+  const size_t n_scans = lidar.num_scans(T);
+  const size_t ahead = 16;
+  std::mutex mu;
+  std::condition_variable cv;
+  std::map<size_t, std::pair<LidarScan, ScanStats>> ready;
+  std::atomic<size_t> next{0};
+  size_t written = 0;
+  bool abort = false;
+  auto worker = [&]() {
+    while (true) {
+      const size_t k = next++;
+      if (k >= n_scans) return;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        cv.wait(lock, [&]() { return abort || k < written + ahead; });
+        if (abort) return;
+      }
+      std::pair<LidarScan, ScanStats> item;
+      const double tb = lidar.scan_start(k);
+      if (!blacked_out(sc, tb, tb + 1.0 / sc.lidar.rate)) item.first = lidar.scan(k, &item.second);
+      else item.first.t_start = -1.0;  // marker: no sweep
+      std::lock_guard<std::mutex> lock(mu);
+      ready.emplace(k, std::move(item));
+      cv.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 0; i < std::max(1, opt.threads); ++i) pool.emplace_back(worker);
+  std::ofstream stats = open_out(dir / "scan_stats.csv");
+  stats << "t,distance,rays,points,plain,bend,end_wall,structure\n";
+  try {
+    for (size_t k = 0; k < n_scans; ++k) {
+      std::pair<LidarScan, ScanStats> item;
+      {
+        std::unique_lock<std::mutex> lock(mu);
+        cv.wait(lock, [&]() { return ready.count(k) > 0; });
+        item = std::move(ready[k]);
+        ready.erase(k);
+        written = k + 1;
+        cv.notify_all();
+      }
+      if (item.first.t_start < 0.0) continue;
+      small.write_until(item.first.t_start, bag);
+      bag.write_scan(item.first);
+      ++res.scans;
+      res.points += item.first.points.size();
+      const ScanStats& st = item.second;
+      stats << std::setprecision(3) << item.first.t_start - sc.t0 << ',' << traj.state(lidar.scan_start(k)).u << ','
+            << st.rays << ',' << st.points << ',' << st.kind[0] << ',' << st.kind[1] << ',' << st.kind[2] << ','
+            << st.kind[3] << '\n';
+      if (opt.on_progress && k % 50 == 0) opt.on_progress(static_cast<double>(k) / static_cast<double>(n_scans));
+    }
+  } catch (...) {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      abort = true;
+      written = n_scans;
+    }
+    cv.notify_all();
+    for (auto& t : pool) t.join();
+    throw;
+  }
+  for (auto& t : pool) t.join();
+  small.write_until(std::numeric_limits<double>::infinity(), bag);
+  bag.close();
+  res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return res;
+}
+
+}  // namespace liuw::sim

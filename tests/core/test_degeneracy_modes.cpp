@@ -1,0 +1,94 @@
+// Degeneracy detection (eq. 15-17) on covariances with a known degenerate direction, and the mode switch
+// (eq. 18-19) with its hysteresis.
+#include <gtest/gtest.h>
+
+#include "liuw/core/degeneracy.hpp"
+#include "liuw/core/mode_switch.hpp"
+#include "liuw/core/so3.hpp"
+
+using namespace liuw;
+
+namespace {
+
+StateMat cov_with_position_variance(const Eigen::Vector3d& dir, double var_along, double var_other) {
+  StateMat P = StateMat::Identity() * 1e-6;
+  const Eigen::Vector3d d = dir.normalized();
+  P.block<3, 3>(idx::kPos, idx::kPos) =
+      var_other * Eigen::Matrix3d::Identity() + (var_along - var_other) * d * d.transpose();
+  return P;
+}
+
+}  // namespace
+
+TEST(Degeneracy, FindsDirectionAndMagnitude) {
+  DegeneracyConfig cfg;  // BtB, sqrt, or, D_p = 0.05
+  const Eigen::Vector3d dir(1.0, 0.2, 0.0);
+  const DegeneracyResult d = detect_degeneracy(cov_with_position_variance(dir, 0.2, 1e-4), cfg);
+  // M = B^T B: eigenvalues are variances squared, and "sqrt" brings them back to 0.2 m^2.
+  EXPECT_NEAR(d.sigma_p_max(), 0.2, 1e-9);
+  EXPECT_NEAR(std::abs(d.V_p.col(0).dot(dir.normalized())), 1.0, 1e-9);
+  EXPECT_TRUE(d.degenerate_p);
+  EXPECT_FALSE(d.degenerate_r);
+  EXPECT_TRUE(d.degenerate);
+  EXPECT_GE(d.sigma_p(0), d.sigma_p(1));
+  EXPECT_GE(d.sigma_p(1), d.sigma_p(2));
+}
+
+TEST(Degeneracy, NormalisationAndCombineOptions) {
+  const StateMat P = cov_with_position_variance(Eigen::Vector3d::UnitX(), 0.1, 0.01);
+  DegeneracyConfig cfg;
+  cfg.normalization = "none";
+  EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.01, 1e-12);  // 0.1^2
+  cfg.normalization = "trace";
+  EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.01 / (0.01 + 2e-4), 1e-9);
+  cfg.matrix = "B";
+  cfg.normalization = "none";
+  EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.1, 1e-12);
+  cfg = DegeneracyConfig{};
+  cfg.combine = "and";  // translation degenerate, rotation not: "and" says not degenerate
+  EXPECT_FALSE(detect_degeneracy(P, cfg).degenerate);
+  cfg.combine = "or";
+  EXPECT_TRUE(detect_degeneracy(P, cfg).degenerate);
+  const DegeneracyResult small = detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitX(), 1e-3, 1e-4), cfg);
+  EXPECT_FALSE(small.degenerate);
+}
+
+TEST(ModeSwitch, LiuLioLiwWithHysteresis) {
+  UwbConfig uwb;
+  uwb.sphere_center = Eigen::Vector3d(13.963, 0.0, 2.249);
+  uwb.sphere_radius = 21.0;
+  WheelConfig wheel;
+  DegeneracyConfig deg;
+  ModeConfig modes;  // margin 0.5, exit ratio 0.5, min_scans 3
+  ModeSwitch ms(uwb, wheel, deg, modes);
+  DegeneracyResult ok;
+  ok.sigma_p = Eigen::Vector3d(1e-4, 1e-4, 1e-4);
+  ok.sigma_r = Eigen::Vector3d(1e-5, 1e-5, 1e-5);
+  DegeneracyResult bad = ok;
+  bad.sigma_p(0) = 0.08;
+  bad.degenerate_p = bad.degenerate = true;
+  EXPECT_EQ(ms.update({11.49, 0, 0.97}, ok), Mode::kLIU);
+  // Leaving the sphere: LIO only after min_scans consecutive scans outside.
+  const Eigen::Vector3d out(13.963 + 21.5, 0, 2.249);
+  EXPECT_EQ(ms.update(out, ok), Mode::kLIU);
+  EXPECT_EQ(ms.update(out, ok), Mode::kLIU);
+  EXPECT_EQ(ms.update(out, ok), Mode::kLIO);
+  // Degenerate outside: LIW after 3 scans; a single non-degenerate scan does not switch back.
+  ms.update(out, bad);
+  ms.update(out, bad);
+  EXPECT_EQ(ms.update(out, bad), Mode::kLIW);
+  DegeneracyResult mid = ok;
+  mid.sigma_p(0) = 0.04;  // below D_p but above exit_ratio * D_p: stay in LIW
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(ms.update(out, mid), Mode::kLIW);
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(ms.update(out, ok), Mode::kLIW);
+  EXPECT_EQ(ms.update(out, ok), Mode::kLIO);
+  // Just inside r_max but not past the margin: still outside.
+  const Eigen::Vector3d edge(13.963 + 20.8, 0, 2.249);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(ms.update(edge, ok), Mode::kLIO);
+  // Without the wheel there is no LIW.
+  WheelConfig no_wheel;
+  no_wheel.enabled = false;
+  ModeSwitch ms2(uwb, no_wheel, deg, modes);
+  ms2.update(out, bad);
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(ms2.update(out, bad), Mode::kLIO);
+}

@@ -1,0 +1,85 @@
+// Scan-level registration: a scan of a known synthetic scene, offset by a known pose, is registered back to
+// within 1 cm and 0.1 degree by the LiDAR model and the iterated update, from several starting perturbations.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "liuw/core/ieskf.hpp"
+#include "liuw/core/lidar_model.hpp"
+#include "liuw/core/so3.hpp"
+#include "liuw/core/voxel_map.hpp"
+
+using namespace liuw;
+
+namespace {
+
+/// A room with a pillar and a cabinet: enough planes to constrain all six degrees of freedom.
+std::vector<Eigen::Vector3f> scene(double step) {
+  std::vector<Eigen::Vector3f> pts;
+  auto rect = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    const int na = static_cast<int>(a.norm() / step), nb = static_cast<int>(b.norm() / step);
+    for (int i = 0; i <= na; ++i)
+      for (int j = 0; j <= nb; ++j) pts.push_back((o + a * (double(i) / na) + b * (double(j) / nb)).cast<float>());
+  };
+  rect({-5, -3, 0}, {15, 0, 0}, {0, 6, 0});   // floor
+  rect({-5, -3, 3}, {15, 0, 0}, {0, 6, 0});   // roof
+  rect({-5, -3, 0}, {15, 0, 0}, {0, 0, 3});   // right wall
+  rect({-5, 3, 0}, {15, 0, 0}, {0, 0, 3});    // left wall
+  rect({10, -3, 0}, {0, 6, 0}, {0, 0, 3});    // end wall
+  rect({-5, -3, 0}, {0, 6, 0}, {0, 0, 3});    // back wall
+  rect({4, 1, 0}, {0.6, 0, 0}, {0, 0, 3});    // pillar faces
+  rect({4, 1.6, 0}, {0.6, 0, 0}, {0, 0, 3});
+  rect({4, 1, 0}, {0, 0.6, 0}, {0, 0, 3});
+  rect({4.6, 1, 0}, {0, 0.6, 0}, {0, 0, 3});
+  rect({1, -3, 1.2}, {1.5, 0, 0}, {0, 0.8, 0});  // cabinet top
+  rect({1, -2.2, 0}, {1.5, 0, 0}, {0, 0, 1.2});  // cabinet front
+  return pts;
+}
+
+}  // namespace
+
+TEST(Registration, ScanRegistersBackFromSeveralPerturbations) {
+  MapConfig mcfg;
+  mcfg.min_point_distance = 0.05;
+  mcfg.max_points_per_voxel = 200;
+  VoxelMap map(mcfg);
+  map.insert(scene(0.1));
+  // The true pose of the scan and the scan (in L) from a sparser, shifted sampling of the same scene.
+  State truth;
+  truth.R_G_I = so3::Exp(Eigen::Vector3d(0.02, -0.01, 0.3));
+  truth.p_G_I = Eigen::Vector3d(1.5, 0.3, 1.0);
+  truth.R_I_L = so3::Exp(Eigen::Vector3d(0.0, 0.02, 0.0));
+  truth.p_I_L = Eigen::Vector3d(0.1, 0.0, 0.3);
+  const Eigen::Matrix3d R_G_L = truth.R_G_I * truth.R_I_L;
+  const Eigen::Vector3d p_G_L = truth.R_G_I * truth.p_I_L + truth.p_G_I;
+  std::vector<Eigen::Vector3f> scan_L;
+  std::mt19937 rng(9);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  int idx_pt = 0;
+  for (const auto& p : scene(0.23)) {
+    if (idx_pt++ % 2) continue;
+    const Eigen::Vector3d pn = p.cast<double>() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    scan_L.push_back((R_G_L.transpose() * (pn - p_G_L)).cast<float>());
+  }
+  LidarConfig lcfg;
+  lcfg.max_residual = 1.0;
+  const std::vector<Eigen::Vector3d> dtheta = {{0.0, 0.0, 0.05}, {0.02, -0.02, -0.08}, {-0.01, 0.01, 0.03}};
+  const std::vector<Eigen::Vector3d> dp = {{0.2, -0.1, 0.05}, {-0.25, 0.2, -0.1}, {0.3, 0.25, 0.1}};
+  for (size_t k = 0; k < dp.size(); ++k) {
+    State x = truth;
+    x.R_G_I = truth.R_G_I * so3::Exp(dtheta[k]);
+    x.p_G_I = truth.p_G_I + dp[k];
+    StateMat P = StateMat::Identity() * 1e-8;
+    P.topLeftCorner<6, 6>() = Eigen::Matrix<double, 6, 6>::Identity() * 1.0;
+    LidarModel model(lcfg, map, false, 1);
+    model.set_points(&scan_L);
+    IekfOptions opt;
+    opt.max_iterations = 30;
+    opt.convergence_eps = 1e-6;
+    const UpdateResult res = iterated_update(x, P, {&model}, opt);
+    ASSERT_TRUE(res.ok);
+    EXPECT_GT(model.matched(), 500);
+    EXPECT_LT((x.p_G_I - truth.p_G_I).norm(), 0.01) << "perturbation " << k;
+    EXPECT_LT(so3::Log(truth.R_G_I.transpose() * x.R_G_I).norm() * 180.0 / M_PI, 0.1) << "perturbation " << k;
+  }
+}

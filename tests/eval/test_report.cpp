@@ -1,0 +1,148 @@
+// `liuw report` end-to-end on two hand-made run folders: report.md with the right numbers, plot data, PNGs.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "liuw/eval/report.hpp"
+#include "temp_dir.hpp"
+
+namespace liuw::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using test::TempDir;
+
+const char* kScansHeader =
+    "t,mode,x,y,z,qx,qy,qz,qw,var_rx,var_ry,var_rz,var_px,var_py,var_pz,sigma_p_max,sigma_r_max,degen_x,degen_y,"
+    "degen_z,degenerate,points_in,points_used,matched,iterations,converged,uwb_ranges_used,uwb_ranges_rejected,"
+    "uwb_positions_used,uwb_positions_rejected,wheel_used,wheel_scale,ms_preprocess,ms_update,ms_map,ms_total,"
+    "event\n";
+
+/// A run moving at 1 m/s along x, 10 Hz for 4 s, offset from the ground truth by (0, dy, 0).
+void write_run(const TempDir& dir, const std::string& name, const std::string& label, double dy) {
+  std::ostringstream tum, scans;
+  for (int i = 0; i <= 40; ++i) {
+    const double t = 0.1 * i;
+    const char* mode = t < 1.0 ? "INIT" : (t < 2.0 ? "LIU" : (t < 3.0 ? "LIO" : "LIW"));
+    tum << t << ' ' << t << ' ' << dy << " 0 0 0 0 1\n";
+    scans << t << ',' << mode << ',' << t << ',' << dy << ",0,0,0,0,1,1e-4,1e-4,1e-4," << 1e-3 * (i + 1)
+          << ",1e-3," << 1e-4 * (i + 1) << ",0.01,0.001,1,0,0,0,1000,900,800,3,1,4,0,1,0,1,1,1,2,3,6,\n";
+  }
+  dir.write(name + "/trajectory.tum", tum.str());
+  dir.write(name + "/scans.csv", std::string(kScansHeader) + scans.str());
+  dir.write(name + "/run_info.json",
+            "{\"label\": \"" + label + "\", \"bag\": \"data.bag\", \"config\": \"c.yaml\", \"groundtruth\": \"" +
+                dir.path("sim/groundtruth.tum") + "\", \"control_points\": \"" + dir.path("sim/control_points.csv") +
+                "\", \"threshold_p\": 0.05, \"threshold_r\": 0.05, \"scans\": 41, \"median_ms\": 12.5, "
+                "\"p99_ms\": 30.25, \"realtime_factor\": 4.0}");
+}
+
+void write_ground_truth(const TempDir& dir) {
+  std::ostringstream gt;
+  for (int i = 0; i <= 800; ++i) gt << 0.005 * i << ' ' << 0.005 * i << " 0 0 0 0 0 1\n";  // 200 Hz
+  dir.write("sim/groundtruth.tum", gt.str());
+  dir.write("sim/control_points.csv", "t,x,y,z\n0.5,0.5,0,0\n1.25,1.25,0,0\n3.5,3.5,0,0\n");
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool have_matplotlib() { return std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0; }
+
+ReportOptions two_runs(const TempDir& dir) {
+  write_ground_truth(dir);
+  write_run(dir, "out/full", "full", 0.5);
+  write_run(dir, "out/wo_wheel", "w/o wheel", 2.0);
+  ReportOptions o;
+  o.run_dirs = {dir.path("out/full"), dir.path("out/wo_wheel")};
+  o.script = std::string(LIUW_SOURCE_DIR) + "/scripts/report.py";
+  return o;
+}
+
+TEST(Report, TableWithClosedFormNumbersAndDataFiles) {
+  TempDir dir;
+  ReportOptions o = two_runs(dir);
+  o.figures = false;
+  std::ostringstream out, err;
+  ASSERT_EQ(run_report(o, out, err), 0) << err.str();
+  const std::string report_dir = dir.path("out/report");  // default: next to the first run folder
+  const std::string md = read_all(report_dir + "/report.md");
+  // 3 control points, each 0.5 m (full) or 2 m (w/o wheel) off: TotalErr 1.5 / 6, AvgErr 0.5 / 2.
+  EXPECT_NE(md.find("| full | 1.500 | 0.500 | 0.500 | 0.500 | 12.50 | 30.25 | 41 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| w/o wheel | 6.000 | 2.000 | 2.000 | 2.000 | 12.50 | 30.25 | 41 |"), std::string::npos) << md;
+  for (const char* f : {"index.json", "run_0.csv", "run_1.csv", "gt_0.csv", "points_0.csv"}) {
+    EXPECT_TRUE(fs::exists(report_dir + "/data/" + f)) << f;
+  }
+  EXPECT_FALSE(fs::exists(report_dir + "/data/gt_1.csv"));  // the shared ground truth is written once
+  const std::string index = read_all(report_dir + "/data/index.json");
+  EXPECT_NE(index.find("\"label\": \"w/o wheel\""), std::string::npos) << index;
+  // Distance along the tunnel comes from the ground truth's path: 1 m/s, so dist = t.
+  const std::string series = read_all(report_dir + "/data/run_0.csv");
+  EXPECT_NE(series.find("\n2,2,0.5,0,"), std::string::npos) << series.substr(0, 400);
+}
+
+TEST(Report, FiguresArePngFiles) {
+  if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
+  TempDir dir;
+  ReportOptions o = two_runs(dir);
+  o.out_dir = dir.path("custom_report");
+  std::ostringstream out, err;
+  ASSERT_EQ(run_report(o, out, err), 0) << err.str();
+  for (const char* f : {"fig_xz_time.png", "fig_covariance.png", "fig_top_view.png", "fig_modes.png"}) {
+    const std::string path = o.out_dir + "/" + f;
+    ASSERT_TRUE(fs::exists(path)) << f;
+    EXPECT_EQ(read_all(path).substr(1, 3), "PNG") << f;
+    EXPECT_NE(read_all(o.out_dir + "/report.md").find(std::string("](") + f + ")"), std::string::npos) << f;
+  }
+}
+
+TEST(Report, OverridesAndProblemsAreVisible) {
+  TempDir dir;
+  ReportOptions o = two_runs(dir);
+  o.figures = false;
+  o.points_path = dir.write("late.csv", "t,x,y,z\n1.0,1,0,0\n9.0,9,0,0\n");
+  std::ostringstream out, err;
+  ASSERT_EQ(run_report(o, out, err), 0) << err.str();
+  const std::string md = read_all(dir.path("out/report/report.md"));
+  EXPECT_NE(md.find("| full | – | – | 0.500 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("late.csv:3: control point 2"), std::string::npos) << md;
+}
+
+TEST(Report, ErrorsGiveExitCode1) {
+  TempDir dir;
+  ReportOptions o = two_runs(dir);
+  std::ostringstream out, err;
+  o.run_dirs.push_back(dir.path("out/missing"));
+  EXPECT_EQ(run_report(o, out, err), 1);
+  EXPECT_NE(err.str().find("missing"), std::string::npos) << err.str();
+
+  o.run_dirs.pop_back();
+  o.python = dir.path("no-such-python");
+  err.str("");
+  EXPECT_EQ(run_report(o, out, err), 1);
+  EXPECT_NE(err.str().find("figure script"), std::string::npos) << err.str();
+  EXPECT_TRUE(fs::exists(dir.path("out/report/report.md")));  // the table is still written
+
+  fs::remove(dir.path("out/full/scans.csv"));
+  err.str("");
+  EXPECT_EQ(run_report(o, out, err), 1);
+  EXPECT_NE(err.str().find("scans.csv"), std::string::npos) << err.str();
+}
+
+TEST(Report, FindsTheScriptInTheSourceTree) {
+  EXPECT_EQ(find_report_script(LIUW_SOURCE_DIR), fs::path(std::string(LIUW_SOURCE_DIR) + "/scripts/report.py")
+                                                     .lexically_normal()
+                                                     .string());
+  EXPECT_EQ(default_report_dir({"/a/b/run1/"}), "/a/b/report");
+  EXPECT_EQ(default_report_dir({"/a/b/run1"}), "/a/b/report");
+}
+
+}  // namespace
+}  // namespace liuw::eval

@@ -1,0 +1,131 @@
+// run_eval end-to-end on small files: table and JSON output, exit codes, and bad-input messages.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+#include "liuw/eval/json_text.hpp"
+#include "liuw/eval/run_eval.hpp"
+#include "temp_dir.hpp"
+
+namespace liuw::eval {
+namespace {
+
+using test::TempDir;
+
+/// gt along x at 1 m/s, 100 Hz for 2 s; est = gt + (0, 0.3, 0.4) at 10 Hz with 3 ms time offset.
+struct Files {
+  TempDir dir;
+  std::string gt, est, points;
+  Files() {
+    std::ostringstream g, e;
+    for (int i = 0; i <= 200; ++i) g << i * 0.01 << ' ' << i * 0.01 << " 0 0 0 0 0 1\n";
+    for (int i = 0; i <= 20; ++i) e << i * 0.1 + 0.003 << ' ' << i * 0.1 + 0.003 << " 0.3 0.4 0 0 0 1\n";
+    gt = dir.write("gt.tum", g.str());
+    est = dir.write("est.tum", e.str());
+    // At t = 1.0 the estimate is at x = 1.0 (interpolated): errors 0.5 and |(0.6, 0.3, 0.4) - 0| ...
+    points = dir.write("cp.csv", "t,x,y,z\n1.0,1.0,0,0\n1.5,1.5,0.3,1.6\n");
+  }
+};
+
+TEST(RunEval, JsonObjectWithClosedFormValues) {
+  Files f;
+  EvalOptions o;
+  o.est_path = f.est;
+  o.gt_path = f.gt;
+  o.points_path = f.points;
+  o.json = true;
+  std::ostringstream out, err;
+  ASSERT_EQ(run_eval(o, out, err), 0) << err.str();
+  const std::string json = out.str();
+  // The estimate's x equals its own stamp, the gt's nearest stamp differs by 3 ms in x: e = |(0.003,0.3,0.4)|.
+  const double ape = std::sqrt(0.003 * 0.003 + 0.25);
+  EXPECT_EQ(json.rfind("{\"ape\": {\"rmse\": ", 0), 0u) << json;
+  EXPECT_NE(json.find("\"rpe\": {\"rmse\": "), std::string::npos) << json;
+  for (const char* key : {"\"mean\"", "\"median\"", "\"std\"", "\"min\"", "\"max\"", "\"avg_err\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  }
+  EXPECT_NE(json.find("\"total_err\": "), std::string::npos);
+  EXPECT_NE(json.find("\"n_points\": 2}"), std::string::npos) << json;
+  const EvalResult r = evaluate(o);
+  EXPECT_EQ(r.n_associated, 21u);
+  EXPECT_NEAR(r.ape.rmse, ape, 1e-12);
+  EXPECT_NEAR(r.ape.std, 0.0, 1e-9);
+  EXPECT_NEAR(r.rpe.max, 0.0, 1e-12);  // a constant offset
+  ASSERT_TRUE(r.points.has_value());
+  EXPECT_NEAR(r.points->errors[0], 0.5, 1e-12);  // (0, 0.3, 0.4)
+  EXPECT_NEAR(r.points->errors[1], 1.2, 1e-12);  // (0, 0, -1.2)
+  EXPECT_NEAR(r.points->total_err, 1.7, 1e-12);
+  EXPECT_NEAR(r.points->avg_err, 0.85, 1e-12);
+}
+
+TEST(RunEval, TableAndAlignment) {
+  Files f;
+  EvalOptions o;
+  o.est_path = f.est;
+  o.gt_path = f.gt;
+  std::ostringstream out, err;
+  ASSERT_EQ(run_eval(o, out, err), 0) << err.str();
+  EXPECT_NE(out.str().find("APE"), std::string::npos);
+  EXPECT_NE(out.str().find("RPE"), std::string::npos);
+  EXPECT_NE(out.str().find("21 pairs"), std::string::npos) << out.str();
+  // The trajectory is a straight line: the rotation about it is free, so alignment is refused (as in evo).
+  o.align = AlignMode::kSe3;
+  out.str("");
+  EXPECT_EQ(run_eval(o, out, err), 1);
+  EXPECT_NE(err.str().find("degenerate"), std::string::npos) << err.str();
+}
+
+TEST(RunEval, BadInputGivesAMessageAndExitCode1) {
+  Files f;
+  EvalOptions o;
+  o.est_path = f.dir.path("nothing.tum");
+  o.gt_path = f.gt;
+  std::ostringstream out, err;
+  EXPECT_EQ(run_eval(o, out, err), 1);
+  EXPECT_NE(err.str().find("nothing.tum"), std::string::npos) << err.str();
+  EXPECT_TRUE(out.str().empty());
+
+  o.est_path = f.est;
+  o.t_max_diff = 0.001;  // 3 ms offsets: no association
+  err.str("");
+  EXPECT_EQ(run_eval(o, out, err), 1);
+  EXPECT_NE(err.str().find("no pose of the estimate associates"), std::string::npos) << err.str();
+
+  o.t_max_diff = 0.01;
+  o.points_path = f.dir.write("late.csv", "t,x,y,z\n1.0,0,0,0\n9.0,0,0,0\n");
+  err.str("");
+  EXPECT_EQ(run_eval(o, out, err), 1);
+  EXPECT_NE(err.str().find("late.csv:3: control point 2"), std::string::npos) << err.str();
+
+  o.points_path.clear();
+  o.format = TrajectoryFormat::kKitti;
+  err.str("");
+  EXPECT_EQ(run_eval(o, out, err), 1);
+  EXPECT_NE(err.str().find("expected 12"), std::string::npos) << err.str();
+}
+
+TEST(RunEval, KittiPairsByIndexAndNeedsEqualSizes) {
+  TempDir dir;
+  std::ostringstream g, e, e_short;
+  for (int i = 0; i < 5; ++i) {
+    g << "1 0 0 " << i << " 0 1 0 0 0 0 1 0\n";
+    e << "1 0 0 " << 1.5 * i << " 0 1 0 0 0 0 1 0\n";
+    if (i < 4) e_short << "1 0 0 " << i << " 0 1 0 0 0 0 1 0\n";
+  }
+  EvalOptions o;
+  o.format = TrajectoryFormat::kKitti;
+  o.gt_path = dir.write("gt.txt", g.str());
+  o.est_path = dir.write("est.txt", e.str());
+  const EvalResult r = evaluate(o);
+  EXPECT_NEAR(r.ape.max, 2.0, 1e-12);   // |1.5*4 - 4|
+  EXPECT_NEAR(r.rpe.min, 0.5, 1e-12);   // 1.5 m steps against 1 m
+  EXPECT_NEAR(r.ape.median, 1.0, 1e-12);  // errors 0, 0.5, 1, 1.5, 2
+  o.est_path = dir.write("short.txt", e_short.str());
+  std::ostringstream out, err;
+  EXPECT_EQ(run_eval(o, out, err), 1);
+  EXPECT_NE(err.str().find("paired by index"), std::string::npos) << err.str();
+}
+
+}  // namespace
+}  // namespace liuw::eval

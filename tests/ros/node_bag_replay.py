@@ -1,0 +1,343 @@
+#!/usr/bin/python3
+"""Integration test of liuw_node against `liuw run` on the same simulated bag.
+
+1. `liuw sim SCENARIO --out TMP/sim` writes TMP/sim/data.bag and TMP/sim/config.yaml;
+   `liuw run` on them writes TMP/run/trajectory.tum (t x y z qx qy qz qw per scan).
+2. A ROS master on a free loopback port (`rosmaster --core -p PORT`), /use_sim_time true, the node
+   (`liuw_node _config:=CONFIG`), `rosbag record /liuw/odometry /liuw/status`, then `rosbag play --clock`.
+3. When no odometry has arrived for a few seconds, SIGINT the node (it drains its queue and runs
+   Pipeline::finish(), like `liuw run` at the end of the bag), then stop the recorder and the master.
+4. The recorded odometry must have the same epochs as trajectory.tum and positions within --tolerance.
+
+Everything runs in a temporary folder that is removed at the end (--keep keeps it); every process is started in
+its own process group and the whole group is stopped on exit, on error and on SIGTERM/SIGINT.
+Run with /usr/bin/python3 (Debian's rosbag / rospy).
+"""
+
+import argparse
+import ctypes
+import math
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+PR_SET_PDEATHSIG = 1
+
+
+def log(message):
+    print("[ros_node_test] " + message, flush=True)
+
+
+def free_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _child_setup():
+    """In the child: own process group, and SIGTERM when the test process dies (even by SIGKILL)."""
+    os.setsid()
+    signal.signal(signal.SIGINT, signal.SIG_DFL)  # stop() relies on SIGINT even if our parent ignored it
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    except OSError:
+        pass
+
+
+class Processes:
+    """Processes started by the test; stop_all() interrupts each process group, then kills what is left."""
+
+    def __init__(self, env, log_dir):
+        self.env = env
+        self.log_dir = log_dir
+        self.procs = []  # (name, Popen, log file)
+
+    def start(self, name, cmd):
+        log_path = os.path.join(self.log_dir, name + ".log")
+        out = open(log_path, "w")
+        log("start %s: %s" % (name, " ".join(cmd)))
+        proc = subprocess.Popen(cmd, env=self.env, stdout=out, stderr=subprocess.STDOUT,
+                                preexec_fn=_child_setup)
+        self.procs.append((name, proc, out))
+        return proc
+
+    def stop(self, proc, timeout=15.0):
+        """SIGINT to the process group, SIGKILL after timeout; returns the exit code."""
+        if proc.poll() is None:
+            self._signal_group(proc, signal.SIGINT)
+            try:
+                proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                log("pid %d ignored SIGINT for %.0f s: killing its group" % (proc.pid, timeout))
+        self._signal_group(proc, signal.SIGKILL)  # leftovers of the group, if any
+        return proc.wait()
+
+    @staticmethod
+    def _signal_group(proc, sig):
+        try:
+            os.killpg(proc.pid, sig)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+    def stop_all(self):
+        for name, proc, out in reversed(self.procs):
+            self.stop(proc, timeout=10.0)
+            out.close()
+        self.procs = []
+
+    def tail(self, name, lines=30):
+        path = os.path.join(self.log_dir, name + ".log")
+        if not os.path.exists(path):
+            return ""
+        with open(path, errors="replace") as f:
+            return "".join(f.readlines()[-lines:])
+
+
+def run_checked(cmd, env, timeout):
+    log("run: " + " ".join(cmd))
+    result = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=timeout,
+                            universal_newlines=True)
+    if result.returncode != 0:
+        raise RuntimeError("%s failed (exit %d):\n%s" % (cmd[0:2], result.returncode, result.stdout[-4000:]))
+    return result.stdout
+
+
+def wait_for(what, predicate, timeout, period=0.2):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(period)
+    raise RuntimeError("timed out after %.0f s waiting for %s" % (timeout, what))
+
+
+def read_tum(path):
+    rows = []
+    with open(path) as f:
+        for line in f:
+            line = line.strip()
+            if not line or line.startswith("#"):
+                continue
+            values = [float(v) for v in line.split()]
+            if len(values) != 8:
+                raise RuntimeError("%s: expected 8 columns, got %r" % (path, line))
+            rows.append(values)
+    return rows
+
+
+def config_topics(config_path):
+    """The sensor topics the node subscribes to (the config's topics section, core defaults otherwise)."""
+    import yaml
+    topics = {"imu": "/imu/data", "lidar": "/rslidar_points", "wheel": "/odom", "uwb_range": "/uwb/range",
+              "uwb_position": "/uwb/position"}
+    with open(config_path) as f:
+        config = yaml.safe_load(f) or {}
+    topics.update(config.get("topics") or {})
+    return {k: v for k, v in topics.items() if v}
+
+
+def compare(tum_rows, odometry, tolerance):
+    """Returns a list of failure messages (empty: the trajectories match)."""
+    failures = []
+    t_run = [r[0] for r in tum_rows]
+    t_node = [o[0] for o in odometry]
+    if len(t_run) != len(t_node):
+        only_run = sorted(set(round(t, 4) for t in t_run) - set(round(t, 4) for t in t_node))
+        only_node = sorted(set(round(t, 4) for t in t_node) - set(round(t, 4) for t in t_run))
+        failures.append("epoch count differs: liuw run %d, node %d; only in run: %s; only in node: %s"
+                        % (len(t_run), len(t_node), only_run[:10], only_node[:10]))
+        return failures
+    max_dp = 0.0
+    for i, (row, odo) in enumerate(zip(tum_rows, odometry)):
+        if abs(row[0] - odo[0]) > 1e-4:
+            failures.append("epoch %d: time %.6f (run) vs %.6f (node)" % (i, row[0], odo[0]))
+            break
+        dp = math.sqrt(sum((row[k + 1] - odo[k + 1]) ** 2 for k in range(3)))
+        max_dp = max(max_dp, dp)
+        if dp > tolerance:
+            failures.append("epoch %d (t %.6f): position differs by %.4f m (run %s, node %s)"
+                            % (i, row[0], dp, row[1:4], odo[1:4]))
+    log("%d epochs compared, max position difference %.6f m (tolerance %.3f m)" % (len(t_run), max_dp, tolerance))
+    return failures[:10]
+
+
+class OdometryMonitor:
+    """rospy subscriber counting /liuw/odometry messages (the recorder's bag cannot be read while it runs)."""
+
+    def __init__(self):
+        import rospy  # Debian ships no python nav_msgs: count raw messages (rospy.AnyMsg)
+        self.count = 0
+        self.last_wall = time.monotonic()
+        self.lock = threading.Lock()
+        rospy.init_node("liuw_test_monitor", anonymous=True, disable_signals=True)
+        self.sub = rospy.Subscriber("/liuw/odometry", rospy.AnyMsg, self._on_odometry, queue_size=1000)
+
+    def _on_odometry(self, _msg):
+        with self.lock:
+            self.count += 1
+            self.last_wall = time.monotonic()
+
+    def snapshot(self):
+        with self.lock:
+            return self.count, self.last_wall
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--liuw", required=True, help="the liuw executable")
+    parser.add_argument("--node", required=True, help="the liuw_node executable")
+    parser.add_argument("--scenario", required=True, help="simulator scenario (short)")
+    parser.add_argument("--rate", type=float, default=1.0, help="rosbag play rate")
+    parser.add_argument("--tolerance", type=float, default=0.01, help="max position difference [m]")
+    parser.add_argument("--idle", type=float, default=4.0, help="seconds without odometry that mean 'done'")
+    parser.add_argument("--timeout", type=float, default=400.0, help="overall deadline [s]")
+    parser.add_argument("--keep", action="store_true", help="keep the temporary folder")
+    args = parser.parse_args()
+    t_deadline = time.monotonic() + args.timeout
+
+    def remaining():
+        left = t_deadline - time.monotonic()
+        if left <= 0:
+            raise RuntimeError("overall deadline of %.0f s exceeded" % args.timeout)
+        return left
+
+    tmp = tempfile.mkdtemp(prefix="liuw_ros_test_")
+    port = free_port()
+    env = dict(os.environ)
+    env["PATH"] = "/usr/bin:/bin:" + env.get("PATH", "")
+    env["ROS_MASTER_URI"] = "http://127.0.0.1:%d" % port
+    env["ROS_HOSTNAME"] = "127.0.0.1"
+    env.pop("ROS_IP", None)
+    env["ROS_HOME"] = os.path.join(tmp, "ros_home")
+    env["ROS_LOG_DIR"] = os.path.join(tmp, "ros_log")
+    env["PYTHONUNBUFFERED"] = "1"
+    os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME", "ROS_LOG_DIR")})
+    os.environ.pop("ROS_IP", None)
+    procs = Processes(env, tmp)
+
+    def on_signal(signum, _frame):
+        raise SystemExit("interrupted by signal %d" % signum)
+
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
+    ok = False
+    monitor = None
+    try:
+        # 1. The bag and the reference trajectory.
+        sim_dir, run_dir = os.path.join(tmp, "sim"), os.path.join(tmp, "run")
+        run_checked([args.liuw, "sim", args.scenario, "--out", sim_dir], env, remaining())
+        bag, config = os.path.join(sim_dir, "data.bag"), os.path.join(sim_dir, "config.yaml")
+        for path in (bag, config):
+            if not os.path.exists(path):
+                raise RuntimeError("liuw sim did not write " + path)
+        run_checked([args.liuw, "run", bag, "--config", config, "--out", run_dir], env, remaining())
+        tum = read_tum(os.path.join(run_dir, "trajectory.tum"))
+        log("liuw run: %d epochs in trajectory.tum" % len(tum))
+        if not tum:
+            raise RuntimeError("liuw run wrote an empty trajectory: nothing to compare")
+
+        # 2. Master, node, recorder, then the player.
+        import rosbag
+        import rosgraph
+        bag_topics = set(rosbag.Bag(bag).get_type_and_topic_info().topics)
+        wanted = sorted(t for t in config_topics(config).values() if t in bag_topics)
+        log("sensor topics in the bag and the config: %s" % wanted)
+
+        procs.start("master", ["rosmaster", "--core", "-p", str(port)])
+        master = rosgraph.Master("/liuw_ros_test", master_uri=env["ROS_MASTER_URI"])
+        wait_for("the ROS master on port %d" % port, master.is_online, min(20.0, remaining()))
+        master.setParam("/use_sim_time", True)
+
+        node = procs.start("node", [args.node, "__name:=liuw_node", "_config:=" + config,
+                                    "_max_queued_clouds:=1000"])
+        record_bag = os.path.join(tmp, "node_odometry.bag")
+        recorder = procs.start("record", ["rosbag", "record", "__name:=liuw_record", "-O", record_bag,
+                                          "/liuw/odometry", "/liuw/status"])
+        monitor = OdometryMonitor()
+
+        def graph_ready():
+            if node.poll() is not None:
+                raise RuntimeError("liuw_node exited early (%s):\n%s" % (node.returncode, procs.tail("node")))
+            if recorder.poll() is not None:
+                raise RuntimeError("rosbag record exited early:\n" + procs.tail("record"))
+            _pubs, subs, _srvs = master.getSystemState()
+            subs = dict((topic, set(nodes)) for topic, nodes in subs)
+            return (all("/liuw_node" in subs.get(t, ()) for t in wanted)
+                    and "/liuw_record" in subs.get("/liuw/odometry", ())
+                    and any("/liuw_test_monitor" in n for n in subs.get("/liuw/odometry", ())))
+        wait_for("the node and the recorder to subscribe", graph_ready, min(30.0, remaining()))
+
+        player = procs.start("play", ["rosbag", "play", "--clock", "--delay=2", "--rate=%g" % args.rate, bag])
+        wait_for("rosbag play to finish", lambda: player.poll() is not None, remaining(), period=0.5)
+        if player.returncode != 0:
+            raise RuntimeError("rosbag play failed (%d):\n%s" % (player.returncode, procs.tail("play")))
+
+        # 3. Wait until the node is idle, then let it drain and finish() on SIGINT.
+        def idle():
+            if node.poll() is not None:
+                raise RuntimeError("liuw_node died (%s):\n%s" % (node.returncode, procs.tail("node")))
+            return time.monotonic() - monitor.snapshot()[1] > args.idle
+        wait_for("the node to stop publishing", idle, remaining(), period=0.5)
+        log("node idle after %d odometry messages; stopping it" % monitor.snapshot()[0])
+        node_rc = procs.stop(node, timeout=min(30.0, remaining()))
+        if node_rc != 0:
+            raise RuntimeError("liuw_node exited with %d:\n%s" % (node_rc, procs.tail("node")))
+        time.sleep(1.0)
+        record_rc = procs.stop(recorder, timeout=min(20.0, remaining()))
+        log("node exit %d, recorder exit %d, monitor saw %d odometry messages"
+            % (node_rc, record_rc, monitor.snapshot()[0]))
+        wait_for("the recorded bag", lambda: os.path.exists(record_bag), min(10.0, remaining()))
+
+        # 4. Compare.
+        odometry, statuses = [], []
+        with rosbag.Bag(record_bag) as recorded:
+            for topic, msg, _t in recorded.read_messages(topics=["/liuw/odometry", "/liuw/status"]):
+                if topic == "/liuw/odometry":
+                    if msg.header.frame_id != "map" or msg.child_frame_id != "body":
+                        raise RuntimeError("odometry frames %r -> %r, expected map -> body"
+                                           % (msg.header.frame_id, msg.child_frame_id))
+                    p = msg.pose.pose.position
+                    odometry.append([msg.header.stamp.to_sec(), p.x, p.y, p.z])
+                else:
+                    statuses.append({kv.key: kv.value for kv in msg.status[0].values})
+        odometry.sort(key=lambda o: o[0])
+        log("recorded %d odometry and %d status messages" % (len(odometry), len(statuses)))
+        failures = compare(tum, odometry, args.tolerance)
+        if len(statuses) != len(odometry):
+            failures.append("%d status messages for %d odometry messages" % (len(statuses), len(odometry)))
+        for key in ("mode", "sigma_p_max", "sigma_r_max", "degenerate", "matched", "ms_total",
+                    "uwb_ranges_rejected", "uwb_positions_rejected", "clouds_dropped"):
+            if statuses and key not in statuses[-1]:
+                failures.append("status lacks the key %r" % key)
+        if statuses and statuses[-1].get("clouds_dropped") != "0":
+            failures.append("the node dropped %s clouds" % statuses[-1].get("clouds_dropped"))
+        if failures:
+            raise RuntimeError("node vs liuw run:\n  " + "\n  ".join(failures))
+        ok = True
+        log("PASS")
+    except (RuntimeError, subprocess.TimeoutExpired) as e:
+        log("FAIL: %s" % e)
+        for name in ("node", "play", "record"):
+            text = procs.tail(name, 15)
+            if text:
+                log("--- last lines of %s.log ---\n%s" % (name, text))
+    finally:
+        if monitor is not None:
+            import rospy
+            rospy.signal_shutdown("test done")
+        procs.stop_all()
+        if args.keep:
+            log("kept " + tmp)
+        else:
+            shutil.rmtree(tmp, ignore_errors=True)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
