@@ -22,10 +22,11 @@ endfunction()
 liuw_add_fuzzer(fuzz_pointcloud2 SOURCES fuzz_pointcloud2.cpp harness_pointcloud2.cpp ${LIUW_IO_SRC}/pointcloud2.cpp)
 liuw_add_fuzzer(fuzz_config SOURCES fuzz_config.cpp harness_config.cpp ${LIUW_IO_SRC}/config_yaml.cpp
                 ${LIUW_IO_SRC}/config_emit.cpp ${LIUW_IO_SRC}/config_validate.cpp LIBS yaml-cpp)
+liuw_add_fuzzer(fuzz_bag_salvage SOURCES fuzz_bag_salvage.cpp harness_bag_salvage.cpp ${LIUW_IO_SRC}/bag_salvage.cpp)
 
 # A short bounded run of each target on the kept corpus is part of the test suite.
 if(LIUW_BUILD_TESTS)
-  foreach(target pointcloud2 config)
+  foreach(target pointcloud2 config bag_salvage)
     set(corpus ${PROJECT_SOURCE_DIR}/tests/io/corpus/${target})
     set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus_${target})
     add_test(NAME fuzz_${target}_short

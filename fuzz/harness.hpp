@@ -17,4 +17,8 @@ void run_pointcloud2(const uint8_t* data, size_t size);
 /// Input bytes: YAML text. Checks: an accepted config passes validate_config and survives to_yaml / parse.
 void run_config(const uint8_t* data, size_t size);
 
+/// Input bytes: a ROS1 bag file without its "#ROSBAG V2.0\n" line (the harness adds it). Read by the salvage
+/// reader used for bags without an index. Checks: every delivered message lies inside its chunk and is counted.
+void run_bag_salvage(const uint8_t* data, size_t size);
+
 }  // namespace liuw::fuzz

@@ -30,8 +30,8 @@ class Bytes {
   size_t pos_ = 0;
 };
 
-const char* const kNames[] = {"x", "y", "z", "intensity", "ring", "line", "timestamp", "time", "t", "offset_time",
-                              "reflectivity", ""};
+const char* const kNames[] = {"x",         "y",    "z", "intensity",   "ring",         "line",
+                              "timestamp", "time", "t", "offset_time", "reflectivity", ""};
 
 void check(bool ok) {
   if (!ok) std::abort();

@@ -8,7 +8,7 @@ PKGS=(
   libeigen3-dev libyaml-cpp-dev libcli11-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   librosbag-storage-dev libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
-  libstd-msgs-dev libdiagnostic-msgs-dev libtf2-ros-dev libtf2-msgs-dev
+  libstd-msgs-dev libdiagnostic-msgs-dev libtf2-ros-dev libtf2-msgs-dev libvisualization-msgs-dev
   ros-core-dev librosbag-dev python3-rosbag python3-roslaunch python3-rosmaster catkin
   python3-numpy python3-matplotlib python3-yaml
   clang libclang-rt-14-dev

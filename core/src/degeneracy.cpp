@@ -16,7 +16,8 @@ void decompose(const Eigen::Matrix3d& Mxx, const std::string& normalization, Eig
   }
   if (normalization == "sqrt") {
     sigma = sigma.cwiseSqrt();
-  } else if (normalization == "trace") {
+  } else if (normalization == "trace") {  // dimensionless anisotropy in [1/3, 1], in variance units
+    sigma = sigma.cwiseSqrt();
     const double tr = sigma.sum();
     if (tr > 0.0) sigma /= tr;
   }

@@ -24,7 +24,7 @@ bool fit_plane(const Eigen::Vector3f* pts, int n, double threshold, Plane& plane
   plane.d = -plane.n.dot(c);
   for (int i = 0; i < n; ++i)
     if (std::abs(plane.n.dot(pts[i].cast<double>()) + plane.d) > threshold) return false;
-  // Reject lines (two small eigenvalues): the plane normal would be arbitrary.
+  // Reject collinear neighbours: the plane normal would be arbitrary.
   return es.eigenvalues()(1) > 1e-6;
 }
 
@@ -89,17 +89,23 @@ void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEq
   double cost = 0.0;
   int m = 0;
   Eigen::Matrix<double, 1, 12> H;
+  const bool project = degenerate_dir_.squaredNorm() > 0.5;
+  const Eigen::Matrix3d Pi = Eigen::Matrix3d::Identity() - degenerate_dir_ * degenerate_dir_.transpose();
   for (size_t i = 0; i < points_L_->size(); ++i) {
     if (!valid_[i]) continue;
     const double h = point_to_plane(x, (*points_L_)[i].cast<double>(), planes_[i], &H);
+    if (project) H.segment<3>(3) = H.segment<3>(3) * Pi;
     const double r = -h;  // z = 0
+    // Cauchy weight (iteratively reweighted): thin structure and mixed neighbourhoods do not bias the pose.
+    const double u = r / (3.0 * cfg_.noise_std);
+    const double wi = w / (1.0 + u * u);
     if (estimate_extrinsic_) {
-      A.selfadjointView<Eigen::Upper>().rankUpdate(H.transpose(), w);
+      A.selfadjointView<Eigen::Upper>().rankUpdate(H.transpose(), wi);
     } else {
-      A.topLeftCorner<6, 6>().selfadjointView<Eigen::Upper>().rankUpdate(H.leftCols<6>().transpose(), w);
+      A.topLeftCorner<6, 6>().selfadjointView<Eigen::Upper>().rankUpdate(H.leftCols<6>().transpose(), wi);
     }
-    b += H.transpose() * (w * r);
-    cost += w * r * r;
+    b += H.transpose() * (wi * r);
+    cost += wi * r * r;
     ++m;
   }
   matched_ = m;

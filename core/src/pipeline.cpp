@@ -264,6 +264,8 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
     }
     if (!first_scan) {
       lidar.set_points(&points_L);
+      const bool project = mode_now == Mode::kLIW && cfg.degeneracy.project_lidar;
+      lidar.set_degenerate_direction(project ? Eigen::Vector3d(deg.V_p.col(0)) : Eigen::Vector3d::Zero());
       models.push_back(&lidar);
     }
   } else {

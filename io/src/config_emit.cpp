@@ -150,6 +150,7 @@ std::string to_yaml(const Config& c) {
   w.key("combine", str(c.degeneracy.combine));
   w.key("threshold_p", c.degeneracy.threshold_p);
   w.key("threshold_r", c.degeneracy.threshold_r);
+  w.key("project_lidar", c.degeneracy.project_lidar);
   w.section("modes");
   w.key("sphere_margin", c.modes.sphere_margin);
   w.key("exit_ratio", c.modes.exit_ratio);

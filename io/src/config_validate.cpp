@@ -134,8 +134,8 @@ void check_uwb(const Checker& k, const UwbConfig& c) {
     k.finite(key + ".position", c.anchors[i].p_G);
   }
   if (c.enabled && c.measurement != "position" && c.anchors.empty()) {
-    k.fail("uwb.anchors", "uwb.enabled with measurement \"" + c.measurement +
-                              "\" needs anchors (or set uwb.enabled: false)");
+    k.fail("uwb.anchors",
+           "uwb.enabled with measurement \"" + c.measurement + "\" needs anchors (or set uwb.enabled: false)");
   }
   k.positive("uwb.range_std", c.range_std);
   k.finite("uwb.range_bias", c.range_bias);

@@ -278,6 +278,7 @@ void read_degeneracy(Section s, DegeneracyConfig& c) {
   s.text("combine", c.combine);
   s.number("threshold_p", c.threshold_p);
   s.number("threshold_r", c.threshold_r);
+  s.flag("project_lidar", c.project_lidar);
   s.finish();
 }
 

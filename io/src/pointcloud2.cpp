@@ -29,11 +29,20 @@ enum Datatype : uint8_t { kInt8 = 1, kUint8, kInt16, kUint16, kInt32, kUint32, k
 
 uint32_t datatype_size(uint8_t type) {
   switch (type) {
-    case kInt8: case kUint8: return 1;
-    case kInt16: case kUint16: return 2;
-    case kInt32: case kUint32: case kFloat32: return 4;
-    case kFloat64: return 8;
-    default: return 0;
+    case kInt8:
+    case kUint8:
+      return 1;
+    case kInt16:
+    case kUint16:
+      return 2;
+    case kInt32:
+    case kUint32:
+    case kFloat32:
+      return 4;
+    case kFloat64:
+      return 8;
+    default:
+      return 0;
   }
 }
 
@@ -56,14 +65,22 @@ T load(const uint8_t* p, bool swap) {
 
 double read_value(const uint8_t* p, uint8_t type, bool swap) {
   switch (type) {
-    case kInt8: return load<int8_t>(p, false);
-    case kUint8: return load<uint8_t>(p, false);
-    case kInt16: return load<int16_t>(p, swap);
-    case kUint16: return load<uint16_t>(p, swap);
-    case kInt32: return load<int32_t>(p, swap);
-    case kUint32: return load<uint32_t>(p, swap);
-    case kFloat32: return load<float>(p, swap);
-    default: return load<double>(p, swap);  // kFloat64: types were checked when the fields were resolved
+    case kInt8:
+      return load<int8_t>(p, false);
+    case kUint8:
+      return load<uint8_t>(p, false);
+    case kInt16:
+      return load<int16_t>(p, swap);
+    case kUint16:
+      return load<uint16_t>(p, swap);
+    case kInt32:
+      return load<int32_t>(p, swap);
+    case kUint32:
+      return load<uint32_t>(p, swap);
+    case kFloat32:
+      return load<float>(p, swap);
+    default:
+      return load<double>(p, swap);  // kFloat64: types were checked when the fields were resolved
   }
 }
 
@@ -140,13 +157,13 @@ Layout resolve_layout(const PointCloud2View& cloud, const DecodeOptions& options
 void check_sizes(const PointCloud2View& cloud) {
   const uint64_t row = uint64_t{cloud.width} * cloud.point_step;
   if (cloud.row_step < row) {
-    throw DecodeError("PointCloud2: row_step " + std::to_string(cloud.row_step) + " < width * point_step = " +
-                      std::to_string(row));
+    throw DecodeError("PointCloud2: row_step " + std::to_string(cloud.row_step) +
+                      " < width * point_step = " + std::to_string(row));
   }
   const uint64_t need = uint64_t{cloud.height} * cloud.row_step;
   if (cloud.data_size < need || (need > 0 && cloud.data == nullptr)) {
-    throw DecodeError("PointCloud2: data size " + std::to_string(cloud.data_size) + " < height * row_step = " +
-                      std::to_string(need));
+    throw DecodeError("PointCloud2: data size " + std::to_string(cloud.data_size) +
+                      " < height * row_step = " + std::to_string(need));
   }
 }
 
@@ -157,9 +174,7 @@ bool to_float(double v, float& out) {
   return true;
 }
 
-uint16_t to_ring(double v) {
-  return (v >= 0.0 && v <= 65535.0) ? static_cast<uint16_t>(v) : uint16_t{0};
-}
+uint16_t to_ring(double v) { return (v >= 0.0 && v <= 65535.0) ? static_cast<uint16_t>(v) : uint16_t{0}; }
 
 /// Reads x, y, z; false when a coordinate is not finite.
 bool read_xyz(const uint8_t* p, const Layout& l, Eigen::Vector3f& out) {
@@ -176,9 +191,12 @@ bool read_xyz(const uint8_t* p, const Layout& l, Eigen::Vector3f& out) {
 
 double time_scale(const Layout& l, double first_value) {
   switch (l.time_kind) {
-    case TimeKind::kRelativeNanoseconds: return 1e-9;
-    case TimeKind::kAbsoluteSeconds: return std::abs(first_value) > 1e14 ? 1e-9 : 1.0;
-    default: return 1.0;
+    case TimeKind::kRelativeNanoseconds:
+      return 1e-9;
+    case TimeKind::kAbsoluteSeconds:
+      return std::abs(first_value) > 1e14 ? 1e-9 : 1.0;
+    default:
+      return 1.0;
   }
 }
 
@@ -192,8 +210,8 @@ float uniform_dt(const Eigen::Vector3f& p, double azimuth0, double period) {
 /// Running state of one decode: the time reference and the range of dt seen so far.
 struct DecodeState {
   bool have_ref = false;
-  double t_ref = 0.0;   ///< absolute time that dt values are relative to while decoding
-  double scale = 1.0;   ///< time field value -> seconds
+  double t_ref = 0.0;  ///< absolute time that dt values are relative to while decoding
+  double scale = 1.0;  ///< time field value -> seconds
   double azimuth0 = 0.0;
   float min_dt = std::numeric_limits<float>::infinity();
   float max_dt = -std::numeric_limits<float>::infinity();
@@ -243,11 +261,17 @@ bool decode_point(const uint8_t* p, const PointCloud2View& cloud, const Layout& 
 
 LidarScan decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& options) {
   LidarScan scan;
+  decode_pointcloud2(cloud, options, scan);
+  return scan;
+}
+
+void decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& options, LidarScan& scan) {
+  scan.points.clear();
   scan.t_start = scan.t_end = cloud.stamp;
   if (!(std::abs(cloud.stamp) < kMaxTime)) {
     throw DecodeError("PointCloud2: header.stamp " + std::to_string(cloud.stamp) + " is not finite or out of range");
   }
-  if (uint64_t{cloud.width} * cloud.height == 0) return scan;  // an empty sweep is valid
+  if (uint64_t{cloud.width} * cloud.height == 0) return;  // an empty sweep is valid
   const Layout layout = resolve_layout(cloud, options);
   check_sizes(cloud);
   if (options.uniform_time_if_missing && !layout.time.present &&
@@ -255,23 +279,30 @@ LidarScan decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& 
     throw DecodeError("PointCloud2: uniform sweep time needs scan_period > 0");
   }
 
-  scan.points.resize(uint64_t{cloud.width} * cloud.height);
+  scan.points.reserve(uint64_t{cloud.width} * cloud.height);  // bounded by data_size (check_sizes)
   DecodeState state;
-  size_t n = 0;
-  for (uint32_t r = 0; r < cloud.height; ++r) {
-    const uint8_t* row = cloud.data + uint64_t{r} * cloud.row_step;
-    for (uint32_t c = 0; c < cloud.width; ++c) {
-      if (decode_point(row + uint64_t{c} * cloud.point_step, cloud, layout, options, state, scan.points[n])) ++n;
+  LidarPoint point;
+  try {
+    for (uint32_t r = 0; r < cloud.height; ++r) {
+      const uint8_t* row = cloud.data + uint64_t{r} * cloud.row_step;
+      for (uint32_t c = 0; c < cloud.width; ++c) {
+        if (decode_point(row + uint64_t{c} * cloud.point_step, cloud, layout, options, state, point)) {
+          scan.points.push_back(point);
+        }
+      }
     }
+  } catch (const DecodeError&) {
+    scan.points.clear();
+    throw;
   }
-  scan.points.resize(n);
-  if (n == 0) return scan;
+  if (scan.points.empty()) return;
 
   // Shift so that the earliest point has dt = 0 (absolute layouts), or keep header.stamp as t_start when no
   // relative offset is negative.
   const bool absolute = layout.time_kind == TimeKind::kAbsoluteSeconds;
   const float shift = absolute ? state.min_dt : std::min(state.min_dt, 0.0f);
   if (static_cast<double>(state.max_dt - shift) > kMaxSweep) {
+    scan.points.clear();
     throw DecodeError("PointCloud2 field '" + layout.time.name + "': point times spread over " +
                       std::to_string(state.max_dt - shift) + " s (more than " + std::to_string(kMaxSweep) +
                       " s): corrupt time field or wrong unit");
@@ -281,7 +312,6 @@ LidarScan decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& 
   }
   scan.t_start = state.t_ref + static_cast<double>(shift);
   scan.t_end = scan.t_start + static_cast<double>(state.max_dt - shift);
-  return scan;
 }
 
 }  // namespace liuw::io

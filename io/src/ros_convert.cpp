@@ -33,8 +33,8 @@ WheelSample wheel_from_twist(double t, const geometry_msgs::Twist& twist, const 
 int parse_anchor_id(const std::string& frame_id) {
   const std::string prefix = "anchor_";
   const std::string digits = frame_id.rfind(prefix, 0) == 0 ? frame_id.substr(prefix.size()) : frame_id;
-  const bool all_digits = !digits.empty() && digits.size() <= 9 &&
-                          digits.find_first_not_of("0123456789") == std::string::npos;
+  const bool all_digits =
+      !digits.empty() && digits.size() <= 9 && digits.find_first_not_of("0123456789") == std::string::npos;
   if (!all_digits) {
     throw DecodeError("sensor_msgs/Range header.frame_id '" + frame_id + "' is not \"anchor_<id>\" or \"<id>\"");
   }

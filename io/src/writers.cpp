@@ -34,8 +34,8 @@ TumWriter::TumWriter(const std::string& path) : path_(path), out_(open_for_writi
 void TumWriter::write(const TumPose& pose) {
   char line[256];
   const Eigen::Quaterniond& q = pose.q_G_I;
-  std::snprintf(line, sizeof line, "%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", pose.t, pose.p_G_I.x(),
-                pose.p_G_I.y(), pose.p_G_I.z(), q.x(), q.y(), q.z(), q.w());
+  std::snprintf(line, sizeof line, "%.9f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n", pose.t, pose.p_G_I.x(), pose.p_G_I.y(),
+                pose.p_G_I.z(), q.x(), q.y(), q.z(), q.w());
   out_ << line;
   out_.flush();
   check_written(out_, path_);
@@ -52,7 +52,8 @@ std::vector<TumPose> read_tum(const std::string& path) {
     double v[8];
     for (double& x : v) s >> x;
     std::string extra;
-    if (s.fail() || (s >> extra)) throw FileError(path + ":" + std::to_string(n) + ": expected 8 numbers t x y z qx qy qz qw");
+    if (s.fail() || (s >> extra))
+      throw FileError(path + ":" + std::to_string(n) + ": expected 8 numbers t x y z qx qy qz qw");
     TumPose p;
     p.t = v[0];
     p.p_G_I = {v[1], v[2], v[3]};
@@ -133,11 +134,16 @@ PcdHeader read_pcd_header(std::istream& in, const std::string& path) {
     auto numbers = [&](std::vector<size_t>& out) {
       for (const auto& w : words) out.push_back(std::strtoul(w.c_str(), nullptr, 10));
     };
-    if (key == "FIELDS") h.fields = words;
-    else if (key == "TYPE") h.types = words;
-    else if (key == "SIZE") numbers(h.sizes);
-    else if (key == "COUNT") numbers(h.counts);
-    else if (key == "POINTS" && words.size() == 1) h.points = std::strtoul(words[0].c_str(), nullptr, 10);
+    if (key == "FIELDS")
+      h.fields = words;
+    else if (key == "TYPE")
+      h.types = words;
+    else if (key == "SIZE")
+      numbers(h.sizes);
+    else if (key == "COUNT")
+      numbers(h.counts);
+    else if (key == "POINTS" && words.size() == 1)
+      h.points = std::strtoul(words[0].c_str(), nullptr, 10);
     else if (key == "DATA" && words.size() == 1) {
       h.data = words[0];
       return h;
@@ -163,7 +169,8 @@ std::vector<Eigen::Vector3f> read_pcd(const std::string& path) {
     if (h.types[i] != "F" || h.sizes[i] != 4) throw FileError(path + ": PCD x y z must be float32 (TYPE F SIZE 4)");
   }
   std::error_code ec;
-  if (h.points > std::filesystem::file_size(path, ec)) throw FileError(path + ": PCD data truncated (POINTS too large)");
+  if (h.points > std::filesystem::file_size(path, ec))
+    throw FileError(path + ": PCD data truncated (POINTS too large)");
   std::vector<Eigen::Vector3f> points(h.points);
   if (h.data == "binary") {
     std::vector<char> row(stride);

@@ -6,7 +6,7 @@
 namespace liuw::ros_node {
 namespace {
 
-bool is_cloud(const QueueItem& item) { return std::holds_alternative<LidarScan>(item.measurement); }
+bool is_cloud(const QueueItem& item) { return std::holds_alternative<PendingScan>(item.measurement); }
 
 }  // namespace
 

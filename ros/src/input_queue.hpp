@@ -2,11 +2,15 @@
 // Items leave in arrival order. IMU, wheel and UWB items are never dropped; clouds are bounded: pushing a cloud
 // when max_clouds are already waiting drops the oldest waiting cloud (the worker has fallen behind). ROS-free,
 // so that the tests can drive it.
+//
+// Clouds are queued undecoded (PendingScan): decoding ~30k points is the only costly conversion, and doing it
+// on the callback thread would let a backlog build up at the transport, where ROS drops IMU messages too.
 #pragma once
 
 #include <condition_variable>
 #include <cstddef>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <variant>
@@ -15,7 +19,13 @@
 
 namespace liuw::ros_node {
 
-using Measurement = std::variant<ImuSample, LidarScan, WheelSample, UwbRange, UwbPosition>;
+/// A received cloud, decoded by the worker when it pops it.
+struct PendingScan {
+  double stamp = 0.0;                  ///< header stamp [s]
+  std::function<LidarScan()> decode;   ///< the conversion (io::to_scan); throws on a malformed cloud
+};
+
+using Measurement = std::variant<ImuSample, PendingScan, WheelSample, UwbRange, UwbPosition>;
 
 /// One queued measurement and the ROS time (sim or wall) at which the callback received it.
 struct QueueItem {

@@ -103,15 +103,20 @@ Node::~Node() { stop(); }
 void Node::subscribe(ros::NodeHandle& nh) {
   const TopicsConfig& topics = config_.topics;
   auto sink = [this](auto measurement) { enqueue(Measurement(std::move(measurement))); };
-  // Large queues: the callbacks only convert, so nothing should wait at the transport (IMU is never dropped).
+  // Large queues, and callbacks that only convert small messages: nothing should wait at the transport, where
+  // ROS would drop the oldest messages (IMU included).
   if (!topics.imu.empty()) {
     subscribers_.push_back(subscribe_converted<sensor_msgs::Imu>(
         nh, topics.imu, 2000, [](const sensor_msgs::Imu& m) { return io::to_imu(m); }, sink));
   }
-  if (!topics.lidar.empty()) {
-    const LidarConfig lidar = config_.lidar;
-    subscribers_.push_back(subscribe_converted<sensor_msgs::PointCloud2>(
-        nh, topics.lidar, 100, [lidar](const sensor_msgs::PointCloud2& m) { return io::to_scan(m, lidar); }, sink));
+  if (!topics.lidar.empty()) {  // decoded later, by the worker (input_queue.hpp)
+    const LidarConfig* lidar = &config_.lidar;
+    boost::function<void(const sensor_msgs::PointCloud2::ConstPtr&)> on_cloud =
+        [this, lidar](const sensor_msgs::PointCloud2::ConstPtr& msg) {
+          enqueue(PendingScan{msg->header.stamp.toSec(), [msg, lidar] { return io::to_scan(*msg, *lidar); }});
+        };
+    subscribers_.push_back(nh.subscribe<sensor_msgs::PointCloud2>(topics.lidar, 100, on_cloud, ros::VoidConstPtr(),
+                                                                  ros::TransportHints().tcpNoDelay()));
   }
   if (!topics.wheel.empty()) {
     if (options_.wheel_msg_type == "geometry_msgs/TwistStamped") {
@@ -154,7 +159,16 @@ void Node::run_worker() {
   auto feed = [this](auto&& m) {
     using T = std::decay_t<decltype(m)>;
     if constexpr (std::is_same_v<T, ImuSample>) pipeline_.feed_imu(m);
-    if constexpr (std::is_same_v<T, LidarScan>) pipeline_.feed_scan(std::move(m));
+    if constexpr (std::is_same_v<T, PendingScan>) {
+      LidarScan scan;
+      try {
+        scan = m.decode();
+      } catch (const std::exception& e) {
+        ROS_WARN_THROTTLE(5.0, "liuw: skipped a cloud on %s: %s", config_.topics.lidar.c_str(), e.what());
+        return;
+      }
+      pipeline_.feed_scan(std::move(scan));
+    }
     if constexpr (std::is_same_v<T, WheelSample>) pipeline_.feed_wheel(m);
     if constexpr (std::is_same_v<T, UwbRange>) pipeline_.feed_uwb_range(m);
     if constexpr (std::is_same_v<T, UwbPosition>) pipeline_.feed_uwb_position(m);

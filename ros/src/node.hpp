@@ -1,6 +1,6 @@
 // liuw_node: subscribes to the config's sensor topics, converts each message into the core's plain struct
-// (io/ros_convert) and queues it; one worker thread feeds the Pipeline in arrival order and publishes each
-// epoch under /liuw/. No estimation logic lives here (STYLE.md, practice 1).
+// (io/ros_convert; clouds are decoded by the worker) and queues it; one worker thread feeds the Pipeline in
+// arrival order and publishes each epoch under /liuw/. No estimation logic lives here (STYLE.md, practice 1).
 #pragma once
 
 #include <nav_msgs/Path.h>

@@ -94,6 +94,7 @@ LidarScan LidarModel::scan(size_t k, ScanStats* stats) const {
       out.points.push_back(p);
       ++st.points;
       ++st.kind[static_cast<int>(hit.kind)];
+      st.info += hit.normal * hit.normal.transpose();
     }
   }
   out.t_end = out.t_start + static_cast<double>(max_dt);

@@ -1,5 +1,6 @@
 #include "liuw/sim/simulator.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -111,6 +112,7 @@ Config make_config(const Scenario& sc) {
   c.init.has_pose = true;
   c.init.p_G_I = s0.p_G_I;
   c.init.yaw_deg = std::atan2(s0.R_G_I(1, 0), s0.R_G_I(0, 0)) * 180.0 / M_PI;
+  if (std::abs(c.init.yaw_deg) < 1e-9) c.init.yaw_deg = 0.0;
   c.uwb.enabled = sc.uwb.enabled && !sc.uwb.anchors.empty();
   c.uwb.anchors = sc.uwb.anchors;
   c.uwb.range_std = std::max(0.01, sc.uwb.range_std);
@@ -129,6 +131,12 @@ SimResult simulate(const Scenario& sc, const SimOptions& opt) {
   res.data_duration = sc.duration > 0.0 ? std::min(sc.duration, traj.duration()) : traj.duration();
   const double T = res.data_duration;
   res.travel = traj.state(T).u;
+  for (double t = 0.0; t <= T + 0.5; t += 0.5) {  // the drive must stay inside the roadway
+    if (world.segment_of(traj.state(std::min(t, T)).p_G_I) < 0) {
+      throw ScenarioError("scenario " + sc.name + ": the drive leaves the tunnel at t = " + std::to_string(t) +
+                          " s (motion.travel longer than tunnel.segments?)");
+    }
+  }
 
   const fs::path dir(opt.out_dir);
   std::error_code ec;
@@ -183,7 +191,7 @@ SimResult simulate(const Scenario& sc, const SimOptions& opt) {
   std::vector<std::thread> pool;
   for (int i = 0; i < std::max(1, opt.threads); ++i) pool.emplace_back(worker);
   std::ofstream stats = open_out(dir / "scan_stats.csv");
-  stats << "t,distance,rays,points,plain,bend,end_wall,structure\n";
+  stats << "t,distance,rays,points,plain,bend,end_wall,structure,info_min,info_mid,info_max\n";
   try {
     for (size_t k = 0; k < n_scans; ++k) {
       std::pair<LidarScan, ScanStats> item;
@@ -203,7 +211,9 @@ SimResult simulate(const Scenario& sc, const SimOptions& opt) {
       const ScanStats& st = item.second;
       stats << std::setprecision(3) << item.first.t_start - sc.t0 << ',' << traj.state(lidar.scan_start(k)).u << ','
             << st.rays << ',' << st.points << ',' << st.kind[0] << ',' << st.kind[1] << ',' << st.kind[2] << ','
-            << st.kind[3] << '\n';
+            << st.kind[3];
+      const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(st.info).eigenvalues();
+      stats << std::setprecision(2) << ',' << std::max(0.0, ev(0)) << ',' << ev(1) << ',' << ev(2) << '\n';
       if (opt.on_progress && k % 50 == 0) opt.on_progress(static_cast<double>(k) / static_cast<double>(n_scans));
     }
   } catch (...) {

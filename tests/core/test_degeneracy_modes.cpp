@@ -20,8 +20,17 @@ StateMat cov_with_position_variance(const Eigen::Vector3d& dir, double var_along
 
 }  // namespace
 
+DegeneracyConfig paper_scale() {
+  DegeneracyConfig cfg;
+  cfg.normalization = "sqrt";
+  cfg.combine = "or";
+  cfg.threshold_p = 0.05;
+  cfg.threshold_r = 0.003;
+  return cfg;
+}
+
 TEST(Degeneracy, FindsDirectionAndMagnitude) {
-  DegeneracyConfig cfg;  // BtB, sqrt, or, D_p = 0.05
+  DegeneracyConfig cfg = paper_scale();  // BtB, sqrt, or, D_p = 0.05
   const Eigen::Vector3d dir(1.0, 0.2, 0.0);
   const DegeneracyResult d = detect_degeneracy(cov_with_position_variance(dir, 0.2, 1e-4), cfg);
   // M = B^T B: eigenvalues are variances squared, and "sqrt" brings them back to 0.2 m^2.
@@ -36,15 +45,18 @@ TEST(Degeneracy, FindsDirectionAndMagnitude) {
 
 TEST(Degeneracy, NormalisationAndCombineOptions) {
   const StateMat P = cov_with_position_variance(Eigen::Vector3d::UnitX(), 0.1, 0.01);
-  DegeneracyConfig cfg;
+  DegeneracyConfig cfg = paper_scale();
   cfg.normalization = "none";
   EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.01, 1e-12);  // 0.1^2
-  cfg.normalization = "trace";
-  EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.01 / (0.01 + 2e-4), 1e-9);
+  cfg.normalization = "trace";  // share of the largest standard-variance axis: 0.1 / (0.1 + 0.01 + 0.01)
+  EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.1 / 0.12, 1e-9);
+  // The default (trace, D_p = 0.7, translation): anisotropy matters, not the absolute size.
+  EXPECT_TRUE(detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitY(), 5e-5, 1e-6), DegeneracyConfig{}).degenerate);
+  EXPECT_FALSE(detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitY(), 2e-6, 1e-6), DegeneracyConfig{}).degenerate);
   cfg.matrix = "B";
   cfg.normalization = "none";
   EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.1, 1e-12);
-  cfg = DegeneracyConfig{};
+  cfg = paper_scale();
   cfg.combine = "and";  // translation degenerate, rotation not: "and" says not degenerate
   EXPECT_FALSE(detect_degeneracy(P, cfg).degenerate);
   cfg.combine = "or";
@@ -58,8 +70,9 @@ TEST(ModeSwitch, LiuLioLiwWithHysteresis) {
   uwb.sphere_center = Eigen::Vector3d(13.963, 0.0, 2.249);
   uwb.sphere_radius = 21.0;
   WheelConfig wheel;
-  DegeneracyConfig deg;
-  ModeConfig modes;  // margin 0.5, exit ratio 0.5, min_scans 3
+  DegeneracyConfig deg = paper_scale();
+  ModeConfig modes;  // margin 0.5, min_scans 3
+  modes.exit_ratio = 0.5;
   ModeSwitch ms(uwb, wheel, deg, modes);
   DegeneracyResult ok;
   ok.sigma_p = Eigen::Vector3d(1e-4, 1e-4, 1e-4);

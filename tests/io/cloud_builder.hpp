@@ -68,15 +68,32 @@ class CloudBuilder {
   }
   void put(uint8_t* p, uint8_t type, double v) const {
     switch (type) {
-      case INT8: store(p, static_cast<int8_t>(v)); break;
-      case UINT8: store(p, static_cast<uint8_t>(v)); break;
-      case INT16: store(p, static_cast<int16_t>(v)); break;
-      case UINT16: store(p, static_cast<uint16_t>(v)); break;
-      case INT32: store(p, static_cast<int32_t>(v)); break;
-      case UINT32: store(p, static_cast<uint32_t>(v)); break;
-      case FLOAT32: store(p, static_cast<float>(v)); break;
-      case FLOAT64: store(p, v); break;
-      default: break;
+      case INT8:
+        store(p, static_cast<int8_t>(v));
+        break;
+      case UINT8:
+        store(p, static_cast<uint8_t>(v));
+        break;
+      case INT16:
+        store(p, static_cast<int16_t>(v));
+        break;
+      case UINT16:
+        store(p, static_cast<uint16_t>(v));
+        break;
+      case INT32:
+        store(p, static_cast<int32_t>(v));
+        break;
+      case UINT32:
+        store(p, static_cast<uint32_t>(v));
+        break;
+      case FLOAT32:
+        store(p, static_cast<float>(v));
+        break;
+      case FLOAT64:
+        store(p, v);
+        break;
+      default:
+        break;
     }
   }
   std::vector<io::PointFieldView> fields_;

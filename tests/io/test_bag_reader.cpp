@@ -88,11 +88,26 @@ struct Recorded {
 BagSummary read_all(BagReader& reader, Recorded& rec) {
   reader.on_warning = [&rec](const std::string& w) { rec.warnings.push_back(w); };
   BagVisitor v;
-  v.on_imu = [&rec](const ImuSample& s) { rec.imu.push_back(s); rec.events.push_back({'i', s.t}); };
-  v.on_scan = [&rec](LidarScan&& s) { rec.events.push_back({'l', s.t_start}); rec.scans.push_back(std::move(s)); };
-  v.on_wheel = [&rec](const WheelSample& s) { rec.wheel.push_back(s); rec.events.push_back({'w', s.t}); };
-  v.on_uwb_range = [&rec](const UwbRange& s) { rec.ranges.push_back(s); rec.events.push_back({'r', s.t}); };
-  v.on_uwb_position = [&rec](const UwbPosition& s) { rec.positions.push_back(s); rec.events.push_back({'p', s.t}); };
+  v.on_imu = [&rec](const ImuSample& s) {
+    rec.imu.push_back(s);
+    rec.events.push_back({'i', s.t});
+  };
+  v.on_scan = [&rec](LidarScan&& s) {
+    rec.events.push_back({'l', s.t_start});
+    rec.scans.push_back(std::move(s));
+  };
+  v.on_wheel = [&rec](const WheelSample& s) {
+    rec.wheel.push_back(s);
+    rec.events.push_back({'w', s.t});
+  };
+  v.on_uwb_range = [&rec](const UwbRange& s) {
+    rec.ranges.push_back(s);
+    rec.events.push_back({'r', s.t});
+  };
+  v.on_uwb_position = [&rec](const UwbPosition& s) {
+    rec.positions.push_back(s);
+    rec.events.push_back({'p', s.t});
+  };
   return reader.read(v);
 }
 
@@ -224,7 +239,8 @@ TEST(BagReader, BadMessagesAreSkippedWithWarnings) {
   std::string all;
   for (const auto& w : rec.warnings) all += w + "\n";
   EXPECT_NE(all.find("/imu/data at t=1.010000: skipped: sensor_msgs/Imu field 'angular_velocity.z' is not finite"),
-            std::string::npos) << all;
+            std::string::npos)
+      << all;
   EXPECT_NE(all.find("no per-point time field"), std::string::npos) << all;
   EXPECT_NE(all.find("frame_id 'tag'"), std::string::npos) << all;
   EXPECT_NE(all.find("field 'range' is not finite"), std::string::npos) << all;
@@ -274,16 +290,19 @@ TEST(BagReader, TopicAbsentOrOfAnotherType) {
                    {"'/odom'", "nav_msgs/Odometry or geometry_msgs/TwistStamped"});
 }
 
-TEST(BagReader, TruncatedBagIsAnError) {
+TEST(BagReader, TruncatedBagDeliversItsCompleteChunksThenFails) {
   TempDir dir;
   const TopicsConfig t;
   {
     rosbag::Bag bag(dir.file("long.bag"), rosbag::bagmode::Write);
     bag.setChunkThreshold(4096);  // many chunks, so a cut leaves whole chunks before it
-    for (int i = 0; i < 2000; ++i) bag.write(t.imu, ros::Time(1.0 + 0.005 * i), imu_msg(1.0 + 0.005 * i));
-    for (int i = 0; i < 10; ++i) bag.write(t.lidar, ros::Time(1.0 + i), cloud_msg(1.0 + i, 50));
+    for (int i = 0; i < 2000; ++i) {
+      bag.write(t.imu, ros::Time(1.0 + 0.005 * i), imu_msg(1.0 + 0.005 * i));
+      if (i % 200 == 0) bag.write(t.lidar, ros::Time(1.0 + 0.005 * i), cloud_msg(1.0 + 0.005 * i, 50));
+    }
   }
   const auto size = std::filesystem::file_size(dir.file("long.bag"));
+  size_t previous = 0;
   for (const double keep : {0.3, 0.6, 0.9}) {
     SCOPED_TRACE(keep);
     std::filesystem::copy_file(dir.file("long.bag"), dir.file("cut.bag"),
@@ -296,6 +315,20 @@ TEST(BagReader, TruncatedBagIsAnError) {
           read_all(r, rec);
         },
         {"cut.bag", "truncated"});
+    // What was read is a valid prefix: the first n IMU messages, in order, with their contents, and more of
+    // them the less was cut.
+    ASSERT_GT(rec.imu.size(), 0u);
+    EXPECT_LT(rec.imu.size(), 2000u);
+    EXPECT_GT(rec.imu.size(), previous);
+    previous = rec.imu.size();
+    for (size_t i = 0; i < rec.imu.size(); ++i) {
+      ASSERT_NEAR(rec.imu[i].t, 1.0 + 0.005 * i, 1e-9) << i;
+      ASSERT_NEAR(rec.imu[i].accel.x(), rec.imu[i].t, 1e-9) << i;
+    }
+    EXPECT_GE(rec.scans.size(), 1u);
+    for (const auto& scan : rec.scans) EXPECT_EQ(scan.points.size(), 50u);
+    ASSERT_FALSE(rec.warnings.empty());
+    EXPECT_NE(rec.warnings[0].find("no index"), std::string::npos) << rec.warnings[0];
   }
 }
 

@@ -5,6 +5,12 @@
 #include <fstream>
 #include <string>
 
+#include <yaml-cpp/yaml.h>
+
+#include <map>
+#include <regex>
+#include <sstream>
+
 #include "liuw/io/config_yaml.hpp"
 #include "temp_dir.hpp"
 
@@ -93,6 +99,7 @@ void expect_config_eq(const Config& a, const Config& b) {
   EXPECT_EQ(a.degeneracy.combine, b.degeneracy.combine);
   EXPECT_EQ(a.degeneracy.threshold_p, b.degeneracy.threshold_p);
   EXPECT_EQ(a.degeneracy.threshold_r, b.degeneracy.threshold_r);
+  EXPECT_EQ(a.degeneracy.project_lidar, b.degeneracy.project_lidar);
   EXPECT_EQ(a.modes.sphere_margin, b.modes.sphere_margin);
   EXPECT_EQ(a.modes.exit_ratio, b.modes.exit_ratio);
   EXPECT_EQ(a.modes.min_scans, b.modes.min_scans);
@@ -136,7 +143,12 @@ Config non_default_config() {
   c.uwb.sphere_radius = 18.0;
   c.uwb.max_age = 0.3;
   c.wheel = {false, {0.1, 0.03, 0.04}, "always", false, 0.02, 3e-4, 0.3, 0.15};
-  c.degeneracy = {"B", "trace", "translation", 0.07, 0.004};
+  c.degeneracy.matrix = "B";
+  c.degeneracy.normalization = "none";
+  c.degeneracy.combine = "and";
+  c.degeneracy.threshold_p = 0.07;
+  c.degeneracy.threshold_r = 0.004;
+  c.degeneracy.project_lidar = false;
   c.modes = {0.7, 0.4, 5};
   c.pipeline = {0.4, 2.0, 2};
   c.T_I_L.p_I_X = {0.1, 0.2, 0.3};
@@ -227,8 +239,8 @@ TEST(ConfigYaml, RpyDegreesMatchClosedForm) {
 }
 
 TEST(ConfigYaml, QuaternionXyzwOrderAndNormalisation) {
-  const Config c = parse_config(std::string(kNoUwb) +
-                                "extrinsics:\n  T_I_U:\n    quaternion_xyzw: [0, 0, 0.7072, 0.7072]\n");
+  const Config c =
+      parse_config(std::string(kNoUwb) + "extrinsics:\n  T_I_U:\n    quaternion_xyzw: [0, 0, 0.7072, 0.7072]\n");
   EXPECT_NEAR(c.T_I_U.q_I_X.norm(), 1.0, 1e-12);
   EXPECT_NEAR(c.T_I_U.q_I_X.z(), std::sqrt(0.5), 1e-12);
   EXPECT_NEAR(c.T_I_U.q_I_X.w(), std::sqrt(0.5), 1e-12);
@@ -243,7 +255,8 @@ TEST(ConfigYaml, UnknownKeyNamesKeyAndLine) {
 
 TEST(ConfigYaml, WrongTypeNamesKeyAndLine) {
   expect_error(std::string(kNoUwb) + "lidar:\n  blind: near\n", {"bad.yaml:4:", "lidar.blind", "a number"});
-  expect_error(std::string(kNoUwb) + "iekf:\n  max_iterations: 2.5\n", {"bad.yaml:4:", "iekf.max_iterations", "integer"});
+  expect_error(std::string(kNoUwb) + "iekf:\n  max_iterations: 2.5\n",
+               {"bad.yaml:4:", "iekf.max_iterations", "integer"});
   expect_error(std::string(kNoUwb) + "lidar:\n  deskew: maybe\n", {"lidar.deskew", "true or false"});
   expect_error(std::string(kNoUwb) + "topics:\n  imu: [a, b]\n", {"topics.imu", "string"});
   expect_error(std::string(kNoUwb) + "init:\n  p_G_I: [1, 2]\n", {"bad.yaml:4:", "init.p_G_I", "3 numbers"});
@@ -267,15 +280,17 @@ TEST(ConfigYaml, AnchorErrorsNameTheAnchor) {
   const std::string head = "uwb:\n  anchors:\n    - {id: 1, position: [0, 0, 0]}\n    - {id: 2, position: [1, 0, 0]}\n";
   expect_error(head + "    - {id: 3}\n", {"bad.yaml:5:", "uwb.anchors[2].position", "missing"});
   expect_error(head + "    - {position: [1, 2, 3]}\n", {"bad.yaml:5:", "uwb.anchors[2].id", "missing"});
-  expect_error(head + "    - {id: 2, position: [1, 2, 3]}\n", {"bad.yaml:5:", "uwb.anchors[2].id", "duplicate anchor id 2"});
+  expect_error(head + "    - {id: 2, position: [1, 2, 3]}\n",
+               {"bad.yaml:5:", "uwb.anchors[2].id", "duplicate anchor id 2"});
   expect_error(head + "    - {id: 3, position: [1, 2, 3], z: 1}\n", {"uwb.anchors[2].z", "unknown key"});
   expect_error(head + "    - {id: 3, position: [1, 2, x]}\n", {"uwb.anchors[2].position[2]", "number"});
   expect_error("uwb:\n  enabled: true\n  measurement: ranges\n", {"uwb.anchors", "uwb.enabled: false"});
 }
 
 TEST(ConfigYaml, ExtrinsicErrors) {
-  expect_error(std::string(kNoUwb) + "extrinsics:\n  T_I_L:\n    rpy_deg: [0, 0, 0]\n    quaternion_xyzw: [0, 0, 0, 1]\n",
-               {"bad.yaml:6:", "extrinsics.T_I_L.quaternion_xyzw", "not both"});
+  expect_error(
+      std::string(kNoUwb) + "extrinsics:\n  T_I_L:\n    rpy_deg: [0, 0, 0]\n    quaternion_xyzw: [0, 0, 0, 1]\n",
+      {"bad.yaml:6:", "extrinsics.T_I_L.quaternion_xyzw", "not both"});
   expect_error(std::string(kNoUwb) + "extrinsics:\n  T_I_W:\n    quaternion_xyzw: [0, 0, 0, 2]\n",
                {"extrinsics.T_I_W.quaternion_xyzw", "unit quaternion"});
 }
@@ -290,6 +305,57 @@ TEST(ConfigYaml, SyntaxErrorAndMissingFile) {
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("absent.yaml"), std::string::npos) << e.what();
   }
+}
+
+/// Keys documented in config.hpp, as section -> keys: the "[key]" after "///<" on each member line, and the
+/// section of each struct from the members of Config. Read from the header itself, so that a field added there
+/// without parser support fails this test.
+std::map<std::string, std::vector<std::string>> keys_in_config_hpp() {
+  std::ifstream in(std::string(LIUW_SOURCE_DIR) + "/core/include/liuw/core/config.hpp");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string src = text.str();
+  std::map<std::string, std::vector<std::string>> struct_keys;
+  const std::regex struct_re(R"(struct (\w+) \{([\s\S]*?)\n\};)");
+  const std::regex member_re(R"(;\s*///<\s*(?:[^\[\n]*?)\[([\w.]+)\])");
+  for (auto it = std::sregex_iterator(src.begin(), src.end(), struct_re); it != std::sregex_iterator(); ++it) {
+    const std::string body = (*it)[2];
+    for (auto m = std::sregex_iterator(body.begin(), body.end(), member_re); m != std::sregex_iterator(); ++m) {
+      struct_keys[(*it)[1]].push_back((*m)[1]);
+    }
+  }
+  std::map<std::string, std::vector<std::string>> sections;
+  const std::regex config_member_re(R"((\w+)\s+\w+;\s*///<\s*\[([\w.]+)\])");
+  std::smatch cm;
+  const std::string config_body = src.substr(src.find("struct Config {"));
+  for (auto m = std::sregex_iterator(config_body.begin(), config_body.end(), config_member_re);
+       m != std::sregex_iterator(); ++m) {
+    sections[(*m)[2]] = struct_keys[(*m)[1]];
+  }
+  return sections;
+}
+
+TEST(ConfigYaml, EveryKeyOfConfigHppIsWrittenAndRead) {
+  const auto sections = keys_in_config_hpp();
+  ASSERT_GE(sections.size(), 14u);  // 11 sections and 3 extrinsics
+  Config c;
+  c.init.has_pose = true;  // so that init.p_G_I is written
+  c.uwb.anchors = {{1, {0, 0, 0}}};
+  const YAML::Node root = YAML::Load(to_yaml(c));
+  ASSERT_TRUE(root.IsMap());
+  size_t checked = 0;
+  for (const auto& [section, keys] : sections) {
+    YAML::Node node = YAML::Clone(root);
+    std::stringstream path(section);
+    for (std::string part; std::getline(path, part, '.');) node.reset(node[part]);  // operator= would assign
+    ASSERT_TRUE(node.IsMap()) << section;
+    for (std::string key : keys) {
+      if (key == "rpy_deg") key = "quaternion_xyzw";  // rotations are written as quaternions
+      EXPECT_TRUE(node[key].IsDefined()) << section << "." << key << " is in config.hpp but not in to_yaml";
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 85u);  // 89 keys when written; a sanity check of the regexes
 }
 
 TEST(ConfigYaml, ValidateConfigRejectsOutOfRangeStruct) {

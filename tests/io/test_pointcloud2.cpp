@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 
 #include "cloud_builder.hpp"
@@ -31,8 +32,12 @@ void expect_point(const LidarPoint& p, int i, double dt, uint16_t ring, double i
 }
 
 TEST(PointCloud2, RoboSenseAbsoluteTimestamp) {
-  CloudBuilder b({{"x", 0, FLOAT32, 1}, {"y", 4, FLOAT32, 1}, {"z", 8, FLOAT32, 1}, {"intensity", 12, FLOAT32, 1},
-                  {"ring", 16, UINT16, 1}, {"timestamp", 18, FLOAT64, 1}},
+  CloudBuilder b({{"x", 0, FLOAT32, 1},
+                  {"y", 4, FLOAT32, 1},
+                  {"z", 8, FLOAT32, 1},
+                  {"intensity", 12, FLOAT32, 1},
+                  {"ring", 16, UINT16, 1},
+                  {"timestamp", 18, FLOAT64, 1}},
                  26);
   // Out of order times: the earliest (point 2) defines t_start.
   const double times[] = {1650000000.03, 1650000000.05, 1650000000.01, 1650000000.09};
@@ -49,8 +54,12 @@ TEST(PointCloud2, RoboSenseAbsoluteTimestamp) {
 }
 
 TEST(PointCloud2, VelodyneRelativeSeconds) {
-  CloudBuilder b({{"x", 0, FLOAT32, 1}, {"y", 4, FLOAT32, 1}, {"z", 8, FLOAT32, 1}, {"intensity", 16, FLOAT32, 1},
-                  {"ring", 20, UINT16, 1}, {"time", 24, FLOAT32, 1}},
+  CloudBuilder b({{"x", 0, FLOAT32, 1},
+                  {"y", 4, FLOAT32, 1},
+                  {"z", 8, FLOAT32, 1},
+                  {"intensity", 16, FLOAT32, 1},
+                  {"ring", 20, UINT16, 1},
+                  {"time", 24, FLOAT32, 1}},
                  32);
   for (int i = 0; i < 5; ++i) {
     auto v = xyz_of(i);
@@ -79,9 +88,15 @@ TEST(PointCloud2, VelodyneNegativeOffsetsStartEarlier) {
 }
 
 TEST(PointCloud2, OusterRelativeNanoseconds) {
-  CloudBuilder b({{"x", 0, FLOAT32, 1}, {"y", 4, FLOAT32, 1}, {"z", 8, FLOAT32, 1}, {"intensity", 16, FLOAT32, 1},
-                  {"t", 20, UINT32, 1}, {"reflectivity", 24, UINT16, 1}, {"ring", 26, UINT8, 1},
-                  {"ambient", 28, UINT16, 1}, {"range", 32, UINT32, 1}},
+  CloudBuilder b({{"x", 0, FLOAT32, 1},
+                  {"y", 4, FLOAT32, 1},
+                  {"z", 8, FLOAT32, 1},
+                  {"intensity", 16, FLOAT32, 1},
+                  {"t", 20, UINT32, 1},
+                  {"reflectivity", 24, UINT16, 1},
+                  {"ring", 26, UINT8, 1},
+                  {"ambient", 28, UINT16, 1},
+                  {"range", 32, UINT32, 1}},
                  48);
   for (int i = 0; i < 4; ++i) {
     auto v = xyz_of(i);
@@ -96,8 +111,12 @@ TEST(PointCloud2, OusterRelativeNanoseconds) {
 }
 
 TEST(PointCloud2, HesaiAbsoluteTimestamp) {
-  CloudBuilder b({{"x", 0, FLOAT32, 1}, {"y", 4, FLOAT32, 1}, {"z", 8, FLOAT32, 1}, {"intensity", 12, FLOAT32, 1},
-                  {"timestamp", 16, FLOAT64, 1}, {"ring", 24, UINT16, 1}},
+  CloudBuilder b({{"x", 0, FLOAT32, 1},
+                  {"y", 4, FLOAT32, 1},
+                  {"z", 8, FLOAT32, 1},
+                  {"intensity", 12, FLOAT32, 1},
+                  {"timestamp", 16, FLOAT64, 1},
+                  {"ring", 24, UINT16, 1}},
                  32);
   for (int i = 0; i < 3; ++i) {
     auto v = xyz_of(i);
@@ -111,10 +130,9 @@ TEST(PointCloud2, HesaiAbsoluteTimestamp) {
 }
 
 TEST(PointCloud2, LivoxTimestampSecondsAndNanosecondsAndLine) {
-  const std::vector<PointFieldView> fields = {{"x", 0, FLOAT32, 1},     {"y", 4, FLOAT32, 1},
-                                              {"z", 8, FLOAT32, 1},     {"intensity", 12, FLOAT32, 1},
-                                              {"tag", 16, UINT8, 1},    {"line", 17, UINT8, 1},
-                                              {"timestamp", 18, FLOAT64, 1}};
+  const std::vector<PointFieldView> fields = {
+      {"x", 0, FLOAT32, 1},  {"y", 4, FLOAT32, 1},   {"z", 8, FLOAT32, 1},         {"intensity", 12, FLOAT32, 1},
+      {"tag", 16, UINT8, 1}, {"line", 17, UINT8, 1}, {"timestamp", 18, FLOAT64, 1}};
   for (const double unit : {1.0, 1e9}) {  // livox_ros_driver2 writes nanoseconds into the float64 field
     CloudBuilder b(fields, 26);
     for (int i = 0; i < 3; ++i) {
@@ -147,8 +165,12 @@ TEST(PointCloud2, LivoxOffsetTimeNanoseconds) {
 TEST(PointCloud2, OtherDatatypesAndBigEndian) {
   for (const bool big : {false, true}) {
     // x float64, y int32, z int16, intensity uint8, ring int8, time float64 at odd offsets.
-    CloudBuilder b({{"z", 0, INT16, 1}, {"x", 2, FLOAT64, 1}, {"intensity", 10, UINT8, 1}, {"y", 11, INT32, 1},
-                    {"ring", 15, INT8, 1}, {"time", 16, FLOAT64, 1}},
+    CloudBuilder b({{"z", 0, INT16, 1},
+                    {"x", 2, FLOAT64, 1},
+                    {"intensity", 10, UINT8, 1},
+                    {"y", 11, INT32, 1},
+                    {"ring", 15, INT8, 1},
+                    {"time", 16, FLOAT64, 1}},
                    24, big);
     b.add({3.0, 1.5, 200.0, -7.0, 5.0, 0.0125});
     const LidarScan s = decode_pointcloud2(b.view(1.0));
@@ -187,7 +209,8 @@ TEST(PointCloud2, DropsNonFinitePointsAndAcceptsEmpty) {
   EXPECT_EQ(s.points[0].p_L, Eigen::Vector3f(1, 2, 3));
   EXPECT_EQ(s.points[1].p_L, Eigen::Vector3f(7, 8, 9));
 
-  CloudBuilder all_nan({{"x", 0, FLOAT32, 1}, {"y", 4, FLOAT32, 1}, {"z", 8, FLOAT32, 1}, {"time", 12, FLOAT32, 1}}, 16);
+  CloudBuilder all_nan({{"x", 0, FLOAT32, 1}, {"y", 4, FLOAT32, 1}, {"z", 8, FLOAT32, 1}, {"time", 12, FLOAT32, 1}},
+                       16);
   all_nan.add({kNaN, kNaN, kNaN, 0.0});
   EXPECT_TRUE(decode_pointcloud2(all_nan.view(2.0)).points.empty());
 
@@ -290,21 +313,61 @@ TEST(PointCloud2, LayoutErrorsNameTheField) {
   }
 }
 
+TEST(PointCloud2, DecodeIntoReusedScan) {
+  CloudBuilder big = xyzt_cloud();
+  big.add({7, 8, 9, 0.07});
+  const PointCloud2View v3 = big.view(2.0);
+  CloudBuilder small = xyzt_cloud();
+  const PointCloud2View v2 = small.view(3.0);
+  LidarScan scan;
+  decode_pointcloud2(v3, {}, scan);
+  ASSERT_EQ(scan.points.size(), 3u);
+  const LidarPoint* buffer = scan.points.data();
+  decode_pointcloud2(v2, {}, scan);
+  ASSERT_EQ(scan.points.size(), 2u);
+  EXPECT_EQ(scan.points.data(), buffer);  // no new allocation
+  EXPECT_DOUBLE_EQ(scan.t_start, 3.0);
+  EXPECT_NEAR(scan.t_end, 3.05, 1e-7);
+  EXPECT_EQ(scan.points[1].p_L, Eigen::Vector3f(4, 5, 6));
+  // A time beyond the sweep limit in the middle of the loop: the error leaves no partial scan behind.
+  CloudBuilder bad = xyzt_cloud();
+  bad.add({1, 1, 1, 50.0});
+  EXPECT_THROW(decode_pointcloud2(bad.view(1.0), {}, scan), DecodeError);
+  EXPECT_TRUE(scan.points.empty());
+}
+
 TEST(PointCloud2, DecodesThirtyThousandPointsQuickly) {
   // A measurement, not a timed test: the number is printed for the report; the decode must only be correct.
-  CloudBuilder b({{"x", 0, FLOAT32, 1}, {"y", 4, FLOAT32, 1}, {"z", 8, FLOAT32, 1}, {"intensity", 12, FLOAT32, 1},
-                  {"ring", 16, UINT16, 1}, {"timestamp", 18, FLOAT64, 1}},
+  CloudBuilder b({{"x", 0, FLOAT32, 1},
+                  {"y", 4, FLOAT32, 1},
+                  {"z", 8, FLOAT32, 1},
+                  {"intensity", 12, FLOAT32, 1},
+                  {"ring", 16, UINT16, 1},
+                  {"timestamp", 18, FLOAT64, 1}},
                  26);
   const int n = 30000;
-  for (int i = 0; i < n; ++i) b.add({std::cos(i * 1e-3), std::sin(i * 1e-3), 0.1 * (i % 32), 1.0, double(i % 32), 50.0 + i * 3e-6});
+  for (int i = 0; i < n; ++i)
+    b.add({std::cos(i * 1e-3), std::sin(i * 1e-3), 0.1 * (i % 32), 1.0, double(i % 32), 50.0 + i * 3e-6});
   const PointCloud2View v = b.view(50.0);
   const int reps = 50;
   size_t total = 0;
   const auto t0 = std::chrono::steady_clock::now();
-  for (int r = 0; r < reps; ++r) total += decode_pointcloud2(v).points.size();
+  const std::clock_t c0 = std::clock();
+  LidarScan scan;  // reused, as the ROS node can
+  for (int r = 0; r < reps; ++r) {
+    decode_pointcloud2(v, {}, scan);
+    total += scan.points.size();
+  }
+  const double cpu_ms = 1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / reps;
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / reps;
-  EXPECT_EQ(total, size_t(n) * reps);
-  std::printf("[ measure  ] decode_pointcloud2: %d points (XYZIRT float32/float64) in %.3f ms\n", n, ms);
+  const auto t1 = std::chrono::steady_clock::now();
+  for (int r = 0; r < reps; ++r) total += decode_pointcloud2(v).points.size();  // a new scan each time
+  const double ms_new = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count() / reps;
+  EXPECT_EQ(total, size_t(n) * reps * 2);
+  std::printf(
+      "[ measure  ] decode_pointcloud2: %d points (XYZIRT float32/float64): %.3f ms wall (%.3f ms CPU) "
+      "into a reused scan, %.3f ms wall into a new one\n",
+      n, ms, cpu_ms, ms_new);
   RecordProperty("decode_30k_ms", std::to_string(ms));
 }
 

@@ -69,7 +69,8 @@ TEST(Writers, PcdBinaryRoundTripAndHeader) {
   const std::string text = slurp(dir.file("m.pcd"));
   const std::string header_end = "DATA binary\n";
   const size_t data = text.find(header_end) + header_end.size();
-  EXPECT_NE(text.find("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000\n"), std::string::npos);
+  EXPECT_NE(text.find("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000\n"),
+            std::string::npos);
   EXPECT_EQ(text.size() - data, 1000u * 12u);
   EXPECT_EQ(read_pcd(dir.file("m.pcd")), pts);
   write_pcd(dir.file("empty.pcd"), {});

@@ -15,6 +15,7 @@ add_test(NAME ros_node_bag_replay
 set_tests_properties(ros_node_bag_replay PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS "ros;integration")
 
 # The launch files parse with roslaunch's loader and start the node with ~config, rviz and rosbag play --clock.
-add_test(NAME ros_launch_files COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_launch.py ${PROJECT_SOURCE_DIR})
+add_test(NAME ros_launch_files
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_launch.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(ros_launch_files PROPERTIES TIMEOUT 60 LABELS "ros"
                      ENVIRONMENT "PATH=/usr/bin:/bin:$ENV{PATH}")

@@ -194,6 +194,8 @@ def main():
     parser.add_argument("--node", required=True, help="the liuw_node executable")
     parser.add_argument("--scenario", required=True, help="simulator scenario (short)")
     parser.add_argument("--rate", type=float, default=1.0, help="rosbag play rate")
+    parser.add_argument("--max-queued-clouds", type=int, default=1000,
+                        help="the node's ~max_queued_clouds (large: a slow machine slows the test, drops no scan)")
     parser.add_argument("--tolerance", type=float, default=0.01, help="max position difference [m]")
     parser.add_argument("--idle", type=float, default=4.0, help="seconds without odometry that mean 'done'")
     parser.add_argument("--timeout", type=float, default=400.0, help="overall deadline [s]")
@@ -255,7 +257,7 @@ def main():
         master.setParam("/use_sim_time", True)
 
         node = procs.start("node", [args.node, "__name:=liuw_node", "_config:=" + config,
-                                    "_max_queued_clouds:=1000"])
+                                    "_max_queued_clouds:=%d" % args.max_queued_clouds])
         record_bag = os.path.join(tmp, "node_odometry.bag")
         recorder = procs.start("record", ["rosbag", "record", "__name:=liuw_record", "-O", record_bag,
                                           "/liuw/odometry", "/liuw/status"])

@@ -19,16 +19,21 @@ QueueItem imu(double t) {
 }
 
 QueueItem cloud(double t_start) {
-  LidarScan scan;
-  scan.t_start = t_start;
-  scan.t_end = t_start + 0.1;
-  scan.points.resize(3);
-  return {scan, t_start};
+  PendingScan pending;
+  pending.stamp = t_start;
+  pending.decode = [t_start] {
+    LidarScan scan;
+    scan.t_start = t_start;
+    scan.t_end = t_start + 0.1;
+    scan.points.resize(3);
+    return scan;
+  };
+  return {pending, t_start};
 }
 
-// Time stamp of whatever the item holds (t_start for clouds).
+// Time stamp of whatever the item holds (the decoded t_start for clouds).
 double stamp(const QueueItem& item) {
-  if (const auto* scan = std::get_if<LidarScan>(&item.measurement)) return scan->t_start;
+  if (const auto* pending = std::get_if<PendingScan>(&item.measurement)) return pending->decode().t_start;
   return std::get<ImuSample>(item.measurement).t;
 }
 
@@ -60,7 +65,7 @@ TEST(RosInputQueue, DropsTheOldestCloudOnlyAndNeverImu) {
   std::vector<double> clouds;
   queue.close();
   while (auto item = queue.pop()) {
-    if (std::holds_alternative<LidarScan>(item->measurement)) {
+    if (std::holds_alternative<PendingScan>(item->measurement)) {
       clouds.push_back(stamp(*item));
     } else {
       ++imu_count;

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "liuw/io/config_yaml.hpp"
 #include "liuw/sim/scenario.hpp"
 #include "liuw/sim/simulator.hpp"
 #include "liuw/sim/trajectory.hpp"
@@ -197,13 +198,23 @@ TEST(SimBag, MessagesHaveTheDriversLayoutsAndTimeOrder) {
       EXPECT_NEAR(p->point.x, 11.49, 0.5);
     }
   }
-  EXPECT_EQ(n_cloud, 29u);  // sweeps that end within 3 s
+  EXPECT_EQ(n_cloud, 30u);  // sweeps that end within 3 s
   EXPECT_EQ(n_imu, 600u);
   EXPECT_EQ(n_odom, 150u);
   EXPECT_EQ(n_range, 30u);
   EXPECT_GE(n_pos, 13u);
   EXPECT_EQ(r.scans, n_cloud);
-  EXPECT_TRUE(fs::exists(tmp.path / "config.yaml"));
+  // config.yaml loads with liuw's own parser and holds the truth.
+  const Config cfg = io::load_config((tmp.path / "config.yaml").string());
+  EXPECT_TRUE(cfg.init.has_pose);
+  EXPECT_LT((cfg.init.p_G_I - sc.motion.p_G_I).norm(), 1e-9);
+  EXPECT_LT((cfg.T_I_L.p_I_X - sc.lidar.extrinsic.p_I_X).norm(), 1e-9);
+  EXPECT_LT(cfg.T_I_L.q_I_X.angularDistance(sc.lidar.extrinsic.q_I_X), 1e-9);
+  EXPECT_FALSE(cfg.T_I_L.estimate);
+  ASSERT_EQ(cfg.uwb.anchors.size(), 4u);
+  EXPECT_EQ(cfg.uwb.anchors[0].id, 100);
+  EXPECT_EQ(cfg.lidar.time_policy, "require");
+  EXPECT_NEAR(cfg.uwb.sphere_radius, 21.0, 1e-12);
   EXPECT_TRUE(fs::exists(tmp.path / "control_points.csv"));
 }
 
@@ -228,7 +239,7 @@ TEST(SimBag, VelodyneLayoutHasRelativeFloatTimes) {
     EXPECT_LT(t_last, 0.1f);
     ++n;
   }
-  EXPECT_EQ(n, 4u);
+  EXPECT_EQ(n, 5u);
 }
 
 TEST(SimBag, RosbagInfoListsTheFiveTopicsWithTheirTypes) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <iostream>
 
 #include "liuw/sim/imu_model.hpp"
 #include "liuw/sim/scenario.hpp"
@@ -38,7 +39,7 @@ Scenario turning_scenario() {
   return sc;
 }
 
-TEST(Trajectory, DerivativesMatchFiniteDifferences) {
+TEST(SimTrajectory, DerivativesMatchFiniteDifferences) {
   const Scenario sc = turning_scenario();
   const Trajectory traj(sc);
   const double h = 1e-4;
@@ -58,7 +59,7 @@ TEST(Trajectory, DerivativesMatchFiniteDifferences) {
   EXPECT_EQ(traj.state(0.5).v_G_I.norm(), 0.0);
 }
 
-TEST(Trajectory, StartsAtTheScenarioPose) {
+TEST(SimTrajectory, StartsAtTheScenarioPose) {
   const Scenario sc = default_scenario();
   const Trajectory traj(sc);
   EXPECT_LT((traj.state(0.0).p_G_I - sc.motion.p_G_I).norm(), 1e-9);
@@ -66,37 +67,42 @@ TEST(Trajectory, StartsAtTheScenarioPose) {
   EXPECT_NEAR(traj.state(traj.time_at_distance(40.0)).u, 40.0, 1e-6);
 }
 
-TEST(Imu, NoiseFreeIntegrationStaysWithinOneCentimetreOver20s) {
-  Scenario sc = turning_scenario();
-  const Trajectory traj(sc);
-  const std::vector<ImuSample> imu = simulate_imu(sc, traj, 21.0);
-  ASSERT_EQ(imu.size(), 21u * 200u);
+// Trapezoidal strapdown integration from the true initial state; returns the largest position error over 20 s.
+double strapdown_error(const Scenario& sc, const Trajectory& traj, const std::vector<ImuSample>& imu) {
   const Eigen::Vector3d g(0, 0, -sc.imu.gravity);
-  TrueState s0 = traj.state(0.0);
+  const TrueState s0 = traj.state(0.0);
   Eigen::Matrix3d R = s0.R_G_I;
   Eigen::Vector3d v = s0.v_G_I, p = s0.p_G_I;
   double max_err = 0.0;
   for (size_t k = 0; k + 1 < imu.size() && imu[k].t - sc.t0 < 20.0; ++k) {
     const double dt = imu[k + 1].t - imu[k].t;
-    // Trapezoidal strapdown: mean rate for the rotation, mean acceleration in G for velocity and position.
     const Eigen::Matrix3d R1 = R * exp_so3(0.5 * (imu[k].gyro + imu[k + 1].gyro) * dt);
     const Eigen::Vector3d a0 = R * imu[k].accel + g, a1 = R1 * imu[k + 1].accel + g;
     p += v * dt + (a0 / 3.0 + a1 / 6.0) * dt * dt;
     v += 0.5 * (a0 + a1) * dt;
     R = R1;
-    const TrueState s = traj.state(imu[k + 1].t - sc.t0);
-    max_err = std::max(max_err, (p - s.p_G_I).norm());
+    max_err = std::max(max_err, (p - traj.state(imu[k + 1].t - sc.t0).p_G_I).norm());
   }
-  EXPECT_LT(max_err, 0.01);
-  // The test can fail: a gyro error of 1e-4 rad/s (a tiny bias) breaks it.
-  sc.imu.gyro_bias = Eigen::Vector3d(1e-4, 0, 0);
-  sc.noise_free = false, sc.imu.gyro_noise = sc.imu.accel_noise = sc.imu.gyro_bias_rw = sc.imu.accel_bias_rw = 0.0;
-  sc.imu.accel_bias.setZero();
-  const std::vector<ImuSample> biased = simulate_imu(sc, traj, 21.0);
-  EXPECT_NEAR((biased[100].gyro - imu[100].gyro).x(), 1e-4, 1e-12);
+  return max_err;
 }
 
-TEST(Imu, LevelAtRestReadsGravityOnZ) {
+TEST(SimImu, NoiseFreeIntegrationStaysWithinOneCentimetreOver20s) {
+  Scenario sc = turning_scenario();
+  const Trajectory traj(sc);
+  const std::vector<ImuSample> imu = simulate_imu(sc, traj, 21.0);
+  ASSERT_EQ(imu.size(), 21u * 200u);
+  const double err = strapdown_error(sc, traj, imu);
+  std::cout << "noise-free strapdown error over 20 s: " << err * 1000.0 << " mm\n";
+  EXPECT_LT(err, 0.01);
+  // The test can fail: a 1e-4 rad/s gyro bias alone gives metres.
+  sc.noise_free = false;
+  sc.imu.gyro_noise = sc.imu.accel_noise = sc.imu.gyro_bias_rw = sc.imu.accel_bias_rw = 0.0;
+  sc.imu.gyro_bias = Eigen::Vector3d(1e-4, 0, 0);
+  sc.imu.accel_bias.setZero();
+  EXPECT_GT(strapdown_error(sc, traj, simulate_imu(sc, traj, 21.0)), 0.1);
+}
+
+TEST(SimImu, LevelAtRestReadsGravityOnZ) {
   Scenario sc = default_scenario();
   sc.noise_free = true;
   sc.motion.roll_amp_deg = sc.motion.pitch_amp_deg = 0.0;
@@ -107,7 +113,7 @@ TEST(Imu, LevelAtRestReadsGravityOnZ) {
   EXPECT_LT(imu[10].gyro.norm(), 1e-12);
 }
 
-TEST(Imu, GapWindowDropsSamples) {
+TEST(SimImu, GapWindowDropsSamples) {
   Scenario sc = default_scenario();
   sc.faults.imu_gap = {{2.0, 2.5}};
   const Trajectory traj(sc);
@@ -118,7 +124,7 @@ TEST(Imu, GapWindowDropsSamples) {
   }
 }
 
-TEST(Wheel, NoiseFreeSpeedEqualsTheWheelPointVelocity) {
+TEST(SimWheel, NoiseFreeSpeedEqualsTheWheelPointVelocity) {
   const Scenario sc = turning_scenario();
   const Trajectory traj(sc);
   const auto wheel = simulate_wheel(sc, traj, 20.0);
@@ -144,7 +150,7 @@ TEST(Wheel, NoiseFreeSpeedEqualsTheWheelPointVelocity) {
   EXPECT_GT(max_speed, 0.9);
 }
 
-TEST(Wheel, StuckWindowReadsZeroWhileMoving) {
+TEST(SimWheel, StuckWindowReadsZeroWhileMoving) {
   Scenario sc = default_scenario();
   sc.faults.wheel_stuck = {{20.0, 25.0}};
   const Trajectory traj(sc);

@@ -8,7 +8,7 @@
 namespace liuw::sim {
 namespace {
 
-TEST(Scenario, ShippedScenariosLoadAndBuild) {
+TEST(SimScenario, ShippedScenariosLoadAndBuild) {
   const auto names = list_scenarios();
   ASSERT_GE(names.size(), 2u);
   for (const std::string& n : names) {
@@ -24,7 +24,7 @@ TEST(Scenario, ShippedScenariosLoadAndBuild) {
   }
 }
 
-TEST(Scenario, DefaultFileEqualsBuiltInDefaultLayout) {
+TEST(SimScenario, DefaultFileEqualsBuiltInDefaultLayout) {
   const Scenario file = load_scenario(resolve_scenario("default"));
   const Scenario code = default_scenario();
   EXPECT_EQ(file.tunnel.segments.size(), code.tunnel.segments.size());
@@ -37,7 +37,7 @@ TEST(Scenario, DefaultFileEqualsBuiltInDefaultLayout) {
   EXPECT_LE(traj.duration(), 540.0);
 }
 
-TEST(Scenario, ErrorsNameKeyAndLine) {
+TEST(SimScenario, ErrorsNameKeyAndLine) {
   try {
     parse_scenario("seed: 3\nmotion:\n  speed: 0.3\n  sped: 2\n", "bad.yaml");
     FAIL() << "no error";
@@ -54,7 +54,7 @@ TEST(Scenario, ErrorsNameKeyAndLine) {
   EXPECT_THROW(resolve_scenario("no_such_scenario"), ScenarioError);
 }
 
-TEST(Scenario, FaultsParse) {
+TEST(SimScenario, FaultsParse) {
   const Scenario sc = parse_scenario(
       "faults:\n  lidar_blackout: [{t_begin: 10, t_end: 15}]\n  uwb_dropout: [{t_begin: 1, t_end: 2, anchor: 101}]\n"
       "  wheel_stuck: [{t_begin: 5, t_end: 6}]\n");

@@ -37,7 +37,7 @@ bool inside(const World& w, const Eigen::Vector3d& p) {
   return false;
 }
 
-TEST(World, RayCastMatchesBruteForceMarching) {
+TEST(SimWorld, RayCastMatchesBruteForceMarching) {
   const World world(bent_tunnel(), 1);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0), s(0.0, 1.0);
@@ -67,7 +67,7 @@ TEST(World, RayCastMatchesBruteForceMarching) {
   EXPECT_GT(bend, 10);
 }
 
-TEST(World, CrossCutIsACavityBehindTheWall) {
+TEST(SimWorld, CrossCutIsACavityBehindTheWall) {
   Scenario sc = default_scenario();
   const World world(sc.tunnel, sc.seed);
   // The default cross-cut: left wall at x = 6 + 26 = 32 m, 4 m wide, 10 m deep.

@@ -125,17 +125,19 @@ struct WheelConfig {
 /// Degeneracy detection from the pose covariance, eq. (15)-(17).  [degeneracy]
 struct DegeneracyConfig {
   std::string matrix = "BtB";          ///< [matrix] "BtB": M = B^T B as the paper; "B": M = B
-  std::string normalization = "sqrt";  ///< [normalization] "sqrt": sigma = sqrt(eig(M_xx)) (variance units
-                                       ///< for BtB); "none": raw eigenvalues; "trace": eig / trace(M_xx)
-  std::string combine = "or";          ///< [combine] "or", "and" (eq. 17 literally) or "translation"
-  double threshold_p = 0.05;           ///< [threshold_p] D_p (the paper's 0.05)
-  double threshold_r = 0.003;          ///< [threshold_r] D_r
+  std::string normalization = "trace"; ///< [normalization] "trace": sqrt(eig(M_xx)) / sum (anisotropy, 1/3..1);
+                                       ///< "sqrt": sqrt(eig(M_xx)) (variance units for BtB); "none": raw eig
+  std::string combine = "translation"; ///< [combine] "translation" (the paper's experiment), "or", "and" (eq. 17)
+  double threshold_p = 0.7;            ///< [threshold_p] D_p (the paper's 0.05 is for its "sqrt"-like scale)
+  double threshold_r = 0.9;            ///< [threshold_r] D_r
+  bool project_lidar = true;           ///< [project_lidar] in LIW, drop the LiDAR's translation information along
+                                       ///< the degenerate direction (beyond the paper; false = the paper's LIW)
 };
 
 /// Adaptive mode switching, eq. (18)-(19), with hysteresis.  [modes]
 struct ModeConfig {
   double sphere_margin = 0.5;   ///< [sphere_margin] leave LIU at r_max, re-enter at r_max - margin [m]
-  double exit_ratio = 0.5;      ///< [exit_ratio] leave LIW when sigma_max < ratio * threshold
+  double exit_ratio = 0.8;      ///< [exit_ratio] leave LIW when sigma_max < ratio * threshold
   int min_scans = 3;            ///< [min_scans] consecutive scans a new condition must hold before switching
 };
 

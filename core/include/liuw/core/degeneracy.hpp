@@ -1,7 +1,11 @@
 // Degeneracy detection from the pose covariance, eq. (15)-(17).
 // B = the 6x6 rotation/translation block of P; M = B^T B (or B, config); eigen-decomposition of M_rr and M_pp;
 // sigma = normalised eigenvalues ("sqrt": sqrt(eig), which for M = B^T B is back in covariance units;
-// "none": raw; "trace": eig / trace); degenerate when sigma_max reaches D_p and/or D_r (config "combine").
+// "none": raw; "trace" (default): sqrt(eig) / sum sqrt(eig), the share of the largest axis in the total
+// uncertainty, in [1/3, 1]); degenerate when sigma_max reaches D_p and/or D_r (config "combine").
+// Why "trace" by default: point-to-plane normals fitted to noisy points carry a little spurious information
+// along a featureless tunnel, so the absolute variance there stays small (overconfident) while its share
+// of the total grows from ~0.45 in a structured roadway to ~0.95 in a plain one (docs/config.md).
 #pragma once
 
 #include <Eigen/Core>

@@ -31,6 +31,10 @@ class LidarModel : public MeasurementModel {
   LidarModel(const LidarConfig& config, const VoxelMap& map, bool estimate_extrinsic, int threads);
   /// The deskewed, downsampled scan in L at the scan end time.
   void set_points(const std::vector<Eigen::Vector3f>* points_L) { points_L_ = points_L; }
+  /// In LIW mode (beyond the paper): remove the LiDAR's translation information along the degenerate direction
+  /// d_G (unit, in G), so that noise-fitted plane normals in a featureless tunnel cannot pull against the wheel.
+  /// A zero vector disables the projection.
+  void set_degenerate_direction(const Eigen::Vector3d& d_G) { degenerate_dir_ = d_G; }
   void linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
   /// Re-associate when the pose moved more than 1 cm / 0.05 deg since the last association.
   bool wants_reassociation(const State& x) override;
@@ -49,6 +53,7 @@ class LidarModel : public MeasurementModel {
   Eigen::Matrix3d R_assoc_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p_assoc_ = Eigen::Vector3d::Zero();
   int matched_ = 0;
+  Eigen::Vector3d degenerate_dir_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace liuw

@@ -45,5 +45,8 @@ struct DecodeOptions {
 /// relative to it, t_end = t_start + max dt. NaN/Inf points are dropped. Throws DecodeError naming the field
 /// (missing x/y/z or time, unknown datatype, point_step/row_step inconsistent with the data length).
 LidarScan decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& options = {});
+/// The same into `scan`, reusing its point buffer (no allocation once it is large enough). On a DecodeError
+/// `scan` holds no points.
+void decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& options, LidarScan& scan);
 
 }  // namespace liuw::io

@@ -27,6 +27,9 @@ double block_period(double azimuth_step_deg);
 struct ScanStats {
   size_t rays = 0, points = 0;
   size_t kind[4] = {0, 0, 0, 0};  ///< indexed by SurfaceKind
+  /// Sum of n n^T over the points' true surface normals in G: the translational information of point-to-plane
+  /// matching. Its smallest eigenvalue is ~0 in the plain inner tunnel (degenerate along the axis).
+  Eigen::Matrix3d info = Eigen::Matrix3d::Zero();
 };
 
 class LidarModel {
