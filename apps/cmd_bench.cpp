@@ -10,6 +10,7 @@
 // docs/benchmarks.md explains every figure.
 #include <sys/resource.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -44,7 +45,8 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kTimingNote =
     "ms/scan is EpochResult::ms_total: preprocess + deskew (ms_preprocess), the iterated update (ms_update) and "
-    "map insertion (ms_map), and the rest (IMU propagation to the scan end, degeneracy, mode switch). Reading and decoding the bag are not in it; they count in the wall time and so in "
+    "map insertion (ms_map), and the rest (IMU propagation to the scan end, degeneracy, mode switch). "
+    "Reading and decoding the bag are not in it; they count in the wall time and so in "
     "the real-time factor (bag duration / wall).";
 
 struct BenchOptions {
@@ -183,11 +185,20 @@ int single_run(const BenchOptions& o, const std::string& cfg_path) {
     matched.push_back(static_cast<double>(r.matched));
     iters.push_back(r.iterations);
   };
-  // Time spent inside the pipeline (feed_* and finish), to split the wall time from reading and decoding.
+  // Time spent inside the pipeline (feed_* and finish), to split the wall time from reading and decoding; and
+  // the process CPU time spent there (all threads), which a loaded machine inflates far less than wall time.
   Clock::duration in_pipe{0};
-  auto timed = [&in_pipe](auto&& f) {
+  double cpu_pipe = 0.0;
+  auto cpu_now = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  };
+  auto timed = [&](auto&& f) {
     const auto t0 = Clock::now();
+    const double c0 = cpu_now();
     f();
+    cpu_pipe += cpu_now() - c0;
     in_pipe += Clock::now() - t0;
   };
   io::BagVisitor vis;
@@ -231,6 +242,8 @@ int single_run(const BenchOptions& o, const std::string& cfg_path) {
   f.emplace_back("wall_s", wall);
   f.emplace_back("pipeline_s", pipe_s);
   f.emplace_back("read_decode_s", wall - pipe_s);
+  f.emplace_back("pipeline_cpu_s", cpu_pipe);
+  f.emplace_back("pipeline_cpu_ms_per_scan", total.empty() ? 0.0 : 1e3 * cpu_pipe / static_cast<double>(total.size()));
   f.emplace_back("cpu_user_s", static_cast<double>(ru.ru_utime.tv_sec) + 1e-6 * static_cast<double>(ru.ru_utime.tv_usec));
   f.emplace_back("bag_duration_s", duration);
   f.emplace_back("realtime_factor", wall > 0.0 ? duration / wall : 0.0);
@@ -305,10 +318,13 @@ std::string table(const BenchOptions& o, const std::string& cfg_path, const std:
       {"ms/scan p99", "ms_total_p99", 2},
       {"ms/scan max", "ms_total_max", 2},
       {"ms/scan mean", "ms_total_mean", 2},
+      {"  preprocess+deskew mean", "ms_preprocess_mean", 2},
       {"  preprocess+deskew median", "ms_preprocess_median", 2},
       {"  preprocess+deskew p99", "ms_preprocess_p99", 2},
+      {"  update mean", "ms_update_mean", 2},
       {"  update median", "ms_update_median", 2},
       {"  update p99", "ms_update_p99", 2},
+      {"  map mean", "ms_map_mean", 2},
       {"  map median", "ms_map_median", 2},
       {"  map p99", "ms_map_p99", 2},
       {"  other (IMU propagation, degeneracy) median", "ms_other_median", 2},
@@ -322,6 +338,8 @@ std::string table(const BenchOptions& o, const std::string& cfg_path, const std:
       {"wall s", "wall_s", 1},
       {"  in the pipeline s", "pipeline_s", 1},
       {"  reading + decoding s", "read_decode_s", 1},
+      {"pipeline CPU s (all threads)", "pipeline_cpu_s", 1},
+      {"pipeline CPU ms per scan (mean)", "pipeline_cpu_ms_per_scan", 2},
       {"real-time factor", "realtime_factor", 1},
   };
   const int w0 = 44, w = 14;

@@ -31,14 +31,15 @@ void try_plane(const Eigen::Vector3d& o, const Eigen::Vector3d& dir, const Eigen
 bool raycast(const Tunnel& tn, const Eigen::Vector3d& o, const Eigen::Vector3d& dir, double max_range, Hit& hit) {
   double best = max_range;
   const double w = tn.half_width, h = tn.height, L = tn.length;
-  auto in_x = [&](const Eigen::Vector3d& p) { return p.x() >= 0.0 && p.x() <= L; };
+  auto in_xy = [&](const Eigen::Vector3d& p) { return p.x() >= 0.0 && p.x() <= L && std::abs(p.y()) <= w; };
+  auto in_xz = [&](const Eigen::Vector3d& p) { return p.x() >= 0.0 && p.x() <= L && p.z() >= 0.0 && p.z() <= h; };
   auto in_yz = [&](const Eigen::Vector3d& p) { return std::abs(p.y()) <= w && p.z() >= 0.0 && p.z() <= h; };
-  try_plane(o, dir, Eigen::Vector3d::UnitZ(), 0.0, [&](const Eigen::Vector3d& p) { return in_x(p) && std::abs(p.y()) <= w; }, best, hit);
-  try_plane(o, dir, Eigen::Vector3d::UnitZ(), -h, [&](const Eigen::Vector3d& p) { return in_x(p) && std::abs(p.y()) <= w; }, best, hit);
-  try_plane(o, dir, Eigen::Vector3d::UnitY(), -w, [&](const Eigen::Vector3d& p) { return in_x(p) && p.z() >= 0 && p.z() <= h; }, best, hit);
-  try_plane(o, dir, Eigen::Vector3d::UnitY(), w, [&](const Eigen::Vector3d& p) { return in_x(p) && p.z() >= 0 && p.z() <= h; }, best, hit);
-  try_plane(o, dir, Eigen::Vector3d::UnitX(), 0.0, in_yz, best, hit);
-  try_plane(o, dir, Eigen::Vector3d::UnitX(), -L, in_yz, best, hit);
+  try_plane(o, dir, Eigen::Vector3d::UnitZ(), 0.0, in_xy, best, hit);  // floor z = 0
+  try_plane(o, dir, Eigen::Vector3d::UnitZ(), -h, in_xy, best, hit);   // roof z = h
+  try_plane(o, dir, Eigen::Vector3d::UnitY(), -w, in_xz, best, hit);   // wall y = w
+  try_plane(o, dir, Eigen::Vector3d::UnitY(), w, in_xz, best, hit);    // wall y = -w
+  try_plane(o, dir, Eigen::Vector3d::UnitX(), 0.0, in_yz, best, hit);  // end wall x = 0
+  try_plane(o, dir, Eigen::Vector3d::UnitX(), -L, in_yz, best, hit);   // end wall x = L
   // Rib plates at x = k * rib_spacing, |y| in [w - rib_depth, w]; only those the ray can reach are tested.
   if (std::abs(dir.x()) > 1e-9) {
     const double x_far = o.x() + dir.x() * best;

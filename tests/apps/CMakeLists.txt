@@ -1,1 +1,3 @@
-# tests of apps/ (owner adds liuw_add_test calls here)
+# End-to-end: `liuw sim` -> `liuw run` -> `liuw eval` on the short scenario, against the simulator's ground truth.
+liuw_add_test(test_apps_run SOURCES test_run.cpp LIBS liuw_io LABEL e2e)
+add_dependencies(test_apps_run liuw)

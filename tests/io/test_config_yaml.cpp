@@ -1,15 +1,12 @@
 // YAML config: every field round-trips, every kind of bad input names its file, key and line.
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <fstream>
-#include <string>
-
-#include <yaml-cpp/yaml.h>
-
 #include <map>
-#include <regex>
 #include <sstream>
+#include <string>
 
 #include "liuw/io/config_yaml.hpp"
 #include "temp_dir.hpp"
@@ -312,25 +309,27 @@ TEST(ConfigYaml, SyntaxErrorAndMissingFile) {
 /// without parser support fails this test.
 std::map<std::string, std::vector<std::string>> keys_in_config_hpp() {
   std::ifstream in(std::string(LIUW_SOURCE_DIR) + "/core/include/liuw/core/config.hpp");
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string src = text.str();
-  std::map<std::string, std::vector<std::string>> struct_keys;
-  const std::regex struct_re(R"(struct (\w+) \{([\s\S]*?)\n\};)");
-  const std::regex member_re(R"(;\s*///<\s*(?:[^\[\n]*?)\[([\w.]+)\])");
-  for (auto it = std::sregex_iterator(src.begin(), src.end(), struct_re); it != std::sregex_iterator(); ++it) {
-    const std::string body = (*it)[2];
-    for (auto m = std::sregex_iterator(body.begin(), body.end(), member_re); m != std::sregex_iterator(); ++m) {
-      struct_keys[(*it)[1]].push_back((*m)[1]);
+  // struct name -> (member type, key) of each member line "<type> <name> ...; ///< ... [key] ..."
+  std::map<std::string, std::vector<std::pair<std::string, std::string>>> members;
+  std::string current;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("struct ", 0) == 0 && line.find('{') != std::string::npos) {
+      current = line.substr(7, line.find(' ', 7) - 7);
+      continue;
     }
+    if (line.rfind("};", 0) == 0) current.clear();
+    const size_t semi = line.find(';'), doc = line.find("///<");
+    if (current.empty() || semi == std::string::npos || doc == std::string::npos || semi > doc) continue;
+    const size_t open = line.find('[', doc), close = line.find(']', open);
+    if (open == std::string::npos || close == std::string::npos) continue;
+    std::istringstream first(line);
+    std::string type;
+    first >> type;
+    members[current].push_back({type, line.substr(open + 1, close - open - 1)});
   }
   std::map<std::string, std::vector<std::string>> sections;
-  const std::regex config_member_re(R"((\w+)\s+\w+;\s*///<\s*\[([\w.]+)\])");
-  std::smatch cm;
-  const std::string config_body = src.substr(src.find("struct Config {"));
-  for (auto m = std::sregex_iterator(config_body.begin(), config_body.end(), config_member_re);
-       m != std::sregex_iterator(); ++m) {
-    sections[(*m)[2]] = struct_keys[(*m)[1]];
+  for (const auto& [type, section] : members["Config"]) {
+    for (const auto& member : members[type]) sections[section].push_back(member.second);
   }
   return sections;
 }

@@ -1,0 +1,146 @@
+// Faults during a run: short `liuw sim` scenarios derived from the shipped fault_* ones (the faults moved to
+// the first 25 s), each processed by `liuw run`. Every test checks that the run completes, that no row of
+// scans.csv or trajectory.tum holds NaN, that the reaction shows in scans.csv, and a stated error bound.
+#include <gtest/gtest.h>
+
+#include "fault_util.hpp"
+
+namespace liuw::faults {
+namespace {
+
+/// Simulates `scenario_yaml` and runs liuw on it; the results stay in the temporary folder of the test.
+class RunFaults : public ::testing::Test {
+ protected:
+  void simulate_and_run(const std::string& scenario_yaml, const std::string& run_flags = "") {
+    const std::string scen = dir_.file("scenario.yaml");
+    write_text(scen, scenario_yaml);
+    sim_ = dir_.file("sim");
+    out_ = dir_.file("out");
+    simulate(scen, sim_, "", dir_.path().string());
+    if (HasFatalFailure()) return;
+    const CmdResult r = liuw_run(sim_ + "/data.bag", out_, run_flags, dir_.path().string());
+    ASSERT_FALSE(r.signaled) << "liuw crashed or hung (signal " << r.signal << "):\n" << r.err;
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    std::cout << "[ liuw said ] " << r.err;
+    scans_ = read_table(out_ + "/scans.csv");
+    traj_ = io::read_tum(out_ + "/trajectory.tum");
+    expect_table_finite(scans_);
+    expect_trajectory_valid(traj_);
+    ASSERT_EQ(scans_.rows.size(), traj_.size());
+    gt_ = std::make_unique<GroundTruth>(sim_ + "/groundtruth.tum");
+    err_ = position_errors(traj_, *gt_);
+    std::cout << "[ error ] mean " << err_.mean() << " m, max " << err_.max() << " m over " << err_.t.size()
+              << " epochs\n";
+  }
+  /// Rows of scans.csv whose time (relative to the data start) lies in [t_begin, t_end].
+  std::vector<size_t> rows_in(double t_begin, double t_end) const {
+    std::vector<size_t> r;
+    for (size_t i = 0; i < scans_.rows.size(); ++i) {
+      const double t = scans_.num(i, "t") - gt_->t0();
+      if (t >= t_begin && t <= t_end) r.push_back(i);
+    }
+    return r;
+  }
+  double sum_in(const std::string& col, double t_begin, double t_end) const {
+    double s = 0;
+    for (size_t i : rows_in(t_begin, t_end)) s += scans_.num(i, col);
+    return s;
+  }
+  size_t count_event(const std::string& ev, double t_begin = -1e9, double t_end = 1e9) const {
+    size_t n = 0;
+    for (size_t i : rows_in(t_begin, t_end)) n += scans_.text(i, "event").find(ev) != std::string::npos;
+    return n;
+  }
+  size_t count_mode(const std::string& mode, double t_begin, double t_end) const {
+    size_t n = 0;
+    for (size_t i : rows_in(t_begin, t_end)) n += scans_.text(i, "mode") == mode;
+    return n;
+  }
+
+  TempDir dir_;
+  std::string sim_, out_;
+  Table scans_;
+  std::vector<io::TumPose> traj_;
+  std::unique_ptr<GroundTruth> gt_;
+  ErrorSeries err_;
+};
+
+// All scenarios: the default (paper) layout, 3 s standing still, 0.8 deg azimuth step (half the points of the
+// default, to keep the tests fast), UWB anchors around the start unless said otherwise.
+const char* kCommon =
+    "motion: {still_start: 3.0}\n"
+    "lidar: {azimuth_step_deg: 0.8}\n";
+
+TEST_F(RunFaults, LidarBlackoutOfFiveSeconds) {
+  // fault_lidar_blackout moved to t = 10-15 s, 22 s of data.
+  simulate_and_run(std::string("name: blackout_short\nseed: 21\nduration: 22.0\n") + kCommon +
+                   "faults:\n  lidar_blackout: [{t_begin: 10.0, t_end: 15.0}]\n");
+  if (HasFatalFailure()) return;
+  // The run continues through the blackout on IMU / wheel / UWB: epochs without LiDAR, marked lidar_blackout.
+  const size_t blackout_epochs = count_event("lidar_blackout", 10.0, 15.2);
+  EXPECT_GE(blackout_epochs, 10u) << "max_lidar_gap 0.3 s: at least ~15 epochs expected in 5 s";
+  EXPECT_EQ(count_event("lidar_blackout", 0.0, 9.8), 0u);
+  EXPECT_EQ(count_event("lidar_blackout", 15.5, 30.0), 0u);
+  // Bounds: < 0.5 m during and at the end of the blackout, < 0.3 m from 5 s after it to the end.
+  EXPECT_LT(err_.max_in(10.0, 15.2), 0.5);
+  EXPECT_LT(err_.max_in(20.0, 30.0), 0.3);
+}
+
+TEST_F(RunFaults, UwbAnchorDropoutAndNlosBurst) {
+  // fault_uwb moved: anchor 101 out t = 6-12 s, all anchors out t = 12-15 s, 60 % NLOS burst t = 15-22 s.
+  simulate_and_run(std::string("name: uwb_short\nseed: 23\nduration: 24.0\n") + kCommon +
+                   "faults:\n"
+                   "  uwb_dropout: [{t_begin: 6.0, t_end: 12.0, anchor: 101}, {t_begin: 12.0, t_end: 15.0, anchor: -1}]\n"
+                   "  uwb_nlos_burst: [{t_begin: 15.0, t_end: 22.0, prob: 0.6}]\n");
+  if (HasFatalFailure()) return;
+  // All anchors out: no range is used (allow the 0.2 s max_age at the edges).
+  EXPECT_EQ(sum_in("uwb_ranges_used", 12.4, 14.8), 0.0);
+  // The NLOS burst: many ranges rejected by the chi2 gate, far more than in the clean stretch of equal length.
+  const double rejected_burst = sum_in("uwb_ranges_rejected", 15.0, 22.0);
+  const double rejected_clean = sum_in("uwb_ranges_rejected", 4.0, 11.0);
+  EXPECT_GE(rejected_burst, 10.0) << "7 s x 10 Hz x 60 % outliers: tens of ranges must be rejected";
+  EXPECT_GT(rejected_burst, 2.0 * rejected_clean + 1.0);
+  // Bounds: AvgErr (mean position error over the epochs) < 0.1 m, max < 0.3 m.
+  EXPECT_LT(err_.mean(), 0.1);
+  EXPECT_LT(err_.max(), 0.3);
+}
+
+// A plain straight tunnel without structure, end walls or UWB: LiDAR matching is degenerate along the axis
+// from the start, so the mode switch goes to LIW and the wheel odometer carries the axis.
+const char* kPlainTunnel =
+    "tunnel:\n"
+    "  start: [-100.0, 0.0, 0.0]\n"
+    "  back_wall: false\n"
+    "  end_wall: false\n"
+    "  segments: [{type: straight, length: 300.0, grade: 0.0, pipe: true}]\n"
+    "  structure: []\n"
+    "uwb: {enabled: false}\n";
+
+TEST_F(RunFaults, WheelSlipAndStuckWheelInLiw) {
+  // fault_wheel moved: +40 % slip t = 8-12 s, stuck wheel (reads 0 while moving) t = 15-18 s, 24 s of data.
+  simulate_and_run(std::string("name: wheel_short\nseed: 24\nduration: 24.0\n") + kCommon + kPlainTunnel +
+                   "faults:\n"
+                   "  wheel_slip: [{t_begin: 8.0, t_end: 12.0, slip: 0.4}]\n"
+                   "  wheel_stuck: [{t_begin: 15.0, t_end: 18.0}]\n");
+  if (HasFatalFailure()) return;
+  const auto faulty = rows_in(8.0, 18.0);
+  ASSERT_FALSE(faulty.empty());
+  EXPECT_GE(count_mode("LIW", 8.0, 18.0), faulty.size() / 2) << "the plain tunnel must be run in LIW";
+  // Bounds: the error stays below 1.0 m through both faults and to the end (the stuck wheel alone would lose
+  // 0.9 m at 0.3 m/s over 3 s).
+  EXPECT_LT(err_.max(), 1.0);
+}
+
+TEST_F(RunFaults, ImuGap) {
+  // fault_imu_gap moved: no IMU for t = 8-8.5 s and 12-12.2 s, 20 s of data.
+  simulate_and_run(std::string("name: imu_gap_short\nseed: 22\nduration: 20.0\n") + kCommon +
+                   "faults:\n  imu_gap: [{t_begin: 8.0, t_end: 8.5}, {t_begin: 12.0, t_end: 12.2}]\n");
+  if (HasFatalFailure()) return;
+  // The 0.5 s gap exceeds imu.max_gap (0.5 s between samples 5 ms apart): reported once around t = 8.5 s.
+  EXPECT_GE(count_event("imu_gap", 8.0, 9.0), 1u);
+  // Bounds: < 0.3 m everywhere.
+  EXPECT_LT(err_.max(), 0.3);
+}
+
+}  // namespace
+}  // namespace liuw::faults
