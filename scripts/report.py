@@ -110,23 +110,33 @@ def fig_xz_time(runs, path):
 
 
 def fig_covariance(runs, path):
-    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    # Panels 1-3: the position covariance along x, y and z of G (the paper's Fig. 9 plots X and Z; the default
+    # scenario's inner tunnel runs along y after the junction, so y is shown too). Panel 4: the degeneracy measure
+    # sigma_p_max of eq. (16) against the threshold D_p of eq. (17), in the units of the chosen normalisation.
+    fig, axes = plt.subplots(4, 1, figsize=(9, 9), sharex=True)
     thresholds = sorted({r["threshold_p"] for r in runs
                          if isinstance(r["threshold_p"], (int, float)) and math.isfinite(r["threshold_p"])})
-    for axis, coord in zip(axes, ["x", "z"]):
+    for axis, coord in zip(axes[:3], ["x", "y", "z"]):
         for run in runs:
             s = run["series"]
             values = np.clip(s[f"var_p{coord}"], 1e-12, None)  # log scale: keep zeros visible
             axis.plot(s["dist"], values, lw=1.0, label=run["label"])
-        for k, thr in enumerate(thresholds):
-            if thr > 0:
-                axis.axhline(thr, color="k", ls=":", lw=1.2, label="threshold $D_p^{thre}$" if k == 0 else None)
         axis.set_yscale("log")
         axis.set_ylabel(f"cov {coord.upper()} [m$^2$]")
         axis.grid(True, which="both", alpha=0.3)
+    axis = axes[3]
+    for run in runs:
+        s = run["series"]
+        axis.plot(s["dist"], s["sigma_p_max"], lw=1.0, label=run["label"])
+    for k, thr in enumerate(thresholds):
+        if thr > 0:
+            axis.axhline(thr, color="k", ls=":", lw=1.2, label="threshold $D_p^{thre}$" if k == 0 else None)
+    axis.set_ylabel("$\\sigma_{p,max}$ (eq. 16)")
+    axis.grid(True, which="both", alpha=0.3)
+    axis.legend(loc="best", fontsize=8)
     axes[-1].set_xlabel("distance along the tunnel [m]")
     axes[0].legend(loc="best", fontsize=8)
-    axes[0].set_title("Position covariance along the tunnel (cf. Fig. 9)")
+    axes[0].set_title("Position covariance and degeneracy along the tunnel (cf. Fig. 9)")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

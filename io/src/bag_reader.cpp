@@ -82,6 +82,7 @@ struct BagReader::Impl {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) fail("no such file");
     if (std::filesystem::is_directory(path, ec)) fail("is a directory, not a bag file");
+    if (std::filesystem::file_size(path, ec) == 0 && !ec) fail("empty file (0 bytes), not a bag");
     std::string what;
     try {
       bag.open(path, rosbag::bagmode::Read);

@@ -184,7 +184,9 @@ inline void expect_trajectory_valid(const std::vector<io::TumPose>& traj) {
     ASSERT_TRUE(std::isfinite(p.t) && p.p_G_I.allFinite() && p.q_G_I.coeffs().allFinite())
         << "trajectory row " << i + 1 << " is not finite";
     ASSERT_NEAR(p.q_G_I.norm(), 1.0, 1e-3) << "trajectory row " << i + 1;
-    if (i > 0) ASSERT_GT(p.t, traj[i - 1].t) << "trajectory row " << i + 1 << " goes back in time";
+    if (i > 0) {
+      ASSERT_GT(p.t, traj[i - 1].t) << "trajectory row " << i + 1 << " goes back in time";
+    }
   }
 }
 

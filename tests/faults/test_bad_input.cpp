@@ -51,12 +51,13 @@ class BadInput : public ::testing::Test {
     write_text(path, text);
     return path;
   }
-  /// 1-based line of the first occurrence of `needle` in a file.
-  static int line_of(const std::string& path, const std::string& needle) {
+  /// "FILE:LINE" of the first occurrence of `needle` in a file (1-based line).
+  static std::string where(const std::string& path, const std::string& needle) {
     const std::string text = slurp(path);
     const size_t at = text.find(needle);
-    if (at == std::string::npos) return -1;
-    return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+    if (at == std::string::npos) return "<" + needle + " not found>";
+    const long line = 1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n');
+    return fs::path(path).filename().string() + ":" + std::to_string(line);
   }
 
   static std::unique_ptr<TempDir> dir_;
@@ -121,28 +122,25 @@ TEST_F(BadInput, TruncatedBagKeepsWhatWasComputed) {
   EXPECT_NE(slurp(out + "/run_info.json").find("\"completed\": false"), std::string::npos);
 }
 
+// Config errors are reported as "FILE:LINE: section.key: reason" (the line of the offending key).
 TEST_F(BadInput, ConfigUnknownKey) {
   const std::string cfg = config_with("lidar:\n", "lidar:\n  voxel_sise: 0.4\n");
-  const int line = line_of(cfg, "voxel_sise");
-  expect_fails(bag(), cfg, {"voxel_sise", "line " + std::to_string(line), fs::path(cfg).filename().string()});
+  expect_fails(bag(), cfg, {where(cfg, "voxel_sise"), "lidar.voxel_sise", "unknown key"});
 }
 
 TEST_F(BadInput, ConfigWrongType) {
-  const std::string cfg = config_with("lidar:\n", "lidar:\n  num_neighbors: five\n");
-  const int line = line_of(cfg, "num_neighbors: five");
-  expect_fails(bag(), cfg, {"num_neighbors", "line " + std::to_string(line)});
+  const std::string cfg = config_with("num_neighbors: 5\n", "num_neighbors: five\n");
+  expect_fails(bag(), cfg, {where(cfg, "num_neighbors: five"), "lidar.num_neighbors"});
 }
 
 TEST_F(BadInput, ConfigOutOfRange) {
-  const std::string cfg = config_with("lidar:\n", "lidar:\n  voxel_size: -0.4\n");
-  const int line = line_of(cfg, "voxel_size: -0.4");
-  expect_fails(bag(), cfg, {"voxel_size", "line " + std::to_string(line)});
+  const std::string cfg = config_with("  voxel_size: 0.4\n", "  voxel_size: -0.4\n");
+  expect_fails(bag(), cfg, {where(cfg, "voxel_size: -0.4"), "lidar.voxel_size"});
 }
 
 TEST_F(BadInput, ConfigAnchorWithoutPosition) {
-  const std::string cfg = config_with("anchors:\n", "anchors:\n    - {id: 777}\n");
-  const int line = line_of(cfg, "id: 777");
-  expect_fails(bag(), cfg, {"position", "line " + std::to_string(line)});
+  const std::string cfg = config_with("  anchors:\n", "  anchors:\n    - {id: 777}\n");
+  expect_fails(bag(), cfg, {where(cfg, "id: 777"), "uwb.anchors[0].position"});
 }
 
 TEST_F(BadInput, LidarTopicAbsent) {

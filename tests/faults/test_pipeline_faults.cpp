@@ -159,7 +159,8 @@ TEST_F(PipelineFaults, CleanDataIsTheReference) {
   expect_finite(r);
   EXPECT_GT(r.epochs.size(), 80u);  // 12 s at 10 Hz minus initialisation
   EXPECT_EQ(r.counters.imu_dropped, 0u);
-  EXPECT_EQ(r.counters.scans_dropped, 0u);
+  // Scans before the IMU initialisation (the first second) are dropped and counted: about ten at 10 Hz.
+  EXPECT_LE(r.counters.scans_dropped, 15u);
   EXPECT_LT(max_error(r), kCleanMaxErr);
 }
 
@@ -240,7 +241,9 @@ TEST_F(PipelineFaults, ScansOutOfOrder) {
   // Every scan is either processed or counted as dropped: at most one epoch lost per swap.
   EXPECT_EQ(r.epochs.size() + r.counters.scans_dropped, b.epochs.size() + b.counters.scans_dropped);
   EXPECT_LE(r.counters.scans_dropped, swapped);
-  for (size_t i = 1; i < r.epochs.size(); ++i) ASSERT_GT(r.epochs[i].t, r.epochs[i - 1].t) << "epochs go back";
+  for (size_t i = 1; i < r.epochs.size(); ++i) {
+    ASSERT_GT(r.epochs[i].t, r.epochs[i - 1].t) << "epochs go back";
+  }
   EXPECT_LT(max_error(r), kFaultMaxErr);
 }
 
@@ -274,7 +277,9 @@ TEST_F(PipelineFaults, CloudsWithNanPoints) {
   const RunResult r = feed(rec);
   report("nan points", r);
   expect_finite(r);
-  for (const auto& e : r.epochs) ASSERT_LE(e.points_used, e.points_in);
+  for (const auto& e : r.epochs) {
+    ASSERT_LE(e.points_used, e.points_in);
+  }
   EXPECT_LT(max_error(r), kFaultMaxErr);
 }
 

@@ -260,7 +260,8 @@ TEST(BagReader, MissingFileNotABagAndDirectory) {
   expect_bag_error([&] { BagReader r(dir.file("text.bag"), TopicsConfig{}, LidarConfig{}); },
                    {"text.bag", "not a ROS1 bag"});
   std::ofstream(dir.file("empty.bag")).flush();
-  expect_bag_error([&] { BagReader r(dir.file("empty.bag"), TopicsConfig{}, LidarConfig{}); }, {"empty.bag"});
+  expect_bag_error([&] { BagReader r(dir.file("empty.bag"), TopicsConfig{}, LidarConfig{}); },
+                   {"empty.bag", "empty file"});
   expect_bag_error([&] { BagReader r(dir.path().string(), TopicsConfig{}, LidarConfig{}); }, {"directory"});
 }
 
