@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <deque>
 #include <map>
 #include <sstream>
@@ -85,14 +86,14 @@ struct Pipeline::Impl {
   std::deque<UwbRange> range_buf;
   std::deque<UwbPosition> pos_buf;
   std::vector<ImuSample> init_buf;
-  double last_imu_t = -1e300, last_scan_t = -1e300, last_wheel_t = -1e300, last_range_t = -1e300,
-         last_pos_t = -1e300;
+  double last_imu_t = -1e300, last_scan_t = -1e300;
 
   bool initialized = false;
   State x, x_good;
   StateMat P = StateMat::Zero(), P_good = StateMat::Zero();
   double t_x = 0.0;              // time of the state
   ImuSample u_last;              // last IMU sample consumed (for mean inputs)
+  double t_last_imu = 0.0;       // stamp of the last real IMU sample consumed (u_last moves to each t_k)
   double last_epoch_t = 0.0;
   long epoch_count = 0;
 
@@ -168,6 +169,7 @@ bool Pipeline::Impl::try_init() {
   }
   t_x = init_buf.back().t;
   u_last = init_buf.back();
+  t_last_imu = u_last.t;
   last_epoch_t = t_x;
   x_good = x;
   P_good = P;
@@ -201,7 +203,11 @@ void Pipeline::Impl::propagate_to(double t_k, std::string& event) {
     const ImuSample s = imu.front();
     imu.pop_front();
     const double dt = s.t - t_x;
-    if (dt > cfg.imu.max_gap) event = event.empty() ? "imu_gap" : event + ";imu_gap";
+    // The gap between consecutive IMU samples (t_x advances every epoch, so dt alone misses a gap that spans
+    // several scan epochs).
+    if (dt > cfg.imu.max_gap || s.t - t_last_imu > cfg.imu.max_gap)
+      event = event.empty() ? "imu_gap" : event + ";imu_gap";
+    t_last_imu = s.t;
     if (dt > 0.0) {
       record(u_last, s);
       propagate(x, P, 0.5 * (u_last.gyro + s.gyro), 0.5 * (u_last.accel + s.accel), dt, cfg.imu);
@@ -481,35 +487,44 @@ void Pipeline::feed_scan(LidarScan scan) {
   m.try_process();
 }
 
+namespace {
+
+/// Inserts by time: samples may arrive out of order as long as their epoch has not been processed yet.
+/// Returns false for a duplicated stamp.
+template <typename T>
+bool duplicate(const T& a, const T& b) { return a.t == b.t; }
+bool duplicate(const UwbRange& a, const UwbRange& b) { return a.t == b.t && a.anchor_id == b.anchor_id; }
+
+template <typename T>
+bool insert_sorted(std::deque<T>& buf, const T& v) {
+  auto it = std::upper_bound(buf.begin(), buf.end(), v.t, [](double t, const T& e) { return t < e.t; });
+  for (auto j = it; j != buf.begin() && (j - 1)->t == v.t; --j)
+    if (duplicate(*(j - 1), v)) return false;
+  buf.insert(it, v);
+  return true;
+}
+
+}  // namespace
+
 void Pipeline::feed_wheel(const WheelSample& s) {
   auto& m = *impl_;
-  if (!s.v_W.allFinite() || !std::isfinite(s.t) || s.t <= m.last_wheel_t || (m.initialized && s.t <= m.last_epoch_t)) {
-    ++m.counters.wheel_dropped;
-    return;
-  }
-  m.last_wheel_t = s.t;
-  m.wheel_buf.push_back(s);
+  const bool ok = s.v_W.allFinite() && std::isfinite(s.t) && !(m.initialized && s.t <= m.last_epoch_t) &&
+                  insert_sorted(m.wheel_buf, s);
+  if (!ok) ++m.counters.wheel_dropped;
 }
 
 void Pipeline::feed_uwb_range(const UwbRange& r) {
   auto& m = *impl_;
-  if (!std::isfinite(r.range) || r.range <= 0.0 || !std::isfinite(r.t) || r.t < m.last_range_t ||
-      (m.initialized && r.t <= m.last_epoch_t)) {
-    ++m.counters.uwb_dropped;
-    return;
-  }
-  m.last_range_t = r.t;
-  m.range_buf.push_back(r);
+  const bool ok = std::isfinite(r.range) && r.range > 0.0 && std::isfinite(r.t) &&
+                  !(m.initialized && r.t <= m.last_epoch_t) && insert_sorted(m.range_buf, r);
+  if (!ok) ++m.counters.uwb_dropped;
 }
 
 void Pipeline::feed_uwb_position(const UwbPosition& p) {
   auto& m = *impl_;
-  if (!p.p_G_U.allFinite() || !std::isfinite(p.t) || p.t <= m.last_pos_t || (m.initialized && p.t <= m.last_epoch_t)) {
-    ++m.counters.uwb_dropped;
-    return;
-  }
-  m.last_pos_t = p.t;
-  m.pos_buf.push_back(p);
+  const bool ok = p.p_G_U.allFinite() && std::isfinite(p.t) && !(m.initialized && p.t <= m.last_epoch_t) &&
+                  insert_sorted(m.pos_buf, p);
+  if (!ok) ++m.counters.uwb_dropped;
 }
 
 void Pipeline::finish() {

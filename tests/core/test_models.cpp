@@ -4,6 +4,8 @@
 
 #include <random>
 
+#include "random_state.hpp"
+
 #include "liuw/core/lidar_model.hpp"
 #include "liuw/core/so3.hpp"
 #include "liuw/core/uwb_model.hpp"
@@ -13,25 +15,7 @@ using namespace liuw;
 
 namespace {
 
-State random_state(std::mt19937& rng) {
-  std::normal_distribution<double> n(0.0, 1.0);
-  auto v3 = [&](double s) {
-    Eigen::Vector3d v = Eigen::Vector3d::Zero();
-    for (int i = 0; i < 3; ++i) v(i) = n(rng) * s;
-    return v;
-  };
-  State x;
-  x.R_G_I = so3::Exp(v3(1.0));
-  x.p_G_I = v3(10.0);
-  x.v_G_I = v3(1.0);
-  x.b_g = v3(0.01);
-  x.R_I_L = so3::Exp(v3(0.2));
-  x.p_I_L = v3(0.3);
-  x.p_I_U = v3(0.5);
-  x.R_I_W = so3::Exp(v3(0.2));
-  x.p_I_W = v3(0.4);
-  return x;
-}
+using test::random_state;
 
 /// Central difference of f(x (+) h e_k) over the listed 3-blocks.
 template <int M, typename F>

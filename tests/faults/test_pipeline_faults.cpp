@@ -150,8 +150,8 @@ std::unique_ptr<GroundTruth> PipelineFaults::gt_;
 // Bound on the clean data (and the reference of the fault tests): the LIU run of 9 s of driving next to the
 // anchors stays within 0.15 m of the truth (measured ~0.03 m).
 constexpr double kCleanMaxErr = 0.15;
-// Bound under an input fault: within 0.3 m of the truth at every epoch.
-constexpr double kFaultMaxErr = 0.3;
+// Bound under an input fault: within 0.2 m of the truth at every epoch (measured 0.04-0.06 m).
+constexpr double kFaultMaxErr = 0.2;
 
 TEST_F(PipelineFaults, CleanDataIsTheReference) {
   const RunResult& r = baseline();
@@ -219,8 +219,9 @@ TEST_F(PipelineFaults, ImuGapOfTwoSeconds) {
   expect_finite(r);
   bool gap_event = false;
   for (const auto& e : r.epochs) gap_event = gap_event || e.event.find("imu_gap") != std::string::npos;
+  // A gap spanning several scan epochs must be reported (a bug once measured it from the state time).
   EXPECT_TRUE(gap_event) << "a 2 s IMU gap (> imu.max_gap) must be reported as an imu_gap event";
-  // Bound: 0.5 m at every epoch (2 s without IMU while driving; UWB and LiDAR pull it back).
+  // Bound: 0.5 m at every epoch (2 s without IMU while driving; UWB and LiDAR pull it back; measured 0.04 m).
   EXPECT_LT(max_error(r), 0.5);
   EXPECT_LT(final_error(r), kFaultMaxErr);
 }
@@ -240,7 +241,8 @@ TEST_F(PipelineFaults, ScansOutOfOrder) {
   const RunResult& b = baseline();
   // Every scan is either processed or counted as dropped: at most one epoch lost per swap.
   EXPECT_EQ(r.epochs.size() + r.counters.scans_dropped, b.epochs.size() + b.counters.scans_dropped);
-  EXPECT_LE(r.counters.scans_dropped, swapped);
+  // The late scan of each swapped pair is dropped (older than the last processed one) and counted.
+  EXPECT_EQ(r.counters.scans_dropped, b.counters.scans_dropped + swapped);
   for (size_t i = 1; i < r.epochs.size(); ++i) {
     ASSERT_GT(r.epochs[i].t, r.epochs[i - 1].t) << "epochs go back";
   }
@@ -253,11 +255,37 @@ TEST_F(PipelineFaults, WheelAndUwbShuffledWithinTwoTenths) {
   std::uniform_real_distribution<double> jitter(-0.2, 0.2);
   for (Event& e : rec.events)
     if (e.kind == Kind::kWheel || e.kind == Kind::kUwbRange || e.kind == Kind::kUwbPos) e.t_feed += jitter(rng);
+  // Lower bound of the drops: each stream must be time-ordered, so a sample not newer than one fed before it of
+  // the same stream is dropped (wheel: <= last; ranges: < last; positions: <= last).
+  std::stable_sort(rec.events.begin(), rec.events.end(),
+                   [](const Event& a, const Event& b) { return a.t_feed < b.t_feed; });
+  size_t late_wheel = 0, late_uwb = 0;
+  double last_w = -1e300, last_r = -1e300, last_p = -1e300;
+  for (const Event& e : rec.events) {
+    if (e.kind == Kind::kWheel) {
+      const double t = rec.wheel[e.index].t;
+      if (t <= last_w) ++late_wheel;
+      last_w = std::max(last_w, t);
+    } else if (e.kind == Kind::kUwbRange) {
+      const double t = rec.ranges[e.index].t;
+      if (t < last_r) ++late_uwb;
+      last_r = std::max(last_r, t);
+    } else if (e.kind == Kind::kUwbPos) {
+      const double t = rec.positions[e.index].t;
+      if (t <= last_p) ++late_uwb;
+      last_p = std::max(last_p, t);
+    }
+  }
   const RunResult r = feed(rec);
   report("wheel/uwb shuffled", r);
+  std::cout << "[ late ] wheel " << late_wheel << " of " << rec.wheel.size() << ", uwb " << late_uwb << " of "
+            << rec.ranges.size() + rec.positions.size() << "\n";
   expect_finite(r);
-  // A message older than the epoch it belongs to is dropped and counted (uwb.max_age / wheel.max_age 0.2 s);
-  // at most every late one: the counters never exceed what was fed.
+  // Out-of-order samples are re-sorted into the buffer while their epoch is still open; only those arriving
+  // after their epoch was processed are dropped (and counted). So some, but fewer than all late ones, drop.
+  EXPECT_GT(r.counters.wheel_dropped, 0u);
+  EXPECT_LT(r.counters.wheel_dropped, late_wheel);
+  EXPECT_LT(r.counters.uwb_dropped, late_uwb);
   EXPECT_LE(r.counters.wheel_dropped, rec.wheel.size());
   EXPECT_LE(r.counters.uwb_dropped, rec.ranges.size() + rec.positions.size());
   EXPECT_EQ(r.counters.imu_dropped, 0u);

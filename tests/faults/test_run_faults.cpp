@@ -3,6 +3,8 @@
 // scans.csv or trajectory.tum holds NaN, that the reaction shows in scans.csv, and a stated error bound.
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include "fault_util.hpp"
 
 namespace liuw::faults {
@@ -81,9 +83,10 @@ TEST_F(RunFaults, LidarBlackoutOfFiveSeconds) {
   EXPECT_GE(blackout_epochs, 10u) << "max_lidar_gap 0.3 s: at least ~15 epochs expected in 5 s";
   EXPECT_EQ(count_event("lidar_blackout", 0.0, 9.8), 0u);
   EXPECT_EQ(count_event("lidar_blackout", 15.5, 30.0), 0u);
-  // Bounds: < 0.5 m during and at the end of the blackout, < 0.3 m from 5 s after it to the end.
-  EXPECT_LT(err_.max_in(10.0, 15.2), 0.5);
-  EXPECT_LT(err_.max_in(20.0, 30.0), 0.3);
+  // Bounds: < 0.3 m during and at the end of the blackout (measured 0.10 m), < 0.15 m from 5 s after it to the
+  // end (measured 0.03 m).
+  EXPECT_LT(err_.max_in(10.0, 15.2), 0.3);
+  EXPECT_LT(err_.max_in(20.0, 30.0), 0.15);
 }
 
 TEST_F(RunFaults, UwbAnchorDropoutAndNlosBurst) {
@@ -100,9 +103,9 @@ TEST_F(RunFaults, UwbAnchorDropoutAndNlosBurst) {
   const double rejected_clean = sum_in("uwb_ranges_rejected", 4.0, 11.0);
   EXPECT_GE(rejected_burst, 10.0) << "7 s x 10 Hz x 60 % outliers: tens of ranges must be rejected";
   EXPECT_GT(rejected_burst, 2.0 * rejected_clean + 1.0);
-  // Bounds: AvgErr (mean position error over the epochs) < 0.1 m, max < 0.3 m.
+  // Bounds: AvgErr (mean position error over the epochs) < 0.1 m (measured 0.024 m), max < 0.25 m (0.09 m).
   EXPECT_LT(err_.mean(), 0.1);
-  EXPECT_LT(err_.max(), 0.3);
+  EXPECT_LT(err_.max(), 0.25);
 }
 
 // A plain straight tunnel without structure, end walls or UWB: LiDAR matching is degenerate along the axis
@@ -126,9 +129,12 @@ TEST_F(RunFaults, WheelSlipAndStuckWheelInLiw) {
   const auto faulty = rows_in(8.0, 18.0);
   ASSERT_FALSE(faulty.empty());
   EXPECT_GE(count_mode("LIW", 8.0, 18.0), faulty.size() / 2) << "the plain tunnel must be run in LIW";
-  // Bounds: the error stays below 1.0 m through both faults and to the end (the stuck wheel alone would lose
-  // 0.9 m at 0.3 m/s over 3 s).
-  EXPECT_LT(err_.max(), 1.0);
+  // Bounds: the error stays below 0.8 m through both faults and to the end (measured 0.54 m: LIW trusts the
+  // wheel along the axis, so the 40 % slip over 4 s at 0.3 m/s costs ~0.5 m, the stuck wheel pulls it back).
+  EXPECT_LT(err_.max(), 0.8);
+  // And the slip error is not forgotten: at the end it is still more than 0.1 m (measured 0.35 m) - the test
+  // would notice if the wheel were silently ignored in LIW.
+  EXPECT_GT(err_.at(23.5), 0.1);
 }
 
 TEST_F(RunFaults, ImuGap) {
@@ -136,9 +142,10 @@ TEST_F(RunFaults, ImuGap) {
   simulate_and_run(std::string("name: imu_gap_short\nseed: 22\nduration: 20.0\n") + kCommon +
                    "faults:\n  imu_gap: [{t_begin: 8.0, t_end: 8.5}, {t_begin: 12.0, t_end: 12.2}]\n");
   if (HasFatalFailure()) return;
-  // The 0.5 s gap exceeds imu.max_gap (0.5 s between samples 5 ms apart): reported once around t = 8.5 s.
+  // The 0.5 s gap exceeds imu.max_gap (0.505 s between samples 5 ms apart): reported around t = 8.5 s.
+  // A gap spanning scan epochs must be reported (a bug once measured it from the state time).
   EXPECT_GE(count_event("imu_gap", 8.0, 9.0), 1u);
-  // Bounds: < 0.3 m everywhere.
+  // Bounds: < 0.3 m everywhere (measured 0.11 m).
   EXPECT_LT(err_.max(), 0.3);
 }
 
