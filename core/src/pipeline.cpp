@@ -251,7 +251,6 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   const double t_prev = last_epoch_t;
   propagate_to(t_k, res.event);
   const State x_prior = x;
-  const StateMat P_prior = P;
   const Mode mode_now = (mode == Mode::kInit) ? Mode::kLIO : modes.mode();
 
   // LiDAR: preprocess and deskew (backward propagation).
@@ -358,15 +357,11 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   if (!valid) {
     res.event = res.event.empty() ? "reinit" : res.event + ";reinit";
     log(LogLevel::kError, "filter diverged at t=" + std::to_string(t_k) + ": re-initialising from the last good state");
-    if (x_prior.all_finite() && P_prior.allFinite()) {
-      x = x_prior;
-      P = P_prior;
-    } else {
-      x = x_good;
-      P = P_good;
-    }
-    x.v_G_I.setZero();
-    P.block<3, 3>(idx::kVel, idx::kVel) += Eigen::Matrix3d::Identity();
+    // The last good posterior (one epoch old), with its uncertainty inflated for the time since.
+    x = x_good;
+    P = P_good;
+    P.block<3, 3>(idx::kPos, idx::kPos) += 0.01 * Eigen::Matrix3d::Identity();
+    P.block<3, 3>(idx::kVel, idx::kVel) += 0.25 * Eigen::Matrix3d::Identity();
   }
   res.ms_update = ms_since(t1);
 
