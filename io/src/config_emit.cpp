@@ -106,6 +106,9 @@ std::string to_yaml(const Config& c) {
   w.key("max_residual", c.lidar.max_residual);
   w.key("deskew", c.lidar.deskew);
   w.key("min_matches", c.lidar.min_matches);
+  w.key("inlier_gate", c.lidar.inlier_gate);
+  w.key("kernel", c.lidar.kernel);
+  w.key("kernel_scale", c.lidar.kernel_scale);
   w.section("map");
   w.key("voxel_size", c.map.voxel_size);
   w.key("max_points_per_voxel", c.map.max_points_per_voxel);

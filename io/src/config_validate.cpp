@@ -107,6 +107,9 @@ void check_lidar(const Checker& k, const LidarConfig& c) {
   k.positive("lidar.max_neighbor_dist", c.max_neighbor_dist);
   k.positive("lidar.plane_threshold", c.plane_threshold);
   k.positive("lidar.max_residual", c.max_residual);
+  k.non_negative("lidar.inlier_gate", c.inlier_gate);
+  k.one_of("lidar.kernel", c.kernel, {"cauchy", "gm"});
+  k.positive("lidar.kernel_scale", c.kernel_scale);
   k.at_least("lidar.min_matches", c.min_matches, 0);
 }
 

@@ -208,6 +208,9 @@ void read_lidar(Section s, LidarConfig& c) {
   s.number("max_residual", c.max_residual);
   s.flag("deskew", c.deskew);
   s.integer("min_matches", c.min_matches);
+  s.number("inlier_gate", c.inlier_gate);
+  s.text("kernel", c.kernel);
+  s.number("kernel_scale", c.kernel_scale);
   s.finish();
 }
 

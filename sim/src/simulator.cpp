@@ -116,8 +116,15 @@ Config make_config(const Scenario& sc) {
   c.uwb.enabled = sc.uwb.enabled && !sc.uwb.anchors.empty();
   c.uwb.anchors = sc.uwb.anchors;
   c.uwb.range_std = std::max(0.01, sc.uwb.range_std);
+  c.uwb.range_bias = sc.noise_free ? 0.0 : sc.uwb.range_bias;  // the range offset, as a UWB calibration gives it
   c.uwb.sphere_center = sc.uwb.sphere_center;
   c.uwb.sphere_radius = sc.uwb.sphere_radius;
+  // The IMU's noise as a datasheet gives it (the simulated densities), inflated 3x for what the model leaves out,
+  // as one would configure a real unit; floors keep a noise-free scenario's filter well-posed.
+  c.imu.gyro_noise = std::max(1e-4, 3.0 * sc.imu.gyro_noise);
+  c.imu.accel_noise = std::max(5e-4, 3.0 * sc.imu.accel_noise);
+  c.imu.gyro_bias_rw = std::max(1e-6, 3.0 * sc.imu.gyro_bias_rw);
+  c.imu.accel_bias_rw = std::max(1e-5, 3.0 * sc.imu.accel_bias_rw);
   c.wheel.noise_std = Eigen::Vector3d(std::max(0.02, 2.0 * sc.wheel.speed_noise), 0.02, 0.02);
   return c;
 }

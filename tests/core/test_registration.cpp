@@ -2,6 +2,7 @@
 // within 1 cm and 0.1 degree by the LiDAR model and the iterated update, from several starting perturbations.
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <random>
 
 #include "liuw/core/ieskf.hpp"
@@ -36,14 +37,20 @@ std::vector<Eigen::Vector3f> scene(double step) {
   return pts;
 }
 
-}  // namespace
-
-TEST(Registration, ScanRegistersBackFromSeveralPerturbations) {
+/// The scene densely sampled into a map that keeps every point.
+VoxelMap dense_scene_map() {
   MapConfig mcfg;
   mcfg.min_point_distance = 0.05;
   mcfg.max_points_per_voxel = 200;
   VoxelMap map(mcfg);
   map.insert(scene(0.1));
+  return map;
+}
+
+}  // namespace
+
+TEST(Registration, ScanRegistersBackFromSeveralPerturbations) {
+  const VoxelMap map = dense_scene_map();
   // The true pose of the scan and the scan (in L) from a sparser, shifted sampling of the same scene.
   State truth;
   truth.R_G_I = so3::Exp(Eigen::Vector3d(0.02, -0.01, 0.3));
@@ -82,4 +89,43 @@ TEST(Registration, ScanRegistersBackFromSeveralPerturbations) {
     EXPECT_LT((x.p_G_I - truth.p_G_I).norm(), 0.01) << "perturbation " << k;
     EXPECT_LT(so3::Log(truth.R_G_I.transpose() * x.R_G_I).norm() * 180.0 / M_PI, 0.1) << "perturbation " << k;
   }
+}
+
+// Wrong associations at structure edges (a roof point matched to the beam under it) are one-sided: here a fifth of
+// the floor and roof points of the scan lie 8 cm above their surface. The redescending Geman-McClure kernel
+// (default) rejects them; the Cauchy kernel at the first iteration's scale is pulled (down) by them.
+TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
+  const VoxelMap map = dense_scene_map();
+  State truth;
+  truth.p_G_I = Eigen::Vector3d(1.5, 0.3, 1.0);
+  std::vector<Eigen::Vector3f> scan_L;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  int idx_pt = 0;
+  for (const auto& p : scene(0.23)) {
+    Eigen::Vector3d pn = p.cast<double>() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    const bool horizontal = std::abs(p.z()) < 1e-3 || std::abs(p.z() - 3.0) < 1e-3;
+    if (horizontal && idx_pt++ % 5 == 0) pn.z() += 0.08;
+    scan_L.push_back((pn - truth.p_G_I).cast<float>());
+  }
+  auto register_with = [&](const std::string& kernel, double scale) {
+    State x = truth;
+    x.p_G_I += Eigen::Vector3d(0.05, -0.04, 0.03);
+    StateMat P = StateMat::Identity() * 1e-8;
+    P.topLeftCorner<6, 6>() = Eigen::Matrix<double, 6, 6>::Identity() * 1.0;
+    LidarConfig lcfg;
+    lcfg.kernel = kernel;
+    lcfg.kernel_scale = scale;
+    LidarModel model(lcfg, map, false, 1);
+    model.set_points(&scan_L);
+    IekfOptions opt;
+    opt.max_iterations = 30;
+    opt.convergence_eps = 1e-7;
+    EXPECT_TRUE(iterated_update(x, P, {&model}, opt).ok);
+    return x.p_G_I.z() - truth.p_G_I.z();
+  };
+  const double dz_gm = register_with("gm", 1.5), dz_cauchy = register_with("cauchy", 3.0);
+  std::cout << "z bias from one-sided outliers: gm " << dz_gm * 1000 << " mm, cauchy " << dz_cauchy * 1000 << " mm\n";
+  EXPECT_LT(std::abs(dz_gm), 0.003);
+  EXPECT_LT(dz_cauchy, -0.006);  // raised floor and roof points pull the scan, hence the pose, down
 }

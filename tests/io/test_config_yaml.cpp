@@ -59,6 +59,9 @@ void expect_config_eq(const Config& a, const Config& b) {
   EXPECT_EQ(a.lidar.max_neighbor_dist, b.lidar.max_neighbor_dist);
   EXPECT_EQ(a.lidar.plane_threshold, b.lidar.plane_threshold);
   EXPECT_EQ(a.lidar.max_residual, b.lidar.max_residual);
+  EXPECT_EQ(a.lidar.inlier_gate, b.lidar.inlier_gate);
+  EXPECT_EQ(a.lidar.kernel, b.lidar.kernel);
+  EXPECT_EQ(a.lidar.kernel_scale, b.lidar.kernel_scale);
   EXPECT_EQ(a.lidar.deskew, b.lidar.deskew);
   EXPECT_EQ(a.lidar.min_matches, b.lidar.min_matches);
   EXPECT_EQ(a.map.voxel_size, b.map.voxel_size);
@@ -125,7 +128,7 @@ Config non_default_config() {
   c.init.gyro_bias_std = 0.06;
   c.init.accel_bias_std = 0.07;
   c.init.gravity_std = 0.08;
-  c.lidar = {"uniform", 0.05, 0.7, 80.5, 3, 0.35, 0.021, 7, 1.9, 0.11, 0.6, false, 33};
+  c.lidar = {"uniform", 0.05, 0.7, 80.5, 3, 0.35, 0.021, 7, 1.9, 0.11, 0.6, false, 33, 4.5, "cauchy", 2.25};
   c.map = {0.8, 17, 0.12, 55.5, 0.15};
   c.iekf = {4, 2e-4};
   c.uwb.enabled = false;

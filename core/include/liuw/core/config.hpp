@@ -73,6 +73,11 @@ struct LidarConfig {
   double max_residual = 0.5;     ///< [max_residual] point-to-plane outlier rejection in the first iteration [m]
   bool deskew = true;            ///< [deskew] backward propagation of every point to the scan end
   int min_matches = 20;          ///< [min_matches] fewer matched planes than this: the scan brings no update
+  double inlier_gate = 0.0;      ///< [inlier_gate] from the second iteration on, drop rows with |r| > gate *
+                                 ///< noise_std (wrong associations at structure edges); 0 = off
+  std::string kernel = "gm";     ///< [kernel] robust weight from the second iteration on: "gm" (Geman-McClure)
+                                 ///< w/(1+u^2)^2 or "cauchy" w/(1+u^2); the first iteration is always Cauchy, 3 sigma
+  double kernel_scale = 1.5;     ///< [kernel_scale] u = r / (kernel_scale * noise_std); see docs/config.md
 };
 
 /// The incremental local map (hashed voxels, as Faster-LIO's iVox).  [map]
