@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "run_common.hpp"
 #include "liuw/core/pipeline.hpp"
 #include "liuw/io/bag_reader.hpp"
 #include "liuw/io/config_yaml.hpp"
@@ -58,13 +59,6 @@ struct BenchOptions {
 
 /// One run's figures as an ordered list of named numbers (printed as one flat JSON object).
 using Figures = std::vector<std::pair<std::string, double>>;
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())) - 1));
-  return v[i];
-}
 
 void add_distribution(Figures& f, const std::string& name, const std::vector<double>& v) {
   double sum = 0.0;
@@ -98,15 +92,6 @@ std::string cpu_model() {
   return "unknown";
 }
 
-std::string json_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o;
-}
-
 std::string to_json(const Figures& f, const std::string& indent) {
   std::ostringstream js;
   js << std::setprecision(10) << "{";
@@ -132,28 +117,11 @@ std::map<std::string, double> parse_figures(const std::string& js) {
   return out;
 }
 
-std::string sibling_config(const std::string& bag) {
-  const fs::path p = fs::path(bag).parent_path() / "config.yaml";
-  return fs::exists(p) ? fs::absolute(p).string() : std::string();
-}
-
 /// The hidden --single-run: the pipeline on the whole bag with `threads`, nothing written; JSON on stdout.
 int single_run(const BenchOptions& o, const std::string& cfg_path) {
   const auto wall0 = Clock::now();
   Config cfg;
-  try {
-    cfg = io::load_config(cfg_path);
-    cfg.pipeline.threads = o.single_run;
-    io::validate_config(cfg, cfg_path);
-  } catch (const std::exception& e) {
-    std::cerr << "liuw bench: error: " << e.what() << "\n";
-    return 1;
-  }
-  if (!cfg.uwb.enabled) {
-    cfg.topics.uwb_range.clear();
-    cfg.topics.uwb_position.clear();
-  }
-  if (!cfg.wheel.enabled) cfg.topics.wheel.clear();
+  if (!load_run_config(cfg_path, "bench", [&o](Config& c) { c.pipeline.threads = o.single_run; }, cfg)) return 1;
   std::unique_ptr<io::BagReader> reader;
   try {
     reader = std::make_unique<io::BagReader>(o.bag, cfg.topics, cfg.lidar);
@@ -201,12 +169,7 @@ int single_run(const BenchOptions& o, const std::string& cfg_path) {
     cpu_pipe += cpu_now() - c0;
     in_pipe += Clock::now() - t0;
   };
-  io::BagVisitor vis;
-  vis.on_imu = [&](const ImuSample& s) { timed([&] { pipe.feed_imu(s); }); };
-  vis.on_scan = [&](LidarScan&& s) { timed([&] { pipe.feed_scan(std::move(s)); }); };
-  vis.on_wheel = [&](const WheelSample& s) { timed([&] { pipe.feed_wheel(s); }); };
-  vis.on_uwb_range = [&](const UwbRange& s) { timed([&] { pipe.feed_uwb_range(s); }); };
-  vis.on_uwb_position = [&](const UwbPosition& s) { timed([&] { pipe.feed_uwb_position(s); }); };
+  io::BagVisitor vis = pipeline_visitor(pipe, timed);
   bool completed = true;
   try {
     reader->read(vis);
@@ -363,7 +326,7 @@ int bench(const BenchOptions& o) {
     std::cerr << "liuw bench: error: bag file '" << o.bag << "' does not exist\n";
     return 1;
   }
-  const std::string cfg_path = o.config.empty() ? sibling_config(o.bag) : o.config;
+  const std::string cfg_path = o.config.empty() ? bag_sibling(o.bag, "config.yaml") : o.config;
   if (cfg_path.empty()) {
     std::cerr << "liuw bench: error: no --config given and no config.yaml next to " << o.bag << "\n";
     return 1;

@@ -16,6 +16,7 @@
 #include <unordered_set>
 
 #include "commands.hpp"
+#include "run_common.hpp"
 #include "liuw/core/pipeline.hpp"
 #include "liuw/io/bag_reader.hpp"
 #include "liuw/io/config_yaml.hpp"
@@ -57,15 +58,6 @@ std::vector<std::string> scan_row(const EpochResult& r) {
           C::cell(r.ms_preprocess), C::cell(r.ms_update), C::cell(r.ms_map), C::cell(r.ms_total), r.event};
 }
 
-std::string json_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o;
-}
-
 /// Downsampled global map for map.pcd: one point per output_resolution cell.
 class GlobalMap {
  public:
@@ -87,18 +79,6 @@ class GlobalMap {
   std::vector<Eigen::Vector3f> points_;
 };
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * static_cast<double>(v.size())) - 1));
-  return v[i];
-}
-
-std::string sibling(const std::string& bag, const std::string& name) {
-  const fs::path p = fs::path(bag).parent_path() / name;
-  return fs::exists(p) ? fs::absolute(p).string() : std::string();
-}
-
 int run(const RunOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
   if (!fs::exists(o.bag)) {
@@ -106,27 +86,18 @@ int run(const RunOptions& o) {
     return 1;
   }
   std::string cfg_path = o.config;
-  if (cfg_path.empty()) cfg_path = sibling(o.bag, "config.yaml");
+  if (cfg_path.empty()) cfg_path = bag_sibling(o.bag, "config.yaml");
   if (cfg_path.empty()) {
     std::cerr << "liuw run: error: no --config given and no config.yaml next to " << o.bag << "\n";
     return 1;
   }
   Config cfg;
-  try {
-    cfg = io::load_config(cfg_path);
-    if (o.no_uwb) cfg.uwb.enabled = false;
-    if (o.no_wheel) cfg.wheel.enabled = false;
-    if (o.threads >= 0) cfg.pipeline.threads = o.threads;
-    io::validate_config(cfg, cfg_path);
-  } catch (const std::exception& e) {
-    std::cerr << "liuw run: error: " << e.what() << "\n";
-    return 1;
-  }
-  if (!cfg.uwb.enabled) {
-    cfg.topics.uwb_range.clear();
-    cfg.topics.uwb_position.clear();
-  }
-  if (!cfg.wheel.enabled) cfg.topics.wheel.clear();
+  const auto overrides = [&o](Config& c) {
+    if (o.no_uwb) c.uwb.enabled = false;
+    if (o.no_wheel) c.wheel.enabled = false;
+    if (o.threads >= 0) c.pipeline.threads = o.threads;
+  };
+  if (!load_run_config(cfg_path, "run", overrides, cfg)) return 1;
 
   std::error_code ec;
   fs::create_directories(o.out, ec);
@@ -177,12 +148,7 @@ int run(const RunOptions& o) {
 
   const bool tty = isatty(STDERR_FILENO) && !o.quiet;
   auto last_draw = std::chrono::steady_clock::now();
-  io::BagVisitor vis;
-  vis.on_imu = [&](const ImuSample& s) { pipe.feed_imu(s); };
-  vis.on_scan = [&](LidarScan&& s) { pipe.feed_scan(std::move(s)); };
-  vis.on_wheel = [&](const WheelSample& s) { pipe.feed_wheel(s); };
-  vis.on_uwb_range = [&](const UwbRange& s) { pipe.feed_uwb_range(s); };
-  vis.on_uwb_position = [&](const UwbPosition& s) { pipe.feed_uwb_position(s); };
+  io::BagVisitor vis = pipeline_visitor(pipe, [](auto&& feed) { feed(); });
   vis.on_progress = [&](double f) {
     if (!tty) return;
     const auto now = std::chrono::steady_clock::now();
@@ -226,8 +192,8 @@ int run(const RunOptions& o) {
                                                          : "full";
     js << std::setprecision(10) << "{\n  \"label\": \"" << json_escape(label) << "\",\n  \"bag\": \""
        << json_escape(fs::absolute(o.bag).string()) << "\",\n  \"config\": \"" << json_escape(fs::absolute(cfg_path).string())
-       << "\",\n  \"groundtruth\": \"" << json_escape(sibling(o.bag, "groundtruth.tum")) << "\",\n  \"control_points\": \""
-       << json_escape(sibling(o.bag, "control_points.csv")) << "\",\n  \"threshold_p\": " << cfg.degeneracy.threshold_p
+       << "\",\n  \"groundtruth\": \"" << json_escape(bag_sibling(o.bag, "groundtruth.tum")) << "\",\n  \"control_points\": \""
+       << json_escape(bag_sibling(o.bag, "control_points.csv")) << "\",\n  \"threshold_p\": " << cfg.degeneracy.threshold_p
        << ",\n  \"threshold_r\": " << cfg.degeneracy.threshold_r << ",\n  \"scans\": " << ms.size()
        << ",\n  \"epochs\": " << epochs << ",\n  \"median_ms\": " << med << ",\n  \"p99_ms\": " << p99
        << ",\n  \"realtime_factor\": " << rtf << ",\n  \"wall_s\": " << wall << ",\n  \"threads\": "
