@@ -87,8 +87,9 @@ void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEq
   const double gate = cfg_.inlier_gate * cfg_.noise_std;
   // The first iteration uses a wide Cauchy weight so that a prior off by decimetres (after a blackout) still pulls
   // the scan in; from the second on, the configured (by default redescending) kernel.
+  constexpr double kFirstIterationCauchyScale = 3.0;
   const bool first = ctx.iteration == 0;
-  const double c_kernel = (first ? 3.0 : cfg_.kernel_scale) * cfg_.noise_std;
+  const double c_kernel = (first ? kFirstIterationCauchyScale : cfg_.kernel_scale) * cfg_.noise_std;
   const bool gm = !first && cfg_.kernel == "gm";
   Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
   Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
@@ -104,7 +105,7 @@ void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEq
     const double r = -h;  // z = 0
     // Once the first iteration has pulled the scan in, a row far beyond the noise is a wrong association (a point
     // on a roof matched to the beam under it, a leg's edge): it is dropped rather than merely down-weighted.
-    if (gate > 0.0 && ctx.iteration > 0 && std::abs(r) > gate) continue;
+    if (gate > 0.0 && !first && std::abs(r) > gate) continue;
     // Robust weight (iteratively reweighted): thin structure and mixed neighbourhoods do not bias the pose.
     const double u2 = (r / c_kernel) * (r / c_kernel);
     const double wi = gm ? w / ((1.0 + u2) * (1.0 + u2)) : w / (1.0 + u2);
