@@ -94,6 +94,7 @@ TEST(Registration, ScanRegistersBackFromSeveralPerturbations) {
 // Wrong associations at structure edges (a roof point matched to the beam under it) are one-sided: here a fifth of
 // the floor and roof points of the scan lie 8 cm above their surface. The redescending Geman-McClure kernel
 // (default) rejects them; the Cauchy kernel at the first iteration's scale is pulled (down) by them.
+// A hard lidar.inlier_gate below the offset drops them too.
 TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
   const VoxelMap map = dense_scene_map();
   State truth;
@@ -108,7 +109,7 @@ TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
     if (horizontal && idx_pt++ % 5 == 0) pn.z() += 0.08;
     scan_L.push_back((pn - truth.p_G_I).cast<float>());
   }
-  auto register_with = [&](const std::string& kernel, double scale) {
+  auto register_with = [&](const std::string& kernel, double scale, double gate = 0.0) {
     State x = truth;
     x.p_G_I += Eigen::Vector3d(0.05, -0.04, 0.03);
     StateMat P = StateMat::Identity() * 1e-8;
@@ -116,6 +117,7 @@ TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
     LidarConfig lcfg;
     lcfg.kernel = kernel;
     lcfg.kernel_scale = scale;
+    lcfg.inlier_gate = gate;
     LidarModel model(lcfg, map, false, 1);
     model.set_points(&scan_L);
     IekfOptions opt;
@@ -128,4 +130,8 @@ TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
   std::cout << "z bias from one-sided outliers: gm " << dz_gm * 1000 << " mm, cauchy " << dz_cauchy * 1000 << " mm\n";
   EXPECT_LT(std::abs(dz_gm), 0.003);
   EXPECT_LT(dz_cauchy, -0.006);  // raised floor and roof points pull the scan, hence the pose, down
+  // The hard gate (2 sigma = 6 cm, below the 8 cm offset) drops them whatever the kernel.
+  const double dz_gated = register_with("cauchy", 3.0, 2.0);
+  std::cout << "with inlier_gate 2: cauchy " << dz_gated * 1000 << " mm\n";
+  EXPECT_LT(std::abs(dz_gated), 0.003);
 }
