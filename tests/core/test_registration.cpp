@@ -95,23 +95,29 @@ TEST(Registration, ScanRegistersBackFromSeveralPerturbations) {
 // the floor and roof points of the scan lie 8 cm above their surface. The redescending Geman-McClure kernel
 // (default) rejects them; the Cauchy kernel at the first iteration's scale is pulled (down) by them.
 // A hard lidar.inlier_gate below the offset drops them too.
-TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
-  const VoxelMap map = dense_scene_map();
+/// A scan of the scene at a known pose in which every fifth floor and roof point is raised by 8 cm: one-sided
+/// wrong associations, as roof points matched to the beam under them are in a real tunnel.
+struct OneSidedScene {
+  VoxelMap map = dense_scene_map();
   State truth;
-  truth.p_G_I = Eigen::Vector3d(1.5, 0.3, 1.0);
   std::vector<Eigen::Vector3f> scan_L;
-  std::mt19937 rng(3);
-  std::normal_distribution<double> noise(0.0, 0.005);
-  int idx_pt = 0;
-  for (const auto& p : scene(0.23)) {
-    Eigen::Vector3d pn = p.cast<double>() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
-    const bool horizontal = std::abs(p.z()) < 1e-3 || std::abs(p.z() - 3.0) < 1e-3;
-    if (horizontal && idx_pt++ % 5 == 0) pn.z() += 0.08;
-    scan_L.push_back((pn - truth.p_G_I).cast<float>());
+  OneSidedScene() {
+    truth.p_G_I = Eigen::Vector3d(1.5, 0.3, 1.0);
+    std::mt19937 rng(3);
+    std::normal_distribution<double> noise(0.0, 0.005);
+    int idx_pt = 0;
+    for (const auto& p : scene(0.23)) {
+      Eigen::Vector3d pn = p.cast<double>() + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+      const bool horizontal = std::abs(p.z()) < 1e-3 || std::abs(p.z() - 3.0) < 1e-3;
+      if (horizontal && idx_pt++ % 5 == 0) pn.z() += 0.08;
+      scan_L.push_back((pn - truth.p_G_I).cast<float>());
+    }
   }
-  auto register_with = [&](const std::string& kernel, double scale, double gate = 0.0) {
+  /// Registers from truth + offset and returns the z error of the result.
+  double register_with(const std::string& kernel, double scale, double gate, const Eigen::Vector3d& offset,
+                       const IekfOptions& opt) const {
     State x = truth;
-    x.p_G_I += Eigen::Vector3d(0.05, -0.04, 0.03);
+    x.p_G_I += offset;
     StateMat P = StateMat::Identity() * 1e-8;
     P.topLeftCorner<6, 6>() = Eigen::Matrix<double, 6, 6>::Identity() * 1.0;
     LidarConfig lcfg;
@@ -120,18 +126,43 @@ TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
     lcfg.inlier_gate = gate;
     LidarModel model(lcfg, map, false, 1);
     model.set_points(&scan_L);
+    EXPECT_TRUE(iterated_update(x, P, {&model}, opt).ok);
+    return x.p_G_I.z() - truth.p_G_I.z();
+  }
+  static IekfOptions tight() {
     IekfOptions opt;
     opt.max_iterations = 30;
     opt.convergence_eps = 1e-7;
-    EXPECT_TRUE(iterated_update(x, P, {&model}, opt).ok);
-    return x.p_G_I.z() - truth.p_G_I.z();
-  };
-  const double dz_gm = register_with("gm", 1.5), dz_cauchy = register_with("cauchy", 3.0);
+    return opt;
+  }
+};
+
+TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
+  const OneSidedScene s;
+  const Eigen::Vector3d offset(0.05, -0.04, 0.03);
+  const double dz_gm = s.register_with("gm", 1.5, 0.0, offset, OneSidedScene::tight());
+  const double dz_cauchy = s.register_with("cauchy", 3.0, 0.0, offset, OneSidedScene::tight());
   std::cout << "z bias from one-sided outliers: gm " << dz_gm * 1000 << " mm, cauchy " << dz_cauchy * 1000 << " mm\n";
   EXPECT_LT(std::abs(dz_gm), 0.003);
   EXPECT_LT(dz_cauchy, -0.006);  // raised floor and roof points pull the scan, hence the pose, down
   // The hard gate (2 sigma = 6 cm, below the 8 cm offset) drops them whatever the kernel.
-  const double dz_gated = register_with("cauchy", 3.0, 2.0);
+  const double dz_gated = s.register_with("cauchy", 3.0, 2.0, offset, OneSidedScene::tight());
   std::cout << "with inlier_gate 2: cauchy " << dz_gated * 1000 << " mm\n";
   EXPECT_LT(std::abs(dz_gated), 0.003);
+}
+
+// The first iteration uses a wide Cauchy weight, the later ones the configured kernel. A prior that already sits at
+// the Cauchy minimum makes the first step tiny; that is not convergence of the configured problem, so the update
+// must go on with the configured kernel even with the default (loose) convergence threshold and iteration limit.
+TEST(Registration, FirstIterationKernelIsNotMistakenForConvergence) {
+  const OneSidedScene s;
+  const double dz_cauchy = s.register_with("cauchy", 3.0, 0.0, {0.0, 0.0, 0.0}, OneSidedScene::tight());
+  ASSERT_LT(dz_cauchy, -0.006);
+  const IekfOptions defaults;  // max_iterations 5, convergence_eps 1e-3
+  const double dz_gm = s.register_with("gm", 1.5, 0.0, {0.0, 0.0, dz_cauchy}, defaults);
+  const double dz_gm_tight = s.register_with("gm", 1.5, 0.0, {0.0, 0.0, dz_cauchy}, OneSidedScene::tight());
+  std::cout << "from the Cauchy minimum (" << dz_cauchy * 1000 << " mm): gm, default options " << dz_gm * 1000
+            << " mm, tight " << dz_gm_tight * 1000 << " mm\n";
+  EXPECT_LT(std::abs(dz_gm), 0.003);
+  EXPECT_NEAR(dz_gm, dz_gm_tight, 0.001);
 }
