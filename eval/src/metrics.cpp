@@ -36,6 +36,16 @@ std::vector<std::size_t> ids_by_path(const Trajectory& traj, double delta) {
 
 }  // namespace
 
+std::size_t poses_within_path_length(const Trajectory& ref, double max_distance) {
+  if (ref.size() == 0) return 0;
+  double path = 0.0;
+  for (std::size_t i = 1; i < ref.size(); ++i) {
+    path += (ref.poses[i].p_G_I - ref.poses[i - 1].p_G_I).norm();
+    if (path > max_distance) return i;
+  }
+  return ref.size();
+}
+
 std::vector<double> ape_translation(const Trajectory& ref, const Trajectory& est) {
   if (ref.size() != est.size()) throw EvalError("APE needs paired trajectories of equal size");
   std::vector<double> errors(ref.size());

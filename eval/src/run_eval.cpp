@@ -1,5 +1,6 @@
 #include "liuw/eval/run_eval.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -25,6 +26,13 @@ std::string stats_row(const char* name, const ErrorStats& s) {
   return buf;
 }
 
+/// For messages: `digits` significant digits, no trailing noise (0.3, not 0.29999999999999999).
+std::string short_number(double v, int digits = 6) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
+  return buf;
+}
+
 const char* align_name(AlignMode mode) {
   switch (mode) {
     case AlignMode::kSe3: return "SE(3) Umeyama";
@@ -40,6 +48,7 @@ EvalResult evaluate(const EvalOptions& options) {
     throw EvalError("--points needs times: use TUM trajectories (KITTI files have no timestamps)");
   }
   if (!(options.t_max_diff >= 0.0)) throw EvalError("--t-max-diff must be >= 0");
+  if (!(options.max_distance >= 0.0)) throw EvalError("--max-distance must be >= 0");
   Trajectory est = read_trajectory(options.est_path, options.format);
   const Trajectory gt = read_trajectory(options.gt_path, options.format);
   EvalResult result;
@@ -47,7 +56,19 @@ EvalResult evaluate(const EvalOptions& options) {
   result.n_gt = gt.size();
   AssociatedPair pair = options.format == TrajectoryFormat::kTum ? associate(gt, est, options.t_max_diff)
                                                                  : pair_by_index(gt, est);
+  if (options.max_distance > 0.0) {
+    const std::size_t n = poses_within_path_length(pair.ref, options.max_distance);
+    if (n < 2) {
+      throw EvalError("--max-distance " + short_number(options.max_distance) +
+                      " m keeps fewer than 2 associated poses of " + options.gt_path);
+    }
+    std::vector<std::size_t> ids(n);
+    for (std::size_t k = 0; k < n; ++k) ids[k] = k;
+    pair.ref = select(pair.ref, ids);
+    pair.est = select(pair.est, ids);
+  }
   result.n_associated = pair.est.size();
+  if (pair.est.has_stamps()) result.t_end = pair.est.stamps.back();
   if (options.align != AlignMode::kNone) {
     result.alignment = align(pair.ref, pair.est, options.align);
     apply(result.alignment, est);  // the full estimate too, for the control points
@@ -55,7 +76,17 @@ EvalResult evaluate(const EvalOptions& options) {
   result.ape = compute_stats(ape_translation(pair.ref, pair.est));
   result.rpe = compute_stats(rpe_translation(pair.ref, pair.est, options.delta, options.delta_unit));
   if (!options.points_path.empty()) {
-    result.points = control_point_errors(est, read_control_points(options.points_path), options.points_path);
+    std::vector<ControlPoint> points = read_control_points(options.points_path);
+    if (options.max_distance > 0.0) {
+      points.erase(std::remove_if(points.begin(), points.end(),
+                                  [&](const ControlPoint& c) { return c.t > result.t_end; }),
+                   points.end());
+      if (points.empty()) {
+        throw EvalError(options.points_path + ": no control point within the first " +
+                        short_number(options.max_distance) + " m (t <= " + short_number(result.t_end, 15) + " s)");
+      }
+    }
+    result.points = control_point_errors(est, points, options.points_path);
   }
   return result;
 }
@@ -79,6 +110,9 @@ std::string format_table(const EvalResult& result, const EvalOptions& options) {
     << "associated:   " << result.n_associated << " pairs"
     << (options.format == TrajectoryFormat::kTum ? " (max. time diff " + json_number(options.t_max_diff) + " s)"
                                                  : std::string(" (by index)"))
+    << (options.max_distance > 0.0 ? " within the first " + short_number(options.max_distance) +
+                                         " m of ground-truth path (to t = " + short_number(result.t_end, 15) + " s)"
+                                   : std::string())
     << "\nalignment:    " << align_name(options.align);
   if (options.align == AlignMode::kSim3) o << " (scale " << json_number(result.alignment.scale) << ")";
   o << "\nRPE delta:    " << json_number(options.delta)

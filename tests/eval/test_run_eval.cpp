@@ -105,6 +105,59 @@ TEST(RunEval, BadInputGivesAMessageAndExitCode1) {
   EXPECT_NE(err.str().find("expected 12"), std::string::npos) << err.str();
 }
 
+// --max-distance keeps the first D metres of ground-truth path: an error that grows with distance (y = 0.1 x)
+// gives closed-form APE and control-point errors on the kept segment only.
+TEST(RunEval, MaxDistanceKeepsTheFirstMetresOfPath) {
+  TempDir dir;
+  std::ostringstream g, e;
+  for (int i = 0; i <= 30; ++i) {
+    const double t = 0.1 * i;
+    g << t << ' ' << t << " 0 0 0 0 0 1\n";
+    e << t << ' ' << t << ' ' << 0.1 * t << " 0 0 0 0 1\n";
+  }
+  EvalOptions o;
+  o.gt_path = dir.write("gt.tum", g.str());
+  o.est_path = dir.write("est.tum", e.str());
+  o.points_path = dir.write("cp.csv", "t,x,y,z\n0.5,0.5,0,0\n2.5,2.5,0,0\n");
+  const EvalResult all = evaluate(o);
+  EXPECT_EQ(all.n_associated, 31u);
+  EXPECT_NEAR(all.ape.max, 0.3, 1e-12);
+  EXPECT_NEAR(all.points->avg_err, 0.15, 1e-12);  // 0.05 and 0.25
+
+  o.max_distance = 1.05;  // poses at x = 0, 0.1, ..., 1.0
+  const EvalResult seg = evaluate(o);
+  EXPECT_EQ(seg.n_associated, 11u);
+  EXPECT_NEAR(seg.t_end, 1.0, 1e-12);
+  EXPECT_NEAR(seg.ape.max, 0.1, 1e-12);
+  double sq = 0.0;
+  for (int i = 0; i <= 10; ++i) sq += (0.01 * i) * (0.01 * i);
+  EXPECT_NEAR(seg.ape.rmse, std::sqrt(sq / 11.0), 1e-12);
+  ASSERT_TRUE(seg.points.has_value());
+  ASSERT_EQ(seg.points->errors.size(), 1u);  // the point at t = 2.5 lies beyond the segment
+  EXPECT_NEAR(seg.points->avg_err, 0.05, 1e-12);
+  std::ostringstream out, err;
+  ASSERT_EQ(run_eval(o, out, err), 0) << err.str();
+  EXPECT_NE(out.str().find("11 pairs"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("within the first 1.05 m"), std::string::npos) << out.str();
+
+  o.max_distance = 100.0;  // longer than the path: everything
+  EXPECT_EQ(evaluate(o).n_associated, 31u);
+
+  o.max_distance = 0.05;  // only the first pose
+  err.str("");
+  EXPECT_EQ(run_eval(o, out, err), 1);
+  EXPECT_NE(err.str().find("fewer than 2 associated poses"), std::string::npos) << err.str();
+  o.max_distance = -1.0;
+  err.str("");
+  EXPECT_EQ(run_eval(o, out, err), 1);
+  EXPECT_NE(err.str().find("--max-distance must be >= 0"), std::string::npos) << err.str();
+  o.max_distance = 0.3;
+  o.points_path = dir.write("late.csv", "t,x,y,z\n2.5,2.5,0,0\n");
+  err.str("");
+  EXPECT_EQ(run_eval(o, out, err), 1);
+  EXPECT_NE(err.str().find("late.csv: no control point within the first 0.3 m"), std::string::npos) << err.str();
+}
+
 TEST(RunEval, KittiPairsByIndexAndNeedsEqualSizes) {
   TempDir dir;
   std::ostringstream g, e, e_short;

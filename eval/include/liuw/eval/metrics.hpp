@@ -24,6 +24,10 @@ std::vector<std::pair<std::size_t, std::size_t>> rpe_pairs(const Trajectory& pos
 /// Q = ref, P = est (the TUM RGB-D benchmark's E_i, evo's RPE.rpe_base).
 std::vector<double> rpe_translation(const Trajectory& ref, const Trajectory& est, double delta, DeltaUnit unit);
 
+/// Number of leading poses of `ref` whose path length from its first pose is at most `max_distance` metres
+/// (the first pose always counts): the segment `liuw eval --max-distance` keeps.
+std::size_t poses_within_path_length(const Trajectory& ref, double max_distance);
+
 /// A surveyed control point (e.g. total-station measurement) p_G at time t.
 struct ControlPoint {
   double t = 0.0;

@@ -23,6 +23,9 @@ struct EvalOptions {
   double delta = 1.0;                              ///< RPE delta
   DeltaUnit delta_unit = DeltaUnit::kFrames;
   double t_max_diff = 0.01;                        ///< max. |dt| for association [s] (TUM only)
+  /// > 0: evaluate only the first max_distance metres of ground-truth path (the associated pairs up to there and
+  /// the control points up to the last kept stamp); 0: the whole trajectory.
+  double max_distance = 0.0;
   bool json = false;                               ///< print one JSON object instead of the table
 };
 
@@ -33,7 +36,8 @@ struct EvalResult {
   Similarity alignment;                      ///< identity unless --align
   std::size_t n_est = 0;                     ///< poses read
   std::size_t n_gt = 0;
-  std::size_t n_associated = 0;              ///< pairs used by APE
+  std::size_t n_associated = 0;              ///< pairs used by APE (after --max-distance)
+  double t_end = 0.0;                        ///< stamp of the last pair used (TUM)
 };
 
 /// Reads, associates, aligns and computes everything. Throws EvalError on bad input.
