@@ -153,15 +153,17 @@ TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
 
 // The first iteration uses a wide Cauchy weight, the later ones the configured kernel. A prior that already sits at
 // the Cauchy minimum makes the first step tiny; that is not convergence of the configured problem, so the update
-// must go on with the configured kernel even with the default (loose) convergence threshold and iteration limit.
+// must go on with the configured kernel even with a loose convergence threshold and the default iteration limit.
 TEST(Registration, FirstIterationKernelIsNotMistakenForConvergence) {
   const OneSidedScene s;
   const double dz_cauchy = s.register_with("cauchy", 3.0, 0.0, {0.0, 0.0, 0.0}, OneSidedScene::tight());
   ASSERT_LT(dz_cauchy, -0.006);
-  const IekfOptions defaults;  // max_iterations 5, convergence_eps 1e-3
-  const double dz_gm = s.register_with("gm", 1.5, 0.0, {0.0, 0.0, dz_cauchy}, defaults);
+  IekfOptions loose;  // the default iteration limit and FAST-LIO2's threshold
+  loose.max_iterations = 5;
+  loose.convergence_eps = 1e-3;
+  const double dz_gm = s.register_with("gm", 1.5, 0.0, {0.0, 0.0, dz_cauchy}, loose);
   const double dz_gm_tight = s.register_with("gm", 1.5, 0.0, {0.0, 0.0, dz_cauchy}, OneSidedScene::tight());
-  std::cout << "from the Cauchy minimum (" << dz_cauchy * 1000 << " mm): gm, default options " << dz_gm * 1000
+  std::cout << "from the Cauchy minimum (" << dz_cauchy * 1000 << " mm): gm, loose options " << dz_gm * 1000
             << " mm, tight " << dz_gm_tight * 1000 << " mm\n";
   EXPECT_LT(std::abs(dz_gm), 0.003);
   EXPECT_NEAR(dz_gm, dz_gm_tight, 0.001);

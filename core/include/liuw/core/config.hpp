@@ -92,7 +92,7 @@ struct MapConfig {
 /// The iterated update, eq. (4).  [iekf]
 struct IekfConfig {
   int max_iterations = 5;           ///< [max_iterations]
-  double convergence_eps = 1e-3;    ///< [convergence_eps] stop when max |delta x| is below this
+  double convergence_eps = 1e-4;    ///< [convergence_eps] stop when max |delta x| is below this (docs/config.md)
 };
 
 struct Anchor {

@@ -50,7 +50,7 @@ class MeasurementModel {
 
 struct IekfOptions {
   int max_iterations = 5;
-  double convergence_eps = 1e-3;
+  double convergence_eps = 1e-4;
   /// Which error-state indices are estimated; the others (e.g. fixed extrinsics) are held.
   std::vector<bool> active = std::vector<bool>(kStateDim, true);
 };
