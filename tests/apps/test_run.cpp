@@ -3,6 +3,7 @@
 // ablations run, and bad invocations fail with a message.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -114,6 +115,44 @@ TEST_F(RunShort, AblationsRunAndEvalReadsTheirOutput) {
     EXPECT_NE(ss.str().find(flags == "--no-uwb" ? "w/o UWB" : flags == "--no-wheel" ? "w/o wheel" : "w/o both"),
               std::string::npos);
   }
+}
+
+// LiDAR-inertial odometry alone (the LIO mode, no UWB, no wheel) over the first 5 m, and `liuw eval --max-distance`
+// against the same figure computed here from the files (nearest ground-truth pose, path length summed at 200 Hz).
+TEST_F(RunShort, LioAloneOverTheFirstMetresAndEvalMaxDistance) {
+  const fs::path out = *dir_ / "lio";
+  const std::string gt_path = (*dir_ / "sim/groundtruth.tum").string();
+  const Result r = sh(kLiuw + " run " + (*dir_ / "sim/data.bag").string() + " --out " + out.string() +
+                      " -q --no-map --no-uwb --no-wheel");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Result ev = sh(kLiuw + " eval " + (out / "trajectory.tum").string() + " --gt " + gt_path + " --max-distance 5");
+  ASSERT_EQ(ev.code, 0) << ev.output;
+  EXPECT_NE(ev.output.find("within the first 5 m of ground-truth path"), std::string::npos) << ev.output;
+  std::istringstream table(ev.output.substr(ev.output.find("\nAPE ") + 1));
+  std::string name;
+  size_t n = 0;
+  double rmse, mean, median, stddev, min, max;
+  table >> name >> n >> rmse >> mean >> median >> stddev >> min >> max;
+  ASSERT_TRUE(table) << ev.output;
+
+  const auto est = liuw::io::read_tum((out / "trajectory.tum").string());
+  const auto gt = liuw::io::read_tum(gt_path);
+  const auto e = errors(est, gt);
+  size_t j = 0, kept = 0;
+  double path = 0.0, worst = 0.0;
+  while (j + 1 < gt.size() && gt[j + 1].t <= est.front().t + 1e-9) ++j;
+  for (size_t k = 0; k < est.size(); ++k) {
+    for (; j + 1 < gt.size() && gt[j + 1].t <= est[k].t + 1e-9; ++j) path += (gt[j + 1].p_G_I - gt[j].p_G_I).norm();
+    if (path > 5.0) break;
+    worst = std::max(worst, e[k]);
+    ++kept;
+  }
+  EXPECT_GT(kept, 50u);
+  EXPECT_LT(kept, est.size());  // test_short drives 6 m: the cut is inside
+  EXPECT_NEAR(static_cast<double>(n), static_cast<double>(kept), 2.0);
+  EXPECT_NEAR(max, worst, 0.002);
+  // Structured outer tunnel, 5 m of LIO from a surveyed start: centimetres (measured 3.4 cm max).
+  EXPECT_LT(max, 0.06);
 }
 
 TEST_F(RunShort, BadInvocationsFailWithAMessage) {
