@@ -27,7 +27,7 @@ void add_eval_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--t-max-diff", options->t_max_diff, "max. time difference for association [s]")
       ->capture_default_str();
   cmd->add_option("--max-distance", options->max_distance,
-                  "evaluate only the first D metres of ground-truth path (0: all)")
+                  "evaluate only the first D metres of ground-truth path, from the first associated pose (0: all)")
       ->capture_default_str();
   cmd->add_flag("--json", options->json, "print one JSON object instead of the table");
   cmd->callback([options, format, align, unit, &exit_code]() {

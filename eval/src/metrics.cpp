@@ -41,7 +41,7 @@ std::size_t poses_within_path_length(const Trajectory& ref, double max_distance)
   double path = 0.0;
   for (std::size_t i = 1; i < ref.size(); ++i) {
     path += (ref.poses[i].p_G_I - ref.poses[i - 1].p_G_I).norm();
-    if (path > max_distance) return i;
+    if (path > max_distance * (1.0 + 1e-12) + 1e-12) return i;  // a pose exactly at D counts, despite rounding
   }
   return ref.size();
 }

@@ -68,6 +68,7 @@ EvalResult evaluate(const EvalOptions& options) {
     pair.est = select(pair.est, ids);
   }
   result.n_associated = pair.est.size();
+  result.max_distance = options.max_distance;
   if (pair.est.has_stamps()) result.t_end = pair.est.stamps.back();
   if (options.align != AlignMode::kNone) {
     result.alignment = align(pair.ref, pair.est, options.align);
@@ -93,7 +94,9 @@ EvalResult evaluate(const EvalOptions& options) {
 
 std::string format_json(const EvalResult& result) {
   std::ostringstream o;
-  o << "{\"ape\": " << stats_json(result.ape) << ", \"rpe\": " << stats_json(result.rpe);
+  o << "{\"ape\": " << stats_json(result.ape) << ", \"rpe\": " << stats_json(result.rpe)
+    << ", \"n_associated\": " << result.n_associated;
+  if (result.max_distance > 0.0) o << ", \"max_distance\": " << json_number(result.max_distance);
   if (result.points) {
     o << ", \"total_err\": " << json_number(result.points->total_err)
       << ", \"avg_err\": " << json_number(result.points->avg_err)
@@ -111,7 +114,10 @@ std::string format_table(const EvalResult& result, const EvalOptions& options) {
     << (options.format == TrajectoryFormat::kTum ? " (max. time diff " + json_number(options.t_max_diff) + " s)"
                                                  : std::string(" (by index)"))
     << (options.max_distance > 0.0 ? " within the first " + short_number(options.max_distance) +
-                                         " m of ground-truth path (to t = " + short_number(result.t_end, 15) + " s)"
+                                         " m of ground-truth path" +
+                                         (options.format == TrajectoryFormat::kTum
+                                              ? " (to t = " + short_number(result.t_end, 15) + " s)"
+                                              : std::string())
                                    : std::string())
     << "\nalignment:    " << align_name(options.align);
   if (options.align == AlignMode::kSim3) o << " (scale " << json_number(result.alignment.scale) << ")";

@@ -26,6 +26,19 @@ class LinearModel : public MeasurementModel {
   }
 };
 
+/// The linear model with no information in its first linearisation (as a model whose first-iteration weights
+/// differ from its final ones); it asks for another iteration when a step from that linearisation converged.
+class LateModel : public LinearModel {
+ public:
+  bool ask = true;
+  bool first = false;
+  void linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override {
+    first = ctx.iteration == 0;
+    if (!first) LinearModel::linearize(x, ctx, ne);
+  }
+  bool wants_another_iteration(const State&) override { return ask && first; }
+};
+
 StateMat random_spd(std::mt19937& rng, double scale) {
   std::normal_distribution<double> n(0.0, 1.0);
   StateMat A;
@@ -170,4 +183,41 @@ TEST(Ieskf, HeldStatesDoNotMove) {
   EXPECT_NEAR((P.block<3, 3>(idx::kPosIU, idx::kPosIU) - Eigen::Matrix3d::Identity() * 0.01).norm(), 0.0, 1e-15);
   EXPECT_EQ((P.block<3, 3>(idx::kPos, idx::kPosIU).norm()), 0.0);
   EXPECT_LT(P(idx::kPos, idx::kPos), 0.01);
+}
+
+// A zero first step is not convergence when a model says its linearisation will change: the update goes on and
+// reaches the closed-form Kalman solution; without the request it stops at the prior.
+TEST(Ieskf, ModelCanAskForAnotherIteration) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1.0);
+  State x;
+  x.p_G_I = Eigen::Vector3d(1, 2, 3);
+  StateMat P = StateMat::Identity() * 0.3;
+  LateModel m;
+  m.A.setZero();
+  m.B.setZero();
+  for (int i = 0; i < 3; ++i) m.A(i, i) = 1.0;
+  m.A(3, 0) = 1.0;
+  m.z << 1.5, 1.7, 3.4, 1.2;
+  m.W = Eigen::Matrix4d::Identity() * 100.0;
+  // Closed form: only the position block is observed and P is diagonal.
+  const Eigen::Matrix3d Pp = P.block<3, 3>(idx::kPos, idx::kPos);
+  const Eigen::Matrix3d Lambda = Pp.inverse() + m.A.transpose() * m.W * m.A;
+  const Eigen::Vector3d p_kf = x.p_G_I + Lambda.ldlt().solve(m.A.transpose() * m.W * (m.z - m.A * x.p_G_I));
+  IekfOptions opt;  // defaults: 5 iterations, 1e-4
+  State xe = x;
+  StateMat Pe = P;
+  UpdateResult res = iterated_update(xe, Pe, {&m}, opt);
+  ASSERT_TRUE(res.ok);
+  EXPECT_TRUE(res.converged);
+  EXPECT_GE(res.iterations, 2);
+  EXPECT_NEAR((xe.p_G_I - p_kf).norm(), 0.0, 1e-10);
+
+  m.ask = false;
+  xe = x;
+  Pe = P;
+  res = iterated_update(xe, Pe, {&m}, opt);
+  ASSERT_TRUE(res.ok);
+  EXPECT_EQ(res.iterations, 1);
+  EXPECT_NEAR((xe.p_G_I - x.p_G_I).norm(), 0.0, 1e-12);
 }

@@ -91,10 +91,6 @@ TEST(Registration, ScanRegistersBackFromSeveralPerturbations) {
   }
 }
 
-// Wrong associations at structure edges (a roof point matched to the beam under it) are one-sided: here a fifth of
-// the floor and roof points of the scan lie 8 cm above their surface. The redescending Geman-McClure kernel
-// (default) rejects them; the Cauchy kernel at the first iteration's scale is pulled (down) by them.
-// A hard lidar.inlier_gate below the offset drops them too.
 /// A scan of the scene at a known pose in which every fifth floor and roof point is raised by 8 cm: one-sided
 /// wrong associations, as roof points matched to the beam under them are in a real tunnel.
 struct OneSidedScene {
@@ -137,6 +133,10 @@ struct OneSidedScene {
   }
 };
 
+// Wrong associations at structure edges (a roof point matched to the beam under it) are one-sided: in
+// OneSidedScene a fifth of the floor and roof points of the scan lie 8 cm above their surface. The redescending
+// Geman-McClure kernel (default) rejects them; the Cauchy kernel at the first iteration's scale is pulled (down)
+// by them. A hard lidar.inlier_gate below the offset drops them too.
 TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
   const OneSidedScene s;
   const Eigen::Vector3d offset(0.05, -0.04, 0.03);

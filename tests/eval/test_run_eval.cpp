@@ -140,6 +140,17 @@ TEST(RunEval, MaxDistanceKeepsTheFirstMetresOfPath) {
   EXPECT_NE(out.str().find("11 pairs"), std::string::npos) << out.str();
   EXPECT_NE(out.str().find("within the first 1.05 m"), std::string::npos) << out.str();
 
+  o.json = true;
+  out.str("");
+  ASSERT_EQ(run_eval(o, out, err), 0) << err.str();
+  EXPECT_NE(out.str().find("\"n_associated\": 11, \"max_distance\": 1.05"), std::string::npos) << out.str();
+  o.json = false;
+
+  o.max_distance = 0.3;  // 0.1 + 0.1 + 0.1 > 0.3 in floating point: the pose at x = 0.3 still counts
+  o.points_path.clear();
+  EXPECT_EQ(evaluate(o).n_associated, 4u);
+  o.points_path = dir.path("cp.csv");
+
   o.max_distance = 100.0;  // longer than the path: everything
   EXPECT_EQ(evaluate(o).n_associated, 31u);
 
@@ -178,6 +189,13 @@ TEST(RunEval, KittiPairsByIndexAndNeedsEqualSizes) {
   std::ostringstream out, err;
   EXPECT_EQ(run_eval(o, out, err), 1);
   EXPECT_NE(err.str().find("paired by index"), std::string::npos) << err.str();
+  // --max-distance cuts KITTI files by index too (1 m steps: D = 2.5 keeps 3 poses) and prints no time.
+  o.est_path = dir.path("est.txt");
+  o.max_distance = 2.5;
+  EXPECT_EQ(evaluate(o).n_associated, 3u);
+  out.str("");
+  ASSERT_EQ(run_eval(o, out, err), 0) << err.str();
+  EXPECT_NE(out.str().find("within the first 2.5 m of ground-truth path\n"), std::string::npos) << out.str();
 }
 
 }  // namespace

@@ -25,7 +25,8 @@ std::vector<std::pair<std::size_t, std::size_t>> rpe_pairs(const Trajectory& pos
 std::vector<double> rpe_translation(const Trajectory& ref, const Trajectory& est, double delta, DeltaUnit unit);
 
 /// Number of leading poses of `ref` whose path length from its first pose is at most `max_distance` metres
-/// (the first pose always counts): the segment `liuw eval --max-distance` keeps.
+/// (the first pose always counts; a pose at exactly max_distance, up to rounding, too): the segment
+/// `liuw eval --max-distance` keeps.
 std::size_t poses_within_path_length(const Trajectory& ref, double max_distance);
 
 /// A surveyed control point (e.g. total-station measurement) p_G at time t.

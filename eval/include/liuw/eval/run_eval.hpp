@@ -38,12 +38,13 @@ struct EvalResult {
   std::size_t n_gt = 0;
   std::size_t n_associated = 0;              ///< pairs used by APE (after --max-distance)
   double t_end = 0.0;                        ///< stamp of the last pair used (TUM)
+  double max_distance = 0.0;                 ///< the segment evaluated (EvalOptions::max_distance; 0: all)
 };
 
 /// Reads, associates, aligns and computes everything. Throws EvalError on bad input.
 EvalResult evaluate(const EvalOptions& options);
 
-/// `{"ape": {...}, "rpe": {...}[, "total_err", "avg_err", "n_points"]}`.
+/// `{"ape": {...}, "rpe": {...}, "n_associated"[, "max_distance"][, "total_err", "avg_err", "n_points"]}`.
 std::string format_json(const EvalResult& result);
 
 /// A readable table.

@@ -45,7 +45,7 @@ map:
   output_resolution: 0.2
 iekf:
   max_iterations: 5
-  convergence_eps: 0.001
+  convergence_eps: 0.0001
 uwb:
   enabled: false
   measurement: "ranges"
