@@ -68,15 +68,31 @@ class Processes:
         return proc
 
     def stop(self, proc, timeout=15.0):
-        """SIGINT to the process group, SIGKILL after timeout; returns the exit code."""
+        """SIGINT to the process group, SIGKILL after timeout; returns the exit code.
+
+        The whole group gets the time, not only the leader: `rosbag record` is a Python wrapper that exits at once
+        on SIGINT while its child, the C++ recorder, is still closing the bag (renaming .bag.active to .bag)."""
+        deadline = time.monotonic() + timeout
         if proc.poll() is None:
             self._signal_group(proc, signal.SIGINT)
             try:
                 proc.wait(timeout)
             except subprocess.TimeoutExpired:
                 log("pid %d ignored SIGINT for %.0f s: killing its group" % (proc.pid, timeout))
+        while self._group_alive(proc) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        if self._group_alive(proc):
+            log("process group %d still alive %.0f s after SIGINT: killing it" % (proc.pid, timeout))
         self._signal_group(proc, signal.SIGKILL)  # leftovers of the group, if any
         return proc.wait()
+
+    @staticmethod
+    def _group_alive(proc):
+        try:
+            os.killpg(proc.pid, 0)
+            return True
+        except (ProcessLookupError, PermissionError):
+            return False
 
     @staticmethod
     def _signal_group(proc, sig):
