@@ -35,6 +35,7 @@
 #include "commands.hpp"
 #include "run_common.hpp"
 #include "liuw/core/pipeline.hpp"
+#include "liuw/eval/json_text.hpp"
 #include "liuw/io/bag_reader.hpp"
 #include "liuw/io/config_yaml.hpp"
 
@@ -370,9 +371,9 @@ int bench(const BenchOptions& o) {
   const int nproc = static_cast<int>(std::thread::hardware_concurrency());
   const std::string cpu = cpu_model();
   std::ostringstream js;
-  js << "{\n  \"bag\": \"" << json_escape(fs::absolute(o.bag).string()) << "\",\n  \"config\": \""
-     << json_escape(fs::absolute(cfg_path).string()) << "\",\n  \"nproc\": " << nproc << ",\n  \"cpu\": \""
-     << json_escape(cpu) << "\",\n  \"note\": \"" << kTimingNote << "\",\n  \"runs\": [";
+  js << "{\n  \"bag\": " << eval::json_string(fs::absolute(o.bag).string()) << ",\n  \"config\": "
+     << eval::json_string(fs::absolute(cfg_path).string()) << ",\n  \"nproc\": " << nproc << ",\n  \"cpu\": "
+     << eval::json_string(cpu) << ",\n  \"note\": " << eval::json_string(kTimingNote) << ",\n  \"runs\": [";
   for (size_t i = 0; i < jsons.size(); ++i) {
     // Re-indent the child's object by two levels.
     std::string s = jsons[i];

@@ -18,6 +18,7 @@
 #include "commands.hpp"
 #include "run_common.hpp"
 #include "liuw/core/pipeline.hpp"
+#include "liuw/eval/json_text.hpp"
 #include "liuw/io/bag_reader.hpp"
 #include "liuw/io/config_yaml.hpp"
 #include "liuw/io/pointcloud2.hpp"
@@ -190,10 +191,13 @@ int run(const RunOptions& o) {
                               : o.no_uwb                 ? "w/o UWB"
                               : o.no_wheel               ? "w/o wheel"
                                                          : "full";
-    js << std::setprecision(10) << "{\n  \"label\": \"" << json_escape(label) << "\",\n  \"bag\": \""
-       << json_escape(fs::absolute(o.bag).string()) << "\",\n  \"config\": \"" << json_escape(fs::absolute(cfg_path).string())
-       << "\",\n  \"groundtruth\": \"" << json_escape(bag_sibling(o.bag, "groundtruth.tum")) << "\",\n  \"control_points\": \""
-       << json_escape(bag_sibling(o.bag, "control_points.csv")) << "\",\n  \"threshold_p\": " << cfg.degeneracy.threshold_p
+    using eval::json_string;
+    js << std::setprecision(10) << "{\n  \"label\": " << json_string(label)
+       << ",\n  \"bag\": " << json_string(fs::absolute(o.bag).string())
+       << ",\n  \"config\": " << json_string(fs::absolute(cfg_path).string())
+       << ",\n  \"groundtruth\": " << json_string(bag_sibling(o.bag, "groundtruth.tum"))
+       << ",\n  \"control_points\": " << json_string(bag_sibling(o.bag, "control_points.csv"))
+       << ",\n  \"threshold_p\": " << cfg.degeneracy.threshold_p
        << ",\n  \"threshold_r\": " << cfg.degeneracy.threshold_r << ",\n  \"scans\": " << ms.size()
        << ",\n  \"epochs\": " << epochs << ",\n  \"median_ms\": " << med << ",\n  \"p99_ms\": " << p99
        << ",\n  \"realtime_factor\": " << rtf << ",\n  \"wall_s\": " << wall << ",\n  \"threads\": "

@@ -17,15 +17,6 @@ double percentile(std::vector<double> v, double q) {
   return v[i];
 }
 
-std::string json_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o;
-}
-
 std::string bag_sibling(const std::string& bag, const std::string& name) {
   namespace fs = std::filesystem;
   const fs::path p = fs::path(bag).parent_path() / name;

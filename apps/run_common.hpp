@@ -16,9 +16,6 @@ namespace liuw::apps {
 /// Nearest-rank percentile (q in [0, 1]) of v; 0 for an empty v.
 double percentile(std::vector<double> v, double q);
 
-/// v with '"' and '\' escaped for a JSON string.
-std::string json_escape(const std::string& s);
-
 /// The absolute path of `name` in the bag's folder, or "" if there is no such file.
 std::string bag_sibling(const std::string& bag, const std::string& name);
 

@@ -85,7 +85,7 @@ UpdateResult iterated_update(State& x, StateMat& P, const std::vector<Measuremen
     res.iterations = it + 1;
     if (dx.cwiseAbs().maxCoeff() < opt.convergence_eps) {
       bool again = false;
-      for (auto* m : models) again = m->wants_another_iteration(x) || again;
+      for (auto* m : models) again = m->wants_another_iteration(x, ctx) || again;
       if (!again) {
         res.converged = true;
         break;

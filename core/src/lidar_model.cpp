@@ -45,11 +45,11 @@ double point_to_plane(const State& x, const Eigen::Vector3d& p_L, const Plane& p
 LidarModel::LidarModel(const LidarConfig& config, const VoxelMap& map, bool estimate_extrinsic, int threads)
     : cfg_(config), map_(map), estimate_extrinsic_(estimate_extrinsic), threads_(threads) {}
 
-bool LidarModel::wants_another_iteration(const State& x) {
+bool LidarModel::wants_another_iteration(const State& x, const LinearizeContext& ctx) {
   const double dp = (x.p_G_I - p_assoc_).norm();
   const double dr = so3::Log(R_assoc_.transpose() * x.R_G_I).norm();
   search_next_ = dp > 0.01 || dr > 0.05 * M_PI / 180.0;
-  return search_next_ || first_weighting_;
+  return search_next_ || ctx.iteration == 0;  // the first iteration's weights are not the configured kernel
 }
 
 void LidarModel::associate(const State& x) {
@@ -89,7 +89,6 @@ void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEq
   // the scan in; from the second on, the configured (by default redescending) kernel.
   constexpr double kFirstIterationCauchyScale = 3.0;
   const bool first = ctx.iteration == 0;
-  first_weighting_ = first;
   const double c_kernel = (first ? kFirstIterationCauchyScale : cfg_.kernel_scale) * cfg_.noise_std;
   const bool gm = !first && cfg_.kernel == "gm";
   Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <numeric>
 #include <sstream>
 
 #include "liuw/eval/association.hpp"
@@ -63,7 +64,7 @@ EvalResult evaluate(const EvalOptions& options) {
                       " m keeps fewer than 2 associated poses of " + options.gt_path);
     }
     std::vector<std::size_t> ids(n);
-    for (std::size_t k = 0; k < n; ++k) ids[k] = k;
+    std::iota(ids.begin(), ids.end(), std::size_t{0});
     pair.ref = select(pair.ref, ids);
     pair.est = select(pair.est, ids);
   }

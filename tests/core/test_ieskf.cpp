@@ -31,12 +31,12 @@ class LinearModel : public MeasurementModel {
 class LateModel : public LinearModel {
  public:
   bool ask = true;
-  bool first = false;
   void linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override {
-    first = ctx.iteration == 0;
-    if (!first) LinearModel::linearize(x, ctx, ne);
+    if (ctx.iteration > 0) LinearModel::linearize(x, ctx, ne);
   }
-  bool wants_another_iteration(const State&) override { return ask && first; }
+  bool wants_another_iteration(const State&, const LinearizeContext& ctx) override {
+    return ask && ctx.iteration == 0;
+  }
 };
 
 StateMat random_spd(std::mt19937& rng, double scale) {

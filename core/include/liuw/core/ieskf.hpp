@@ -42,10 +42,10 @@ class MeasurementModel {
   /// Linearises at x and adds its terms to ne. Models may gate (e.g. chi-square) at iteration 0 and keep the
   /// decision in later iterations.
   virtual void linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) = 0;
-  /// Asked when an iteration converged at x: return true to go on iterating because the model's linearisation
-  /// would change (new nearest neighbours at the next linearisation, or a different robust weighting after the
-  /// first iteration).
-  virtual bool wants_another_iteration(const State& /*x*/) { return false; }
+  /// Asked when the step of the linearisation at `ctx` converged at x: return true to go on iterating because the
+  /// model's linearisation would change (new nearest neighbours at the next linearisation, or a different robust
+  /// weighting after the first iteration).
+  virtual bool wants_another_iteration(const State& /*x*/, const LinearizeContext& /*ctx*/) { return false; }
 };
 
 struct IekfOptions {

@@ -39,7 +39,7 @@ class LidarModel : public MeasurementModel {
   /// Iterate again when the last linearisation was the first iteration's (its wide Cauchy weight is not the
   /// configured kernel, so a step below convergence_eps there is not convergence of the MAP problem), and
   /// re-associate when the pose moved more than 1 cm / 0.05 deg since the last association.
-  bool wants_another_iteration(const State& x) override;
+  bool wants_another_iteration(const State& x, const LinearizeContext& ctx) override;
   int matched() const { return matched_; }
 
  private:
@@ -52,7 +52,6 @@ class LidarModel : public MeasurementModel {
   std::vector<Plane> planes_;
   std::vector<char> valid_;
   bool search_next_ = true;
-  bool first_weighting_ = false;  ///< the last linearize() used the first iteration's weights
   Eigen::Matrix3d R_assoc_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p_assoc_ = Eigen::Vector3d::Zero();
   int matched_ = 0;
