@@ -76,7 +76,7 @@ class KnownPlanesModel : public MeasurementModel {
  public:
   KnownPlanesModel(std::vector<Eigen::Vector3d> points_L, std::vector<Plane> planes, bool extrinsic)
       : points_L_(std::move(points_L)), planes_(std::move(planes)), extrinsic_(extrinsic) {}
-  void linearize(const State& x, const LinearizeContext& /*ctx*/, NormalEquations& ne) override {
+  RowCounts linearize(const State& x, const LinearizeContext& /*ctx*/, NormalEquations& ne) override {
     constexpr double w = 1.0 / (0.03 * 0.03);
     Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
     Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
@@ -97,6 +97,7 @@ class KnownPlanesModel : public MeasurementModel {
       ne.add_reduced(A, b, cost, m, {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL});
     else
       ne.add_reduced(A.topLeftCorner<6, 6>(), b.head<6>(), cost, m, {idx::kRot, idx::kPos});
+    return {m, 0};
   }
 
  private:
@@ -167,15 +168,16 @@ void BM_IteratedUpdate_LidarModel(benchmark::State& st) {
   for (size_t i : random_subset(sc.scan.points.size(), n, rng)) pts.push_back(sc.scan.points[i].p_L);
   const LidarConfig cfg;
   LidarModel model(cfg, map, false, threads);
-  model.set_points(&pts);
+  model.points_L() = pts;
   const IekfOptions opt = options(false);
   const State x0 = perturbed_prior(sc.x_true);
   const StateMat P0 = prior_covariance();
-  double iters = 0, converged = 0, err_mm = 0;
+  double iters = 0, converged = 0, err_mm = 0, matched = 0;
   for (auto _ : st) {
     State x = x0;
     StateMat P = P0;
     const UpdateResult r = iterated_update(x, P, {&model}, opt);
+    matched = r.counts.empty() ? 0 : r.counts[0].used;
     benchmark::DoNotOptimize(P.data());
     iters += r.iterations;
     converged += r.converged ? 1 : 0;
@@ -184,7 +186,7 @@ void BM_IteratedUpdate_LidarModel(benchmark::State& st) {
   st.counters["converged"] = benchmark::Counter(converged, benchmark::Counter::kAvgIterations);
   st.counters["err_mm"] = err_mm;
   st.counters["map_points"] = static_cast<double>(map.num_points());
-  set_update_counters(st, static_cast<double>(pts.size()), iters, model.matched());
+  set_update_counters(st, static_cast<double>(pts.size()), iters, matched);
 }
 BENCHMARK(BM_IteratedUpdate_LidarModel)
     ->ArgNames({"points", "threads"})

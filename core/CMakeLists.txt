@@ -13,6 +13,12 @@ add_library(liuw_core
   src/deskew.cpp
   src/parallel.cpp
   src/wheel_scale.cpp
+  src/static_initializer.cpp
+  src/imu_integrator.cpp
+  src/lidar_updater.cpp
+  src/uwb_updater.cpp
+  src/wheel_updater.cpp
+  src/divergence_guard.cpp
   src/pipeline.cpp)
 target_include_directories(liuw_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(liuw_core PUBLIC Eigen3::Eigen Threads::Threads)

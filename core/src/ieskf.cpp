@@ -1,6 +1,7 @@
 #include "liuw/core/ieskf.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 
 namespace liuw {
@@ -27,6 +28,14 @@ void NormalEquations::add_reduced(const Eigen::Ref<const Eigen::MatrixXd>& A, co
   }
   cost += cost_k;
   rows += rows_k;
+}
+
+RowCounts counts_of(const UpdateResult& update, const std::vector<MeasurementModel*>& models,
+                    const MeasurementModel* model) {
+  const auto it = std::find(models.begin(), models.end(), model);
+  const size_t i = static_cast<size_t>(it - models.begin());
+  if (model == nullptr || it == models.end() || i >= update.counts.size()) return {};
+  return update.counts[i];
 }
 
 UpdateResult iterated_update(State& x, StateMat& P, const std::vector<MeasurementModel*>& models,
@@ -57,7 +66,8 @@ UpdateResult iterated_update(State& x, StateMat& P, const std::vector<Measuremen
   for (int it = 0; it < opt.max_iterations; ++it) {
     ctx.iteration = it;
     ne.clear();
-    for (auto* m : models) m->linearize(x, ctx, ne);
+    res.counts.resize(models.size());
+    for (size_t i = 0; i < models.size(); ++i) res.counts[i] = models[i]->linearize(x, ctx, ne);
     const StateVec e_full = x.boxminus(x_prior);
     const StateMat J_full = boxminus_jacobian(e_full);
     const Eigen::MatrixXd J = J_full(act, act);

@@ -53,7 +53,7 @@ bool LidarModel::wants_another_iteration(const State& x, const LinearizeContext&
 }
 
 void LidarModel::associate(const State& x) {
-  const size_t n = points_L_->size();
+  const size_t n = points_L_.size();
   planes_.resize(n);
   valid_.assign(n, 0);
   R_assoc_ = x.R_G_I;
@@ -65,7 +65,7 @@ void LidarModel::associate(const State& x) {
   parallel_for(n, threads_, [&](size_t i) {
     Eigen::Vector3f nn[16];
     float d2[16];
-    const Eigen::Vector3d p_G = R_G_L * (*points_L_)[i].cast<double>() + p_G_L;
+    const Eigen::Vector3d p_G = R_G_L * points_L_[i].cast<double>() + p_G_L;
     const int found = map_.knn(p_G.cast<float>(), k, max_d2, nn, d2);
     if (found < k) return;
     Plane pl;
@@ -77,8 +77,7 @@ void LidarModel::associate(const State& x) {
   });
 }
 
-void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
-  if (!points_L_) return;
+RowCounts LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
   if (ctx.iteration == 0 || search_next_) {
     associate(x);
     search_next_ = false;
@@ -98,9 +97,9 @@ void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEq
   Eigen::Matrix<double, 1, 12> H;
   const bool project = degenerate_dir_.squaredNorm() > 0.5;
   const Eigen::Matrix3d Pi = Eigen::Matrix3d::Identity() - degenerate_dir_ * degenerate_dir_.transpose();
-  for (size_t i = 0; i < points_L_->size(); ++i) {
+  for (size_t i = 0; i < points_L_.size(); ++i) {
     if (!valid_[i]) continue;
-    const double h = point_to_plane(x, (*points_L_)[i].cast<double>(), planes_[i], &H);
+    const double h = point_to_plane(x, points_L_[i].cast<double>(), planes_[i], &H);
     if (project) H.segment<3>(3) = H.segment<3>(3) * Pi;
     const double r = -h;  // z = 0
     // Once the first iteration has pulled the scan in, a row far beyond the noise is a wrong association (a point
@@ -118,14 +117,15 @@ void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEq
     cost += wi * r * r;
     ++m;
   }
-  matched_ = m;
-  if (m < cfg_.min_matches) return;
+  const RowCounts counts{m, static_cast<int>(points_L_.size()) - m};
+  if (m < cfg_.min_matches) return counts;
   A.triangularView<Eigen::StrictlyLower>() = A.transpose();
   if (estimate_extrinsic_) {
     ne.add_reduced(A, b, cost, m, {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL});
   } else {
     ne.add_reduced(A.topLeftCorner<6, 6>(), b.head<6>(), cost, m, {idx::kRot, idx::kPos});
   }
+  return counts;
 }
 
 }  // namespace liuw

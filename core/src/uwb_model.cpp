@@ -34,38 +34,44 @@ double predicted_range(const State& x, const UwbRangeMeas& m, Eigen::Matrix<doub
   return r;
 }
 
-UwbModel::UwbModel(const UwbConfig& config, bool estimate_lever_arm)
-    : cfg_(config), estimate_lever_arm_(estimate_lever_arm) {}
+UwbRangeModel::UwbRangeModel(const UwbConfig& config, bool estimate_lever_arm, std::vector<UwbRangeMeas> ranges)
+    : cfg_(config), estimate_lever_arm_(estimate_lever_arm), ranges_(std::move(ranges)), ok_(ranges_.size(), 1) {}
 
-void UwbModel::set(std::vector<UwbRangeMeas> ranges, std::vector<UwbPositionMeas> positions) {
-  ranges_ = std::move(ranges);
-  positions_ = std::move(positions);
-  range_ok_.assign(ranges_.size(), 1);
-  position_ok_.assign(positions_.size(), 1);
-  ranges_used_ = ranges_rejected_ = positions_used_ = positions_rejected_ = 0;
-}
-
-void UwbModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
+RowCounts UwbRangeModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
   const std::vector<int> cols = {idx::kRot, idx::kPos, idx::kPosIU};
   const int nc = estimate_lever_arm_ ? 9 : 6;
   Eigen::Matrix<double, 9, 9> Pk;
   if (ctx.iteration == 0 && ctx.P_prior) Pk = pose_lever_cov(*ctx.P_prior);
+  if (ctx.iteration == 0) gate_ = RowCounts{};
   const double wr = 1.0 / (cfg_.range_std * cfg_.range_std);
   for (size_t i = 0; i < ranges_.size(); ++i) {
     Eigen::Matrix<double, 1, 9> H;
-    const double r = ranges_[i].range - cfg_.range_bias - predicted_range(x, ranges_[i], &H);
+    const double r = ranges_[i].range - cfg_.range_bias - predicted_range(x, ranges_[i], &H);  // eq. (9)
     if (!estimate_lever_arm_) H.tail<3>().setZero();
-    if (ctx.iteration == 0) {  // eq. (10) innovation gate
+    if (ctx.iteration == 0) {  // innovation gate
       const double S = (H * Pk * H.transpose())(0, 0) + cfg_.range_std * cfg_.range_std;
-      range_ok_[i] = (r * r / S) <= cfg_.gate_chi2_range;
-      (range_ok_[i] ? ranges_used_ : ranges_rejected_)++;
+      ok_[i] = (r * r / S) <= cfg_.gate_chi2_range;
+      (ok_[i] ? gate_.used : gate_.rejected)++;
     }
-    if (!range_ok_[i]) continue;
+    if (!ok_[i]) continue;
     Eigen::Matrix<double, 9, 9> A = wr * H.transpose() * H;
     Eigen::Matrix<double, 9, 1> b = wr * r * H.transpose();
     ne.add_reduced(A.topLeftCorner(nc, nc), b.head(nc), wr * r * r, 1,
                    std::vector<int>(cols.begin(), cols.begin() + nc / 3));
   }
+  return gate_;
+}
+
+UwbPositionModel::UwbPositionModel(const UwbConfig& config, bool estimate_lever_arm,
+                                   std::vector<UwbPositionMeas> positions)
+    : cfg_(config), estimate_lever_arm_(estimate_lever_arm), positions_(std::move(positions)), ok_(positions_.size(), 1) {}
+
+RowCounts UwbPositionModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
+  const std::vector<int> cols = {idx::kRot, idx::kPos, idx::kPosIU};
+  const int nc = estimate_lever_arm_ ? 9 : 6;
+  Eigen::Matrix<double, 9, 9> Pk;
+  if (ctx.iteration == 0 && ctx.P_prior) Pk = pose_lever_cov(*ctx.P_prior);
+  if (ctx.iteration == 0) gate_ = RowCounts{};
   const Eigen::Matrix3d W = Eigen::Matrix3d::Identity() / (cfg_.position_std * cfg_.position_std);
   for (size_t i = 0; i < positions_.size(); ++i) {
     Eigen::Matrix<double, 3, 9> H;
@@ -74,15 +80,16 @@ void UwbModel::linearize(const State& x, const LinearizeContext& ctx, NormalEqua
     if (ctx.iteration == 0) {
       const Eigen::Matrix3d S = H * Pk * H.transpose() + W.inverse();
       const double m2 = r.dot(S.ldlt().solve(r));
-      position_ok_[i] = m2 <= cfg_.gate_chi2_position;
-      (position_ok_[i] ? positions_used_ : positions_rejected_)++;
+      ok_[i] = m2 <= cfg_.gate_chi2_position;
+      (ok_[i] ? gate_.used : gate_.rejected)++;
     }
-    if (!position_ok_[i]) continue;
+    if (!ok_[i]) continue;
     const Eigen::Matrix<double, 9, 9> A = H.transpose() * W * H;
     const Eigen::Matrix<double, 9, 1> b = H.transpose() * W * r;
     ne.add_reduced(A.topLeftCorner(nc, nc), b.head(nc), r.dot(W * r), 3,
                    std::vector<int>(cols.begin(), cols.begin() + nc / 3));
   }
+  return gate_;
 }
 
 }  // namespace liuw

@@ -21,10 +21,10 @@ Eigen::Vector3d predicted_wheel_velocity(const State& x, const WheelMeas& m, Eig
   return RiwT * y;  // eq. (12)
 }
 
-WheelModel::WheelModel(const WheelConfig& config, bool estimate_extrinsic)
-    : cfg_(config), estimate_extrinsic_(estimate_extrinsic) {}
+WheelModel::WheelModel(const WheelConfig& config, bool estimate_extrinsic, std::vector<WheelMeas> meas)
+    : cfg_(config), estimate_extrinsic_(estimate_extrinsic), meas_(std::move(meas)) {}
 
-void WheelModel::linearize(const State& x, const LinearizeContext&, NormalEquations& ne) {
+RowCounts WheelModel::linearize(const State& x, const LinearizeContext&, NormalEquations& ne) {
   const std::vector<int> cols_full = {idx::kRot, idx::kVel, idx::kBg, idx::kRotIW, idx::kPosIW};
   const int nc = estimate_extrinsic_ ? 15 : 9;
   const std::vector<int> cols(cols_full.begin(), cols_full.begin() + nc / 3);
@@ -36,6 +36,7 @@ void WheelModel::linearize(const State& x, const LinearizeContext&, NormalEquati
     const Eigen::MatrixXd Hk = H.leftCols(nc);
     ne.add(Hk, r, W, cols);
   }
+  return {static_cast<int>(meas_.size()), 0};
 }
 
 }  // namespace liuw

@@ -18,11 +18,12 @@ class LinearModel : public MeasurementModel {
   Eigen::Matrix<double, 4, 3> A, B;
   Eigen::Matrix<double, 4, 1> z;
   Eigen::Matrix4d W;
-  void linearize(const State& x, const LinearizeContext&, NormalEquations& ne) override {
+  RowCounts linearize(const State& x, const LinearizeContext&, NormalEquations& ne) override {
     Eigen::Matrix<double, 4, 6> H;
     H << A, B;
     const Eigen::Vector4d r = z - A * x.p_G_I - B * x.v_G_I;
     ne.add(H, r, W, {idx::kPos, idx::kVel});
+    return {4, 0};
   }
 };
 
@@ -31,8 +32,8 @@ class LinearModel : public MeasurementModel {
 class LateModel : public LinearModel {
  public:
   bool ask = true;
-  void linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override {
-    if (ctx.iteration > 0) LinearModel::linearize(x, ctx, ne);
+  RowCounts linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override {
+    return ctx.iteration > 0 ? LinearModel::linearize(x, ctx, ne) : RowCounts{};
   }
   bool wants_another_iteration(const State&, const LinearizeContext& ctx) override {
     return ask && ctx.iteration == 0;
@@ -120,8 +121,7 @@ TEST(Ieskf, NonlinearEqualsBatchGaussNewton) {
     const Eigen::Vector3d tag = x_true.R_G_I * x_true.p_I_U + x_true.p_G_I;
     meas.push_back({a, (tag - a).norm() + 0.05 * n(rng), RelativePose{}});
   }
-  UwbModel model(cfg, false);
-  model.set(meas, {});
+  UwbRangeModel model(cfg, false, meas);
   IekfOptions opt;
   opt.max_iterations = 50;
   opt.convergence_eps = 1e-13;
@@ -172,8 +172,8 @@ TEST(Ieskf, HeldStatesDoNotMove) {
   StateMat P = StateMat::Identity() * 0.01;
   UwbConfig cfg;
   cfg.gate_chi2_range = 1e12;
-  UwbModel model(cfg, true);
-  model.set({{Eigen::Vector3d(5, 0, 0), 4.0, RelativePose{}}, {Eigen::Vector3d(0, 5, 0), 4.5, RelativePose{}}}, {});
+  UwbRangeModel model(cfg, true,
+                      {{Eigen::Vector3d(5, 0, 0), 4.0, RelativePose{}}, {Eigen::Vector3d(0, 5, 0), 4.5, RelativePose{}}});
   IekfOptions opt;
   for (int i = idx::kPosIU; i < idx::kPosIU + 3; ++i) opt.active[static_cast<size_t>(i)] = false;
   const UpdateResult res = iterated_update(x, P, {&model}, opt);

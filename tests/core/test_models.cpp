@@ -93,18 +93,42 @@ TEST(UwbModel, ChiSquareGateRejectsNlosOutlier) {
   x.p_G_I = Eigen::Vector3d(12, 0, 1);
   StateMat P = StateMat::Identity() * 1e-4;
   UwbConfig cfg;
-  UwbModel model(cfg, false);
   const Eigen::Vector3d a(16.678, 1.769, 2.247);
   const double d = (x.p_G_I - a).norm();
-  model.set({{a, d + 0.01, RelativePose{}}, {a, d + 1.2, RelativePose{}}}, {});
+  UwbRangeModel model(cfg, false, {{a, d + 0.01, RelativePose{}}, {a, d + 1.2, RelativePose{}}});
   NormalEquations ne;
   LinearizeContext ctx;
   ctx.P_prior = &P;
   ctx.x_prior = &x;
-  model.linearize(x, ctx, ne);
-  EXPECT_EQ(model.ranges_used(), 1);
-  EXPECT_EQ(model.ranges_rejected(), 1);
+  RowCounts c = model.linearize(x, ctx, ne);
+  EXPECT_EQ(c.used, 1);
+  EXPECT_EQ(c.rejected, 1);
   EXPECT_EQ(ne.rows, 1);
+  // Later iterations keep the first iteration's decision.
+  ctx.iteration = 1;
+  ne.clear();
+  c = model.linearize(x, ctx, ne);
+  EXPECT_EQ(c.used, 1);
+  EXPECT_EQ(ne.rows, 1);
+}
+
+TEST(UwbModel, PositionGateRejectsOutlier) {
+  State x;
+  x.p_G_I = Eigen::Vector3d(12, 0, 1);
+  StateMat P = StateMat::Identity() * 1e-4;
+  UwbConfig cfg;
+  const Eigen::Vector3d tag = x.p_G_I + x.R_G_I * x.p_I_U;
+  UwbPositionModel model(cfg, false,
+                         {{tag + Eigen::Vector3d(0.05, 0.0, 0.0), RelativePose{}},
+                          {tag + Eigen::Vector3d(0.0, 2.0, 0.0), RelativePose{}}});
+  NormalEquations ne;
+  LinearizeContext ctx;
+  ctx.P_prior = &P;
+  ctx.x_prior = &x;
+  const RowCounts c = model.linearize(x, ctx, ne);
+  EXPECT_EQ(c.used, 1);
+  EXPECT_EQ(c.rejected, 1);
+  EXPECT_EQ(ne.rows, 3);
 }
 
 TEST(WheelModel, VelocityJacobianAndNhc) {

@@ -79,13 +79,14 @@ TEST(Registration, ScanRegistersBackFromSeveralPerturbations) {
     StateMat P = StateMat::Identity() * 1e-8;
     P.topLeftCorner<6, 6>() = Eigen::Matrix<double, 6, 6>::Identity() * 1.0;
     LidarModel model(lcfg, map, false, 1);
-    model.set_points(&scan_L);
+    model.points_L() = scan_L;
     IekfOptions opt;
     opt.max_iterations = 30;
     opt.convergence_eps = 1e-6;
     const UpdateResult res = iterated_update(x, P, {&model}, opt);
     ASSERT_TRUE(res.ok);
-    EXPECT_GT(model.matched(), 500);
+    ASSERT_EQ(res.counts.size(), 1u);
+    EXPECT_GT(res.counts[0].used, 500);
     EXPECT_LT((x.p_G_I - truth.p_G_I).norm(), 0.01) << "perturbation " << k;
     EXPECT_LT(so3::Log(truth.R_G_I.transpose() * x.R_G_I).norm() * 180.0 / M_PI, 0.1) << "perturbation " << k;
   }
@@ -121,7 +122,7 @@ struct OneSidedScene {
     lcfg.kernel_scale = scale;
     lcfg.inlier_gate = gate;
     LidarModel model(lcfg, map, false, 1);
-    model.set_points(&scan_L);
+    model.points_L() = scan_L;
     EXPECT_TRUE(iterated_update(x, P, {&model}, opt).ok);
     return x.p_G_I.z() - truth.p_G_I.z();
   }

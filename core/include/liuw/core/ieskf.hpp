@@ -35,13 +35,20 @@ struct LinearizeContext {
   const StateMat* P_prior = nullptr;
 };
 
-/// One measurement type (LiDAR planes, UWB ranges, UWB positions, wheel velocity).
+/// What one linearisation of a model used: rows (measurements) that entered the normal equations, and those it
+/// rejected (no plane found, chi-square gate, robust gate).
+struct RowCounts {
+  int used = 0;
+  int rejected = 0;
+};
+
+/// One measurement type (LiDAR planes, UWB ranges, UWB positions, wheel velocity). A model owns its measurements.
 class MeasurementModel {
  public:
   virtual ~MeasurementModel() = default;
-  /// Linearises at x and adds its terms to ne. Models may gate (e.g. chi-square) at iteration 0 and keep the
-  /// decision in later iterations.
-  virtual void linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) = 0;
+  /// Linearises at x and adds its terms to ne; returns what it used and rejected. Models may gate (e.g.
+  /// chi-square) at iteration 0 and keep the decision in later iterations.
+  virtual RowCounts linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) = 0;
   /// Asked when the step of the linearisation at `ctx` converged at x: return true to go on iterating because the
   /// model's linearisation would change (new nearest neighbours at the next linearisation, or a different robust
   /// weighting after the first iteration).
@@ -61,9 +68,15 @@ struct UpdateResult {
   double cost_before = 0.0;  ///< MAP cost at the prior
   double cost_after = 0.0;   ///< MAP cost at the last linearisation point
   int rows = 0;              ///< measurement rows of the last iteration
+  std::vector<RowCounts> counts;  ///< per model (in the order given), of the last linearisation
   StateMat P_post = StateMat::Zero();
   bool ok = true;            ///< false if the normal equations were not positive definite
 };
+
+/// What `model` (one of `models`, as passed to iterated_update) used and rejected in `update`; zeros when it was not
+/// part of the update.
+RowCounts counts_of(const UpdateResult& update, const std::vector<MeasurementModel*>& models,
+                    const MeasurementModel* model);
 
 /// Iterated update: x is the prior on entry and the posterior on exit; P is replaced by P_post.
 UpdateResult iterated_update(State& x, StateMat& P, const std::vector<MeasurementModel*>& models,

@@ -28,33 +28,35 @@ double point_to_plane(const State& x, const Eigen::Vector3d& p_L, const Plane& p
 
 class LidarModel : public MeasurementModel {
  public:
+  /// `config` and `map` must outlive the model.
   LidarModel(const LidarConfig& config, const VoxelMap& map, bool estimate_extrinsic, int threads);
-  /// The deskewed, downsampled scan in L at the scan end time.
-  void set_points(const std::vector<Eigen::Vector3f>* points_L) { points_L_ = points_L; }
+  /// The scan to register: deskewed, downsampled points in L at the scan end time, owned by the model (the caller
+  /// fills this buffer in place, so that its capacity is reused from scan to scan).
+  std::vector<Eigen::Vector3f>& points_L() { return points_L_; }
+  const std::vector<Eigen::Vector3f>& points_L() const { return points_L_; }
   /// In LIW mode (beyond the paper): remove the LiDAR's translation information along the degenerate direction
   /// d_G (unit, in G), so that noise-fitted plane normals in a featureless tunnel cannot pull against the wheel.
   /// A zero vector disables the projection.
   void set_degenerate_direction(const Eigen::Vector3d& d_G) { degenerate_dir_ = d_G; }
-  void linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
+  /// Rows used: matched planes (fewer than min_matches: none are added); rejected: points without a plane.
+  RowCounts linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
   /// Iterate again when the last linearisation was the first iteration's (its wide Cauchy weight is not the
   /// configured kernel, so a step below convergence_eps there is not convergence of the MAP problem), and
   /// re-associate when the pose moved more than 1 cm / 0.05 deg since the last association.
   bool wants_another_iteration(const State& x, const LinearizeContext& ctx) override;
-  int matched() const { return matched_; }
 
  private:
   void associate(const State& x);
-  LidarConfig cfg_;
+  const LidarConfig& cfg_;
   const VoxelMap& map_;
   bool estimate_extrinsic_;
   int threads_;
-  const std::vector<Eigen::Vector3f>* points_L_ = nullptr;
+  std::vector<Eigen::Vector3f> points_L_;
   std::vector<Plane> planes_;
   std::vector<char> valid_;
   bool search_next_ = true;
   Eigen::Matrix3d R_assoc_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p_assoc_ = Eigen::Vector3d::Zero();
-  int matched_ = 0;
   Eigen::Vector3d degenerate_dir_ = Eigen::Vector3d::Zero();
 };
 

@@ -9,7 +9,7 @@
 
 #include "liuw/core/config.hpp"
 #include "liuw/core/degeneracy.hpp"
-#include "liuw/core/pipeline.hpp"
+#include "liuw/core/mode.hpp"
 
 namespace liuw {
 

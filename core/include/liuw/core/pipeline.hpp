@@ -12,12 +12,10 @@
 #include <vector>
 
 #include "liuw/core/config.hpp"
+#include "liuw/core/mode.hpp"
 #include "liuw/core/types.hpp"
 
 namespace liuw {
-
-enum class Mode { kInit = 0, kLIU, kLIO, kLIW };
-const char* to_string(Mode mode);
 
 /// Everything known about one processed epoch (one row of scans.csv).
 struct EpochResult {
@@ -73,6 +71,8 @@ class Pipeline {
 
   bool initialized() const;
   Mode mode() const;
+  /// Stamp of the first message fed (NaN before any): log messages give times relative to it.
+  double t_origin() const;
   /// Counters of dropped / late / duplicated inputs, by reason.
   struct Counters {
     size_t imu_dropped = 0, scans_dropped = 0, wheel_dropped = 0, uwb_dropped = 0;

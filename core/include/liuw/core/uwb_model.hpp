@@ -39,23 +39,34 @@ Eigen::Vector3d tag_position(const State& x, const RelativePose& rel, Eigen::Mat
 /// eq. (8): predicted range and its Jacobian (1 x 9 over [dtheta_G_I, dp_G_I, dp_I_U]).
 double predicted_range(const State& x, const UwbRangeMeas& m, Eigen::Matrix<double, 1, 9>* H);
 
-class UwbModel : public MeasurementModel {
+/// Per-anchor ranges, eq. (7)-(9), with the chi-square gate (NLOS) at the first iteration.
+class UwbRangeModel : public MeasurementModel {
  public:
-  explicit UwbModel(const UwbConfig& config, bool estimate_lever_arm);
-  void set(std::vector<UwbRangeMeas> ranges, std::vector<UwbPositionMeas> positions);
-  void linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
-  int ranges_used() const { return ranges_used_; }
-  int ranges_rejected() const { return ranges_rejected_; }
-  int positions_used() const { return positions_used_; }
-  int positions_rejected() const { return positions_rejected_; }
+  UwbRangeModel(const UwbConfig& config, bool estimate_lever_arm, std::vector<UwbRangeMeas> ranges);
+  RowCounts linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
+  bool empty() const { return ranges_.empty(); }
 
  private:
-  UwbConfig cfg_;
+  const UwbConfig& cfg_;
   bool estimate_lever_arm_;
   std::vector<UwbRangeMeas> ranges_;
+  std::vector<char> ok_;
+  RowCounts gate_;  // decided at the first iteration, kept for the later ones
+};
+
+/// Tag positions in G, eq. (5)-(6), with the chi-square gate at the first iteration.
+class UwbPositionModel : public MeasurementModel {
+ public:
+  UwbPositionModel(const UwbConfig& config, bool estimate_lever_arm, std::vector<UwbPositionMeas> positions);
+  RowCounts linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
+  bool empty() const { return positions_.empty(); }
+
+ private:
+  const UwbConfig& cfg_;
+  bool estimate_lever_arm_;
   std::vector<UwbPositionMeas> positions_;
-  std::vector<char> range_ok_, position_ok_;
-  int ranges_used_ = 0, ranges_rejected_ = 0, positions_used_ = 0, positions_rejected_ = 0;
+  std::vector<char> ok_;
+  RowCounts gate_;
 };
 
 }  // namespace liuw

@@ -28,13 +28,12 @@ Eigen::Vector3d predicted_wheel_velocity(const State& x, const WheelMeas& m, Eig
 
 class WheelModel : public MeasurementModel {
  public:
-  WheelModel(const WheelConfig& config, bool estimate_extrinsic);
-  void set(std::vector<WheelMeas> meas) { meas_ = std::move(meas); }
-  void linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
-  int used() const { return static_cast<int>(meas_.size()); }
+  WheelModel(const WheelConfig& config, bool estimate_extrinsic, std::vector<WheelMeas> meas);
+  RowCounts linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
+  bool empty() const { return meas_.empty(); }
 
  private:
-  WheelConfig cfg_;
+  const WheelConfig& cfg_;
   bool estimate_extrinsic_;
   std::vector<WheelMeas> meas_;
 };

@@ -1,0 +1,44 @@
+// The LiDAR's part of an epoch (section V-C, eq. 14): preprocessing (stride, range, voxel filter), deskew by
+// backward propagation to the scan end t_k, the point-to-plane model against the local map (with, in LIW, the
+// LiDAR's translation information along the degenerate direction removed), and the map insertion rule.
+#pragma once
+
+#include <vector>
+
+#include "liuw/core/config.hpp"
+#include "liuw/core/degeneracy.hpp"
+#include "liuw/core/deskew.hpp"
+#include "liuw/core/ieskf.hpp"
+#include "liuw/core/lidar_model.hpp"
+#include "liuw/core/mode.hpp"
+#include "liuw/core/voxel_map.hpp"
+
+namespace liuw {
+
+class LidarUpdater {
+ public:
+  /// `config` must outlive the updater.
+  explicit LidarUpdater(const Config& config);
+  /// Preprocesses and deskews `scan` to t_k with the epoch's IMU trajectory and adds the point-to-plane model to
+  /// `models` (not for the first scan: the map is empty). Returns the number of points kept by preprocessing.
+  size_t collect(const LidarScan& scan, double t_k, const ImuTrajectory& traj, const State& x, Mode mode,
+                 const DegeneracyResult& degeneracy, std::vector<MeasurementModel*>& models);
+  /// Planes matched by the model in `update` (0 when the model did not run).
+  size_t matched(const UpdateResult& update, const std::vector<MeasurementModel*>& models) const;
+  /// Puts the scan into G with the posterior pose and inserts it into the map when it was registered (at least
+  /// lidar.min_matches planes) or is the first scan; every 10th scan drops voxels beyond map.local_radius.
+  void insert(const State& x, size_t matched);
+  /// The last scan in G (deskewed, downsampled).
+  const std::vector<Eigen::Vector3f>& last_scan_G() const { return last_scan_G_; }
+  const VoxelMap& map() const { return map_; }
+
+ private:
+  const Config& cfg_;
+  VoxelMap map_;
+  LidarModel model_;
+  bool first_scan_ = true;
+  long scans_ = 0;
+  std::vector<Eigen::Vector3f> last_scan_G_;
+};
+
+}  // namespace liuw

@@ -1,0 +1,49 @@
+// The UWB's part of an epoch (eq. 5-9): buffers ranges and tag positions, and in LIU mode turns those taken in
+// the epoch's window into range and position models, each compensated to t_k with the IMU trajectory.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "liuw/core/config.hpp"
+#include "liuw/core/deskew.hpp"
+#include "liuw/core/ieskf.hpp"
+#include "liuw/core/mode.hpp"
+#include "liuw/core/timed_buffer.hpp"
+#include "liuw/core/uwb_model.hpp"
+
+namespace liuw {
+
+/// What the UWB contributed to one epoch.
+struct UwbEpochCounts {
+  RowCounts ranges, positions;
+};
+
+class UwbUpdater {
+ public:
+  /// `config` must outlive the updater.
+  UwbUpdater(const UwbConfig& config, bool estimate_lever_arm);
+  /// Buffers a measurement; false when it is a duplicate.
+  bool add(const UwbRange& range) { return ranges_.insert(range); }
+  bool add(const UwbPosition& position) { return positions_.insert(position); }
+  /// In LIU (and with UWB enabled), the models of the measurements taken in (t_prev - max_age, t_k], appended to
+  /// `models`. Returns the number of ranges from unknown anchors.
+  size_t collect(double t_prev, double t_k, const ImuTrajectory& traj, Mode mode,
+                 std::vector<MeasurementModel*>& models);
+  /// What this epoch's models used and rejected in `update`.
+  UwbEpochCounts counts(const UpdateResult& update, const std::vector<MeasurementModel*>& models) const;
+  /// Drops the measurements at or before t (consumed).
+  void prune_through(double t);
+
+ private:
+  const UwbConfig& cfg_;
+  bool estimate_lever_arm_;
+  std::map<int, Eigen::Vector3d> anchors_;
+  TimedBuffer<UwbRange> ranges_;
+  TimedBuffer<UwbPosition> positions_;
+  std::unique_ptr<UwbRangeModel> range_model_;
+  std::unique_ptr<UwbPositionModel> position_model_;
+};
+
+}  // namespace liuw

@@ -1,0 +1,63 @@
+#include "liuw/core/uwb_updater.hpp"
+
+namespace liuw {
+UwbUpdater::UwbUpdater(const UwbConfig& config, bool estimate_lever_arm)
+    : cfg_(config), estimate_lever_arm_(estimate_lever_arm) {
+  for (const auto& a : config.anchors) anchors_[a.id] = a.p_G;
+}
+
+size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, Mode mode,
+                           std::vector<MeasurementModel*>& models) {
+  range_model_.reset();
+  position_model_.reset();
+  if (!cfg_.enabled || mode != Mode::kLIU) return 0;
+  const bool want_ranges = cfg_.measurement != "position", want_positions = cfg_.measurement != "ranges";
+  auto rel_of = [&](double t) {  // T_G_I(t) = T_G_I(t_k) (dR, dp)
+    RelativePose rp;
+    Eigen::Vector3d dv;
+    traj.relative(t_k, t, rp.dR, rp.dp, dv);
+    return rp;
+  };
+  const double t_from = t_prev - cfg_.max_age;
+  size_t unknown = 0;
+  std::vector<UwbRangeMeas> ranges;
+  if (want_ranges) {
+    const auto [b, e] = ranges_.window(t_from, t_k);
+    for (auto it = b; it != e; ++it) {
+      const auto a = anchors_.find(it->anchor_id);
+      if (a == anchors_.end()) {
+        ++unknown;
+        continue;
+      }
+      ranges.push_back({a->second, it->range, rel_of(it->t)});
+    }
+  }
+  std::vector<UwbPositionMeas> positions;
+  if (want_positions) {
+    const auto [b, e] = positions_.window(t_from, t_k);
+    for (auto it = b; it != e; ++it) positions.push_back({it->p_G_U, rel_of(it->t)});
+  }
+  if (!ranges.empty()) {
+    range_model_ = std::make_unique<UwbRangeModel>(cfg_, estimate_lever_arm_, std::move(ranges));
+    models.push_back(range_model_.get());
+  }
+  if (!positions.empty()) {
+    position_model_ = std::make_unique<UwbPositionModel>(cfg_, estimate_lever_arm_, std::move(positions));
+    models.push_back(position_model_.get());
+  }
+  return unknown;
+}
+
+UwbEpochCounts UwbUpdater::counts(const UpdateResult& update, const std::vector<MeasurementModel*>& models) const {
+  UwbEpochCounts c;
+  c.ranges = counts_of(update, models, range_model_.get());
+  c.positions = counts_of(update, models, position_model_.get());
+  return c;
+}
+
+void UwbUpdater::prune_through(double t) {
+  ranges_.prune_through(t);
+  positions_.prune_through(t);
+}
+
+}  // namespace liuw

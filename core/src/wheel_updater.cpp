@@ -1,0 +1,67 @@
+#include "liuw/core/wheel_updater.hpp"
+
+#include <algorithm>
+
+namespace liuw {
+namespace {
+
+/// The raw gyro at t: the bias-corrected rate of the propagation step containing t plus the bias it was
+/// corrected with.
+Eigen::Vector3d gyro_at(const ImuTrajectory& traj, double t, const Eigen::Vector3d& b_g) {
+  const auto& ss = traj.samples();
+  auto it = std::upper_bound(ss.begin(), ss.end(), t, [](double tt, const TrajectorySample& s) { return tt < s.t; });
+  const TrajectorySample& s = (it == ss.begin()) ? *it : *(it - 1);
+  return s.omega_I + b_g;
+}
+
+}  // namespace
+
+WheelUpdater::WheelUpdater(const WheelConfig& config, bool estimate_extrinsic)
+    : cfg_(config), estimate_extrinsic_(estimate_extrinsic), scale_(config) {}
+
+bool WheelUpdater::fuses(Mode mode) const {
+  return cfg_.enabled && (mode == Mode::kLIW || cfg_.fuse_in == "always");
+}
+
+int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, Mode mode,
+                          std::vector<MeasurementModel*>& models) {
+  model_.reset();
+  epoch_.clear();
+  const bool fuse = fuses(mode);
+  if (!fuse && !(cfg_.enabled && cfg_.estimate_scale)) return 0;
+  const auto [b, e] = buffer_.window(t_prev, t_k);
+  for (auto it = b; it != e; ++it) {
+    WheelMeas m;
+    m.v_W = Eigen::Vector3d(it->v_W.x(), 0.0, 0.0);  // NHC: the lateral and vertical velocity are zero
+    m.gyro = gyro_at(traj, it->t, x_prior.b_g);
+    Eigen::Vector3d dp;
+    traj.relative(t_k, it->t, m.dR, dp, m.dv);
+    epoch_.push_back(m);
+  }
+  if (!fuse || epoch_.empty()) return 0;
+  const double s = cfg_.estimate_scale ? scale_.scale() : 1.0;
+  const double var_s = cfg_.estimate_scale ? scale_.variance() : 0.0;
+  std::vector<WheelMeas> meas = epoch_;
+  for (WheelMeas& m : meas) {
+    m.v_W.x() /= s;
+    m.extra_var = Eigen::Vector3d(m.v_W.x() * m.v_W.x() * var_s / (s * s), 0.0, 0.0);
+  }
+  model_ = std::make_unique<WheelModel>(cfg_, estimate_extrinsic_, std::move(meas));
+  models.push_back(model_.get());
+  return static_cast<int>(epoch_.size());
+}
+
+void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mode mode, bool valid) {
+  if (!cfg_.enabled || !cfg_.estimate_scale) return;
+  scale_.predict(dt);
+  if (mode == Mode::kLIW || !valid) return;
+  const Eigen::Matrix3d Pv = P.block<3, 3>(idx::kVel, idx::kVel);
+  for (const WheelMeas& m : epoch_) {
+    Eigen::Matrix<double, 3, 15> H;
+    const Eigen::Vector3d v_pred = predicted_wheel_velocity(x, m, &H);
+    const double var_v = (H.block<1, 3>(0, 3) * Pv * H.block<1, 3>(0, 3).transpose())(0, 0);
+    scale_.update(m.v_W.x(), v_pred.x(), var_v);
+  }
+}
+
+}  // namespace liuw
