@@ -89,7 +89,7 @@ RowCounts LidarModel::linearize(const State& x, const LinearizeContext& ctx, Nor
   constexpr double kFirstIterationCauchyScale = 3.0;
   const bool first = ctx.iteration == 0;
   const double c_kernel = (first ? kFirstIterationCauchyScale : cfg_.kernel_scale) * cfg_.noise_std;
-  const bool gm = !first && cfg_.kernel == "gm";
+  const bool gm = !first && cfg_.kernel == RobustKernel::kGemanMcClure;
   Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
   Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
   double cost = 0.0;

@@ -13,9 +13,9 @@ Mode ModeSwitch::update(const Eigen::Vector3d& p, const DegeneracyResult& d) {
   bool want_degenerate;
   if (degenerate_) {  // stay degenerate until clearly below the threshold
     const bool clear_p = ratio_p < cfg_.exit_ratio, clear_r = ratio_r < cfg_.exit_ratio;
-    if (deg_.combine == "and")
+    if (deg_.combine == DegeneracyCombine::kAnd)
       want_degenerate = !(clear_p || clear_r);
-    else if (deg_.combine == "translation")
+    else if (deg_.combine == DegeneracyCombine::kTranslation)
       want_degenerate = !clear_p;
     else
       want_degenerate = !(clear_p && clear_r);

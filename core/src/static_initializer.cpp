@@ -42,9 +42,9 @@ StaticInitializer::Status StaticInitializer::try_init() {
   // Yaw from the configuration (the surveyed start heading).
   const Eigen::Vector3d x_G = R_tilt.col(0);
   const double yaw_now = std::atan2(x_G.y(), x_G.x());
-  const double yaw = cfg_.init.yaw_deg * M_PI / 180.0;
+  const double yaw = cfg_.init.yaw_deg.value_or(0.0) * M_PI / 180.0;
   x.R_G_I = so3::Exp(Eigen::Vector3d(0, 0, yaw - yaw_now)) * R_tilt;
-  x.p_G_I = cfg_.init.has_pose ? cfg_.init.p_G_I : Eigen::Vector3d::Zero();
+  x.p_G_I = cfg_.init.p_G_I.value_or(Eigen::Vector3d::Zero());
   x.v_G_I.setZero();
   x.b_g = gyr;
   x.b_a = acc - z_I * cfg_.imu.gravity;  // the part of the mean specific force that is not gravity

@@ -11,7 +11,8 @@ size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj,
   range_model_.reset();
   position_model_.reset();
   if (!cfg_.enabled || mode != Mode::kLIU) return 0;
-  const bool want_ranges = cfg_.measurement != "position", want_positions = cfg_.measurement != "ranges";
+  const bool want_ranges = cfg_.measurement != UwbMeasurement::kPosition;
+  const bool want_positions = cfg_.measurement != UwbMeasurement::kRanges;
   auto rel_of = [&](double t) {  // T_G_I(t) = T_G_I(t_k) (dR, dp)
     RelativePose rp;
     Eigen::Vector3d dv;

@@ -20,7 +20,7 @@ WheelUpdater::WheelUpdater(const WheelConfig& config, bool estimate_extrinsic)
     : cfg_(config), estimate_extrinsic_(estimate_extrinsic), scale_(config) {}
 
 bool WheelUpdater::fuses(Mode mode) const {
-  return cfg_.enabled && (mode == Mode::kLIW || cfg_.fuse_in == "always");
+  return cfg_.enabled && (mode == Mode::kLIW || cfg_.fuse_in == WheelFusion::kAlways);
 }
 
 int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, Mode mode,

@@ -94,7 +94,7 @@ PointCloud2View view_of(const sensor_msgs::PointCloud2& msg) {
 
 LidarScan to_scan(const sensor_msgs::PointCloud2& msg, const LidarConfig& config) {
   DecodeOptions options;
-  options.uniform_time_if_missing = config.time_policy == "uniform";
+  options.uniform_time_if_missing = config.time_policy == TimePolicy::kUniform;
   options.scan_period = config.scan_period;
   return decode_pointcloud2(view_of(msg), options);
 }

@@ -1,6 +1,6 @@
 #include "liuw/sim/scenario.hpp"
 
-#include <yaml-cpp/yaml.h>
+#include "liuw/io/yaml_fields.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -23,286 +23,172 @@ Eigen::Quaterniond from_rpy_deg(const Eigen::Vector3d& rpy) {
                             Eigen::AngleAxisd(rpy.x() * kDeg, Eigen::Vector3d::UnitX()));
 }
 
-// Reads one YAML map, checking that every key is known; errors name the file, the key path and the line.
-class Reader {
- public:
-  Reader(const YAML::Node& node, std::string source, std::string path)
-      : node_(node), source_(std::move(source)), path_(std::move(path)) {
-    if (!node_.IsMap()) fail("", "must be a map");
-  }
-  ~Reader() = default;
-  Reader(const Reader&) = delete;
-  Reader& operator=(const Reader&) = delete;
-
-  [[noreturn]] void fail(const std::string& key, const std::string& what, const YAML::Node* at = nullptr) const {
-    const YAML::Mark m = at ? at->Mark() : node_.Mark();
-    std::ostringstream os;
-    os << source_ << ":" << (m.line >= 0 ? m.line + 1 : 0) << ": key '" << key_path(key) << "' " << what;
-    throw ScenarioError(os.str());
-  }
-  std::string key_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  template <typename T>
-  void get(const std::string& key, T& value) {
-    seen_.insert(key);
-    const YAML::Node n = node_[key];
-    if (!n) return;
-    try {
-      value = n.as<T>();
-    } catch (const YAML::Exception&) {
-      fail(key, "has the wrong type", &n);
-    }
-  }
-  void get_positive(const std::string& key, double& value) {
-    get(key, value);
-    if (!(value > 0.0)) fail(key, "must be > 0", nullptr);
-  }
-  void get_nonneg(const std::string& key, double& value) {
-    get(key, value);
-    if (!(value >= 0.0)) fail(key, "must be >= 0", nullptr);
-  }
-  void get_vec3(const std::string& key, Eigen::Vector3d& v) {
-    seen_.insert(key);
-    const YAML::Node n = node_[key];
-    if (!n) return;
-    if (!n.IsSequence() || n.size() != 3) fail(key, "must be a list of 3 numbers", &n);
-    try {
-      for (int i = 0; i < 3; ++i) v[i] = n[i].as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, "must be a list of 3 numbers", &n);
-    }
-  }
-  /// A child map (nullopt-like: returns an undefined node if absent).
-  YAML::Node child(const std::string& key, bool sequence = false) {
-    seen_.insert(key);
-    const YAML::Node n = node_[key];
-    if (n && sequence && !n.IsSequence()) fail(key, "must be a list", &n);
-    if (n && !sequence && !n.IsMap()) fail(key, "must be a map", &n);
-    return n;
-  }
-  void finish() const {
-    for (const auto& kv : node_) {
-      const std::string k = kv.first.as<std::string>();
-      if (!seen_.count(k)) fail(k, "is unknown", &kv.first);
-    }
-  }
-  const std::string& source() const { return source_; }
-
- private:
-  YAML::Node node_;
-  std::string source_, path_;
-  std::set<std::string> seen_;
-};
-
-void read_extrinsic(Reader& parent, const std::string& key, Extrinsic& e) {
-  const YAML::Node n = parent.child(key);
-  if (!n) return;
-  Reader r(n, parent.source(), parent.key_path(key));
-  r.get_vec3("translation", e.p_I_X);
-  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
-  r.get_vec3("rpy_deg", rpy);
-  e.q_I_X = from_rpy_deg(rpy);
-  r.finish();
+/// Every key of a scenario file (the same YAML machinery as the configuration: io/yaml_fields.hpp).
+template <class V>
+void visit_extrinsic(V& v, Extrinsic& e) {
+  v.vec3("translation", e.p_I_X, io::any("m"), "p_I_X");
+  v.rotation(e.q_I_X, "R_I_X");
 }
 
-TimeWindow read_window(Reader& r) {
-  TimeWindow w;
-  r.get_nonneg("t_begin", w.t_begin);
-  r.get_nonneg("t_end", w.t_end);
-  if (!(w.t_end > w.t_begin)) r.fail("t_end", "must be > t_begin");
-  return w;
+template <class V>
+void visit_window(V& v, TimeWindow& w) {
+  v.number("t_begin", w.t_begin, io::non_negative("s"), "start, from the first sample");
+  v.number("t_end", w.t_end, io::non_negative("s"), "end (> t_begin)");
 }
 
-void read_tunnel(Reader& top, TunnelSpec& t) {
-  const YAML::Node n = top.child("tunnel");
-  if (!n) return;
-  Reader r(n, top.source(), "tunnel");
-  r.get_positive("width", t.width);
-  r.get_positive("height", t.height);
-  r.get_vec3("start", t.start);
-  r.get("heading_deg", t.heading_deg);
-  r.get("back_wall", t.back_wall);
-  r.get("end_wall", t.end_wall);
-  if (const YAML::Node segs = r.child("segments", true)) {
-    t.segments.clear();
-    for (size_t i = 0; i < segs.size(); ++i) {
-      Reader s(segs[i], top.source(), "tunnel.segments[" + std::to_string(i) + "]");
-      SegmentSpec spec;
-      s.get("type", spec.type);
-      if (spec.type != "straight" && spec.type != "arc") s.fail("type", "must be straight or arc");
-      if (spec.type == "straight") s.get_positive("length", spec.length);
-      if (spec.type == "arc") s.get_positive("radius", spec.radius);
-      s.get("angle_deg", spec.angle_deg);
-      s.get("grade", spec.grade);
-      s.get("pipe", spec.pipe);
-      s.get("length", spec.length);
-      s.get("radius", spec.radius);
-      s.finish();
-      t.segments.push_back(spec);
-    }
+template <class V>
+void visit_scenario(V& v, Scenario& s) {
+  using io::any, io::non_negative, io::positive, io::required;
+  v.text("name", s.name, any(), "scenario name");
+  v.text("description", s.description, any(), "one line");
+  v.integer("seed", s.seed, any(), "random seed");
+  v.number("t0", s.t0, non_negative("s"), "ROS time of the first sample");
+  v.number("duration", s.duration, non_negative("s"), "cut the data after this many seconds (0: whole drive)");
+  v.flag("noise_free", s.noise_free, "all noise, biases, dropouts, outliers and scale errors off");
+  v.section("tunnel", "", [&] {
+    TunnelSpec& t = s.tunnel;
+    v.number("width", t.width, positive("m"), "");
+    v.number("height", t.height, positive("m"), "");
+    v.vec3("start", t.start, any("m"), "");
+    v.number("heading_deg", t.heading_deg, any("deg"), "");
+    v.flag("back_wall", t.back_wall, "");
+    v.flag("end_wall", t.end_wall, "");
+    v.list("segments", t.segments, "", [](V& r, SegmentSpec& g) {
+      r.text("type", g.type, io::any(), "straight or arc");
+      r.number("length", g.length, io::any("m"), "straight: length");
+      r.number("radius", g.radius, io::any("m"), "arc: centreline radius");
+      r.number("angle_deg", g.angle_deg, io::any("deg"), "arc: signed turn, + = left");
+      r.number("grade", g.grade, io::any(), "straight: dz/ds of the floor");
+      r.flag("pipe", g.pipe, "straight: a pipe along the right wall");
+    });
+    v.list("structure", t.structure, "", [](V& r, StructureZone& z) {
+      r.integer("segment", z.segment, io::at_least(0), "");
+      r.number("s_begin", z.s_begin, non_negative("m"), "");
+      r.number("s_end", z.s_end, non_negative("m"), "");
+      r.number("arch_spacing", z.arch_spacing, non_negative("m"), "");
+      r.number("cabinet_spacing", z.cabinet_spacing, non_negative("m"), "");
+      r.number("prop_spacing", z.prop_spacing, non_negative("m"), "");
+      r.number("niche_spacing", z.niche_spacing, non_negative("m"), "");
+      r.numbers("crosscuts", z.crosscuts, non_negative("m"), "");
+    });
+  });
+  v.section("motion", "", [&] {
+    MotionSpec& m = s.motion;
+    v.vec3("p_G_I", m.p_G_I, any("m"), "");
+    v.number("speed", m.speed, positive("m/s"), "");
+    v.number("still_start", m.still_start, non_negative("s"), "");
+    v.number("still_end", m.still_end, non_negative("s"), "");
+    v.number("accel_time", m.accel_time, positive("s"), "");
+    v.number("travel", m.travel, non_negative("m"), "");
+    v.number("turn_transition", m.turn_transition, positive("m"), "");
+    v.number("roll_amp_deg", m.roll_amp_deg, non_negative("deg"), "");
+    v.number("pitch_amp_deg", m.pitch_amp_deg, non_negative("deg"), "");
+    v.number("bump_wavelength", m.bump_wavelength, positive("m"), "");
+  });
+  v.section("lidar", "", [&] {
+    LidarSpec& l = s.lidar;
+    v.text("layout", l.layout, any(), "robosense or velodyne");
+    v.number("rate", l.rate, positive("Hz"), "");
+    v.number("azimuth_step_deg", l.azimuth_step_deg, positive("deg"), "");
+    v.number("range_noise", l.range_noise, non_negative("m"), "");
+    v.number("dropout", l.dropout, non_negative(), "");
+    v.number("min_range", l.min_range, non_negative("m"), "");
+    v.number("dust_cap", l.dust_cap, positive("m"), "");
+    v.number("extinction", l.extinction, non_negative("1/m"), "");
+    v.number("ref_reflectivity", l.ref_reflectivity, positive(), "");
+    v.number("ref_range", l.ref_range, positive("m"), "");
+    v.section("extrinsic", "", [&] { visit_extrinsic(v, l.extrinsic); });
+  });
+  v.section("imu", "", [&] {
+    ImuSpec& m = s.imu;
+    v.number("rate", m.rate, positive("Hz"), "");
+    v.number("gyro_noise", m.gyro_noise, non_negative(), "");
+    v.number("accel_noise", m.accel_noise, non_negative(), "");
+    v.number("gyro_bias_rw", m.gyro_bias_rw, non_negative(), "");
+    v.number("accel_bias_rw", m.accel_bias_rw, non_negative(), "");
+    v.vec3("gyro_bias", m.gyro_bias, any("rad/s"), "");
+    v.vec3("accel_bias", m.accel_bias, any("m/s^2"), "");
+    v.number("gravity", m.gravity, positive("m/s^2"), "");
+  });
+  v.section("wheel", "", [&] {
+    WheelSpec& w = s.wheel;
+    v.number("rate", w.rate, positive("Hz"), "");
+    v.number("scale_error", w.scale_error, any(), "");
+    v.number("speed_noise", w.speed_noise, non_negative("m/s"), "");
+    v.number("yaw_rate_noise", w.yaw_rate_noise, non_negative("rad/s"), "");
+    v.list("slip_zones", w.slip_zones, "", [](V& r, SlipZone& z) {
+      r.number("d_begin", z.d_begin, non_negative("m"), "");
+      r.number("d_end", z.d_end, non_negative("m"), "");
+      r.number("slip", z.slip, any(), "");
+    });
+    v.section("extrinsic", "", [&] { visit_extrinsic(v, w.extrinsic); });
+  });
+  v.section("uwb", "", [&] {
+    UwbSpec& u = s.uwb;
+    v.flag("enabled", u.enabled, "");
+    v.list("anchors", u.anchors, "", [](V& r, Anchor& a) {
+      r.integer("id", a.id, required(any()), "");
+      r.vec3("position", a.p_G, required(any("m")), "");
+    });
+    v.integers("silent", u.silent, any(), "");
+    v.vec3("sphere_center", u.sphere_center, any("m"), "");
+    v.number("sphere_radius", u.sphere_radius, positive("m"), "");
+    v.number("rate", u.rate, positive("Hz"), "");
+    v.number("position_rate", u.position_rate, positive("Hz"), "");
+    v.number("range_std", u.range_std, non_negative("m"), "");
+    v.number("range_bias", u.range_bias, any("m"), "");
+    v.number("nlos_prob", u.nlos_prob, non_negative(), "");
+    v.number("nlos_min", u.nlos_min, non_negative("m"), "");
+    v.number("nlos_max", u.nlos_max, non_negative("m"), "");
+    v.section("extrinsic", "", [&] { visit_extrinsic(v, u.extrinsic); });
+  });
+  v.section("faults", "", [&] {
+    FaultSpec& f = s.faults;
+    v.list("lidar_blackout", f.lidar_blackout, "", [](V& r, TimeWindow& w) { visit_window(r, w); });
+    v.list("imu_gap", f.imu_gap, "", [](V& r, TimeWindow& w) { visit_window(r, w); });
+    v.list("uwb_dropout", f.uwb_dropout, "", [](V& r, FaultSpec::AnchorDropout& d) {
+      visit_window(r, d.window);
+      r.integer("anchor", d.anchor, any(), "-1: all anchors");
+    });
+    v.list("uwb_nlos_burst", f.uwb_nlos_burst, "", [](V& r, FaultSpec::NlosBurst& b) {
+      visit_window(r, b.window);
+      r.number("prob", b.prob, non_negative(), "");
+    });
+    v.list("wheel_slip", f.wheel_slip, "", [](V& r, FaultSpec::SlipWindow& w) {
+      visit_window(r, w.window);
+      r.number("slip", w.slip, any(), "");
+    });
+    v.list("wheel_stuck", f.wheel_stuck, "", [](V& r, TimeWindow& w) { visit_window(r, w); });
+  });
+}
+
+/// The rules a field's range cannot say: named kinds, ordered windows.
+void check_scenario(const Scenario& s, const io::KeyLines& lines, const std::string& source) {
+  auto fail = [&](const std::string& key, const std::string& why) {
+    const auto it = lines.find(key);
+    io::config_fail(source, it == lines.end() ? 0 : it->second, key, why);
+  };
+  if (s.lidar.layout != "robosense" && s.lidar.layout != "velodyne") fail("lidar.layout", "must be robosense or velodyne");
+  for (size_t i = 0; i < s.tunnel.segments.size(); ++i) {
+    const SegmentSpec& g = s.tunnel.segments[i];
+    const std::string key = "tunnel.segments[" + std::to_string(i) + "]";
+    if (g.type != "straight" && g.type != "arc") fail(key + ".type", "must be straight or arc");
+    if (g.type == "straight" && !(g.length > 0.0)) fail(key + ".length", "must be > 0");
+    if (g.type == "arc" && !(g.radius > 0.0)) fail(key + ".radius", "must be > 0");
   }
-  if (const YAML::Node zones = r.child("structure", true)) {
-    t.structure.clear();
-    for (size_t i = 0; i < zones.size(); ++i) {
-      Reader s(zones[i], top.source(), "tunnel.structure[" + std::to_string(i) + "]");
-      StructureZone z;
-      s.get("segment", z.segment);
-      s.get_nonneg("s_begin", z.s_begin);
-      s.get_nonneg("s_end", z.s_end);
-      s.get_nonneg("arch_spacing", z.arch_spacing);
-      s.get_nonneg("cabinet_spacing", z.cabinet_spacing);
-      s.get_nonneg("prop_spacing", z.prop_spacing);
-      s.get_nonneg("niche_spacing", z.niche_spacing);
-      s.get("crosscuts", z.crosscuts);
-      s.finish();
-      t.structure.push_back(z);
-    }
-  }
-  r.finish();
-}
-
-void read_motion(Reader& top, MotionSpec& m) {
-  const YAML::Node n = top.child("motion");
-  if (!n) return;
-  Reader r(n, top.source(), "motion");
-  r.get_vec3("p_G_I", m.p_G_I);
-  r.get_positive("speed", m.speed);
-  r.get_nonneg("still_start", m.still_start);
-  r.get_nonneg("still_end", m.still_end);
-  r.get_positive("accel_time", m.accel_time);
-  r.get_nonneg("travel", m.travel);
-  r.get_positive("turn_transition", m.turn_transition);
-  r.get_nonneg("roll_amp_deg", m.roll_amp_deg);
-  r.get_nonneg("pitch_amp_deg", m.pitch_amp_deg);
-  r.get_positive("bump_wavelength", m.bump_wavelength);
-  r.finish();
-}
-
-void read_lidar(Reader& top, LidarSpec& l) {
-  const YAML::Node n = top.child("lidar");
-  if (!n) return;
-  Reader r(n, top.source(), "lidar");
-  r.get("layout", l.layout);
-  if (l.layout != "robosense" && l.layout != "velodyne") r.fail("layout", "must be robosense or velodyne");
-  r.get_positive("rate", l.rate);
-  r.get_positive("azimuth_step_deg", l.azimuth_step_deg);
-  r.get_nonneg("range_noise", l.range_noise);
-  r.get_nonneg("dropout", l.dropout);
-  r.get_nonneg("min_range", l.min_range);
-  r.get_positive("dust_cap", l.dust_cap);
-  r.get_nonneg("extinction", l.extinction);
-  r.get_positive("ref_reflectivity", l.ref_reflectivity);
-  r.get_positive("ref_range", l.ref_range);
-  read_extrinsic(r, "extrinsic", l.extrinsic);
-  r.finish();
-}
-
-void read_imu(Reader& top, ImuSpec& m) {
-  const YAML::Node n = top.child("imu");
-  if (!n) return;
-  Reader r(n, top.source(), "imu");
-  r.get_positive("rate", m.rate);
-  r.get_nonneg("gyro_noise", m.gyro_noise);
-  r.get_nonneg("accel_noise", m.accel_noise);
-  r.get_nonneg("gyro_bias_rw", m.gyro_bias_rw);
-  r.get_nonneg("accel_bias_rw", m.accel_bias_rw);
-  r.get_vec3("gyro_bias", m.gyro_bias);
-  r.get_vec3("accel_bias", m.accel_bias);
-  r.get_positive("gravity", m.gravity);
-  r.finish();
-}
-
-void read_wheel(Reader& top, WheelSpec& w) {
-  const YAML::Node n = top.child("wheel");
-  if (!n) return;
-  Reader r(n, top.source(), "wheel");
-  r.get_positive("rate", w.rate);
-  r.get("scale_error", w.scale_error);
-  r.get_nonneg("speed_noise", w.speed_noise);
-  r.get_nonneg("yaw_rate_noise", w.yaw_rate_noise);
-  if (const YAML::Node zones = r.child("slip_zones", true)) {
-    w.slip_zones.clear();
-    for (size_t i = 0; i < zones.size(); ++i) {
-      Reader s(zones[i], top.source(), "wheel.slip_zones[" + std::to_string(i) + "]");
-      SlipZone z;
-      s.get_nonneg("d_begin", z.d_begin);
-      s.get_nonneg("d_end", z.d_end);
-      s.get("slip", z.slip);
-      s.finish();
-      w.slip_zones.push_back(z);
-    }
-  }
-  read_extrinsic(r, "extrinsic", w.extrinsic);
-  r.finish();
-}
-
-void read_uwb(Reader& top, UwbSpec& u) {
-  const YAML::Node n = top.child("uwb");
-  if (!n) return;
-  Reader r(n, top.source(), "uwb");
-  r.get("enabled", u.enabled);
-  if (const YAML::Node anchors = r.child("anchors", true)) {
-    u.anchors.clear();
-    for (size_t i = 0; i < anchors.size(); ++i) {
-      Reader s(anchors[i], top.source(), "uwb.anchors[" + std::to_string(i) + "]");
-      Anchor a;
-      s.get("id", a.id);
-      a.p_G = Eigen::Vector3d::Constant(std::nan(""));
-      s.get_vec3("position", a.p_G);
-      if (!a.p_G.allFinite()) s.fail("position", "is missing");
-      s.finish();
-      u.anchors.push_back(a);
-    }
-  }
-  r.get("silent", u.silent);
-  r.get_vec3("sphere_center", u.sphere_center);
-  r.get_positive("sphere_radius", u.sphere_radius);
-  r.get_positive("rate", u.rate);
-  r.get_positive("position_rate", u.position_rate);
-  r.get_nonneg("range_std", u.range_std);
-  r.get("range_bias", u.range_bias);
-  r.get_nonneg("nlos_prob", u.nlos_prob);
-  r.get_nonneg("nlos_min", u.nlos_min);
-  r.get_nonneg("nlos_max", u.nlos_max);
-  read_extrinsic(r, "extrinsic", u.extrinsic);
-  r.finish();
-}
-
-void read_faults(Reader& top, FaultSpec& f) {
-  const YAML::Node n = top.child("faults");
-  if (!n) return;
-  Reader r(n, top.source(), "faults");
-  auto windows = [&](const std::string& key, auto&& each) {
-    if (const YAML::Node list = r.child(key, true)) {
-      for (size_t i = 0; i < list.size(); ++i) {
-        Reader w(list[i], top.source(), "faults." + key + "[" + std::to_string(i) + "]");
-        each(w);
-        w.finish();
-      }
+  auto windows = [&](const std::string& key, const auto& list, auto window_of) {
+    for (size_t i = 0; i < list.size(); ++i) {
+      const TimeWindow& w = window_of(list[i]);
+      if (!(w.t_end > w.t_begin)) fail("faults." + key + "[" + std::to_string(i) + "].t_end", "must be > t_begin");
     }
   };
-  windows("lidar_blackout", [&](Reader& w) { f.lidar_blackout.push_back(read_window(w)); });
-  windows("imu_gap", [&](Reader& w) { f.imu_gap.push_back(read_window(w)); });
-  windows("uwb_dropout", [&](Reader& w) {
-    FaultSpec::AnchorDropout d;
-    d.window = read_window(w);
-    w.get("anchor", d.anchor);
-    f.uwb_dropout.push_back(d);
-  });
-  windows("uwb_nlos_burst", [&](Reader& w) {
-    FaultSpec::NlosBurst b;
-    b.window = read_window(w);
-    w.get_nonneg("prob", b.prob);
-    f.uwb_nlos_burst.push_back(b);
-  });
-  windows("wheel_slip", [&](Reader& w) {
-    FaultSpec::SlipWindow s;
-    s.window = read_window(w);
-    w.get("slip", s.slip);
-    f.wheel_slip.push_back(s);
-  });
-  windows("wheel_stuck", [&](Reader& w) { f.wheel_stuck.push_back(read_window(w)); });
-  r.finish();
+  const auto self = [](const TimeWindow& w) -> const TimeWindow& { return w; };
+  windows("lidar_blackout", s.faults.lidar_blackout, self);
+  windows("imu_gap", s.faults.imu_gap, self);
+  windows("wheel_stuck", s.faults.wheel_stuck, self);
+  windows("uwb_dropout", s.faults.uwb_dropout, [](const auto& d) -> const TimeWindow& { return d.window; });
+  windows("uwb_nlos_burst", s.faults.uwb_nlos_burst, [](const auto& d) -> const TimeWindow& { return d.window; });
+  windows("wheel_slip", s.faults.wheel_slip, [](const auto& d) -> const TimeWindow& { return d.window; });
 }
 
 }  // namespace
@@ -330,29 +216,15 @@ Scenario default_scenario() {
 }
 
 Scenario parse_scenario(const std::string& yaml_text, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw ScenarioError(source + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
   Scenario s = default_scenario();
-  if (!root || root.IsNull()) return s;
-  Reader r(root, source, "");
-  r.get("name", s.name);
-  r.get("description", s.description);
-  r.get("seed", s.seed);
-  r.get_nonneg("t0", s.t0);
-  r.get_nonneg("duration", s.duration);
-  r.get("noise_free", s.noise_free);
-  read_tunnel(r, s.tunnel);
-  read_motion(r, s.motion);
-  read_lidar(r, s.lidar);
-  read_imu(r, s.imu);
-  read_wheel(r, s.wheel);
-  read_uwb(r, s.uwb);
-  read_faults(r, s.faults);
-  r.finish();
+  try {
+    io::YamlReader reader(yaml_text, source);
+    visit_scenario(reader, s);
+    reader.finish();
+    check_scenario(s, reader.lines(), source);
+  } catch (const std::exception& e) {  // io::ConfigError and any yaml-cpp error
+    throw ScenarioError(e.what());
+  }
   return s;
 }
 

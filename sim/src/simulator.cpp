@@ -98,7 +98,7 @@ bool blacked_out(const Scenario& sc, double t_begin, double t_end) {
 Config make_config(const Scenario& sc) {
   Config c;
   if (sc.lidar.layout == "velodyne") c.topics.lidar = "/velodyne_points";
-  c.lidar.time_policy = "require";
+  c.lidar.time_policy = TimePolicy::kRequire;
   auto ext = [](const Extrinsic& e) {
     ExtrinsicConfig x;
     x.p_I_X = e.p_I_X, x.q_I_X = e.q_I_X, x.estimate = false;
@@ -109,10 +109,9 @@ Config make_config(const Scenario& sc) {
   c.T_I_W = ext(sc.wheel.extrinsic);
   const Trajectory traj(sc);
   const TrueState s0 = traj.state(0.0);
-  c.init.has_pose = true;
   c.init.p_G_I = s0.p_G_I;
-  c.init.yaw_deg = std::atan2(s0.R_G_I(1, 0), s0.R_G_I(0, 0)) * 180.0 / M_PI;
-  if (std::abs(c.init.yaw_deg) < 1e-9) c.init.yaw_deg = 0.0;
+  const double yaw_deg = std::atan2(s0.R_G_I(1, 0), s0.R_G_I(0, 0)) * 180.0 / M_PI;
+  c.init.yaw_deg = std::abs(yaw_deg) < 1e-9 ? 0.0 : yaw_deg;
   c.uwb.enabled = sc.uwb.enabled && !sc.uwb.anchors.empty();
   c.uwb.anchors = sc.uwb.anchors;
   c.uwb.range_std = std::max(0.01, sc.uwb.range_std);

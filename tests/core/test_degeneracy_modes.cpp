@@ -22,8 +22,8 @@ StateMat cov_with_position_variance(const Eigen::Vector3d& dir, double var_along
 
 DegeneracyConfig paper_scale() {
   DegeneracyConfig cfg;
-  cfg.normalization = "sqrt";
-  cfg.combine = "or";
+  cfg.normalization = EigenNormalization::kSqrt;
+  cfg.combine = DegeneracyCombine::kOr;
   cfg.threshold_p = 0.05;
   cfg.threshold_r = 0.003;
   return cfg;
@@ -46,20 +46,20 @@ TEST(Degeneracy, FindsDirectionAndMagnitude) {
 TEST(Degeneracy, NormalisationAndCombineOptions) {
   const StateMat P = cov_with_position_variance(Eigen::Vector3d::UnitX(), 0.1, 0.01);
   DegeneracyConfig cfg = paper_scale();
-  cfg.normalization = "none";
+  cfg.normalization = EigenNormalization::kNone;
   EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.01, 1e-12);  // 0.1^2
-  cfg.normalization = "trace";  // share of the largest standard-variance axis: 0.1 / (0.1 + 0.01 + 0.01)
+  cfg.normalization = EigenNormalization::kTrace;  // share of the largest standard-variance axis: 0.1 / (0.1 + 0.01 + 0.01)
   EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.1 / 0.12, 1e-9);
   // The default (trace, D_p = 0.7, translation): anisotropy matters, not the absolute size.
   EXPECT_TRUE(detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitY(), 5e-5, 1e-6), DegeneracyConfig{}).degenerate);
   EXPECT_FALSE(detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitY(), 2e-6, 1e-6), DegeneracyConfig{}).degenerate);
-  cfg.matrix = "B";
-  cfg.normalization = "none";
+  cfg.matrix = DegeneracyMatrix::kB;
+  cfg.normalization = EigenNormalization::kNone;
   EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.1, 1e-12);
   cfg = paper_scale();
-  cfg.combine = "and";  // translation degenerate, rotation not: "and" says not degenerate
+  cfg.combine = DegeneracyCombine::kAnd;  // translation degenerate, rotation not: "and" says not degenerate
   EXPECT_FALSE(detect_degeneracy(P, cfg).degenerate);
-  cfg.combine = "or";
+  cfg.combine = DegeneracyCombine::kOr;
   EXPECT_TRUE(detect_degeneracy(P, cfg).degenerate);
   const DegeneracyResult small = detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitX(), 1e-3, 1e-4), cfg);
   EXPECT_FALSE(small.degenerate);

@@ -15,7 +15,6 @@ Config stationary_config() {
   Config c;
   c.uwb.enabled = false;
   c.wheel.enabled = false;
-  c.init.has_pose = true;
   c.init.p_G_I = Eigen::Vector3d(11.49, -0.019, 0.971);
   return c;
 }

@@ -118,7 +118,7 @@ struct OneSidedScene {
     StateMat P = StateMat::Identity() * 1e-8;
     P.topLeftCorner<6, 6>() = Eigen::Matrix<double, 6, 6>::Identity() * 1.0;
     LidarConfig lcfg;
-    lcfg.kernel = kernel;
+    lcfg.kernel = kernel == "gm" ? RobustKernel::kGemanMcClure : RobustKernel::kCauchy;
     lcfg.kernel_scale = scale;
     lcfg.inlier_gate = gate;
     LidarModel model(lcfg, map, false, 1);

@@ -1,5 +1,6 @@
 # tests of io/
 liuw_add_test(test_io_config SOURCES test_config_yaml.cpp LIBS liuw_io yaml-cpp)
+target_include_directories(test_io_config PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
 liuw_add_test(test_io_pointcloud2 SOURCES test_pointcloud2.cpp LIBS liuw_io)
 liuw_add_test(test_io_bag_reader SOURCES test_bag_reader.cpp LIBS liuw_io)
 liuw_add_test(test_io_writers SOURCES test_writers.cpp LIBS liuw_io)

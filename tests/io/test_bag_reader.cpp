@@ -246,7 +246,7 @@ TEST(BagReader, BadMessagesAreSkippedWithWarnings) {
   EXPECT_NE(all.find("field 'range' is not finite"), std::string::npos) << all;
 
   LidarConfig uniform;
-  uniform.time_policy = "uniform";
+  uniform.time_policy = TimePolicy::kUniform;
   BagReader reader2(dir.file("bad.bag"), t, uniform);
   Recorded rec2;
   EXPECT_EQ(read_all(reader2, rec2).scans, 2u);

@@ -5,162 +5,124 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 
+#include "config_table.hpp"
 #include "liuw/io/config_yaml.hpp"
 #include "temp_dir.hpp"
 
 namespace liuw::io {
 namespace {
 
-void expect_ext_eq(const ExtrinsicConfig& a, const ExtrinsicConfig& b, const char* name) {
-  SCOPED_TRACE(name);
-  EXPECT_EQ(a.p_I_X, b.p_I_X);
-  EXPECT_EQ(a.q_I_X.coeffs(), b.q_I_X.coeffs());
-  EXPECT_EQ(a.estimate, b.estimate);
-  EXPECT_EQ(a.rot_std, b.rot_std);
-  EXPECT_EQ(a.pos_std, b.pos_std);
-}
-
-/// Field-by-field exact equality (doubles compared with ==: the round trip must be exact).
-void expect_config_eq(const Config& a, const Config& b) {
-  EXPECT_EQ(a.topics.imu, b.topics.imu);
-  EXPECT_EQ(a.topics.lidar, b.topics.lidar);
-  EXPECT_EQ(a.topics.wheel, b.topics.wheel);
-  EXPECT_EQ(a.topics.uwb_range, b.topics.uwb_range);
-  EXPECT_EQ(a.topics.uwb_position, b.topics.uwb_position);
-  EXPECT_EQ(a.imu.gyro_noise, b.imu.gyro_noise);
-  EXPECT_EQ(a.imu.accel_noise, b.imu.accel_noise);
-  EXPECT_EQ(a.imu.gyro_bias_rw, b.imu.gyro_bias_rw);
-  EXPECT_EQ(a.imu.accel_bias_rw, b.imu.accel_bias_rw);
-  EXPECT_EQ(a.imu.gravity, b.imu.gravity);
-  EXPECT_EQ(a.imu.max_gap, b.imu.max_gap);
-  EXPECT_EQ(a.init.stationary_time, b.init.stationary_time);
-  EXPECT_EQ(a.init.max_accel_std, b.init.max_accel_std);
-  EXPECT_EQ(a.init.has_pose, b.init.has_pose);
-  EXPECT_EQ(a.init.p_G_I, b.init.p_G_I);
-  EXPECT_EQ(a.init.yaw_deg, b.init.yaw_deg);
-  EXPECT_EQ(a.init.pos_std, b.init.pos_std);
-  EXPECT_EQ(a.init.rot_std, b.init.rot_std);
-  EXPECT_EQ(a.init.yaw_std, b.init.yaw_std);
-  EXPECT_EQ(a.init.vel_std, b.init.vel_std);
-  EXPECT_EQ(a.init.gyro_bias_std, b.init.gyro_bias_std);
-  EXPECT_EQ(a.init.accel_bias_std, b.init.accel_bias_std);
-  EXPECT_EQ(a.init.gravity_std, b.init.gravity_std);
-  EXPECT_EQ(a.lidar.time_policy, b.lidar.time_policy);
-  EXPECT_EQ(a.lidar.scan_period, b.lidar.scan_period);
-  EXPECT_EQ(a.lidar.blind, b.lidar.blind);
-  EXPECT_EQ(a.lidar.max_range, b.lidar.max_range);
-  EXPECT_EQ(a.lidar.point_stride, b.lidar.point_stride);
-  EXPECT_EQ(a.lidar.voxel_size, b.lidar.voxel_size);
-  EXPECT_EQ(a.lidar.noise_std, b.lidar.noise_std);
-  EXPECT_EQ(a.lidar.num_neighbors, b.lidar.num_neighbors);
-  EXPECT_EQ(a.lidar.max_neighbor_dist, b.lidar.max_neighbor_dist);
-  EXPECT_EQ(a.lidar.plane_threshold, b.lidar.plane_threshold);
-  EXPECT_EQ(a.lidar.max_residual, b.lidar.max_residual);
-  EXPECT_EQ(a.lidar.inlier_gate, b.lidar.inlier_gate);
-  EXPECT_EQ(a.lidar.kernel, b.lidar.kernel);
-  EXPECT_EQ(a.lidar.kernel_scale, b.lidar.kernel_scale);
-  EXPECT_EQ(a.lidar.deskew, b.lidar.deskew);
-  EXPECT_EQ(a.lidar.min_matches, b.lidar.min_matches);
-  EXPECT_EQ(a.map.voxel_size, b.map.voxel_size);
-  EXPECT_EQ(a.map.max_points_per_voxel, b.map.max_points_per_voxel);
-  EXPECT_EQ(a.map.min_point_distance, b.map.min_point_distance);
-  EXPECT_EQ(a.map.local_radius, b.map.local_radius);
-  EXPECT_EQ(a.map.output_resolution, b.map.output_resolution);
-  EXPECT_EQ(a.iekf.max_iterations, b.iekf.max_iterations);
-  EXPECT_EQ(a.iekf.convergence_eps, b.iekf.convergence_eps);
-  EXPECT_EQ(a.uwb.enabled, b.uwb.enabled);
-  EXPECT_EQ(a.uwb.measurement, b.uwb.measurement);
-  ASSERT_EQ(a.uwb.anchors.size(), b.uwb.anchors.size());
-  for (size_t i = 0; i < a.uwb.anchors.size(); ++i) {
-    EXPECT_EQ(a.uwb.anchors[i].id, b.uwb.anchors[i].id);
-    EXPECT_EQ(a.uwb.anchors[i].p_G, b.uwb.anchors[i].p_G);
+/// Every key of the table as its full path, in table order (a visitor of io/src/config_table.hpp); a list counts as
+/// the keys of its items.
+class KeyCollector {
+ public:
+  std::vector<std::string> keys;
+  template <class F>
+  void section(const char* key, const char*, F&& body) {
+    path_.push_back(key);
+    body();
+    path_.pop_back();
   }
-  EXPECT_EQ(a.uwb.range_std, b.uwb.range_std);
-  EXPECT_EQ(a.uwb.range_bias, b.uwb.range_bias);
-  EXPECT_EQ(a.uwb.position_std, b.uwb.position_std);
-  EXPECT_EQ(a.uwb.gate_chi2_range, b.uwb.gate_chi2_range);
-  EXPECT_EQ(a.uwb.gate_chi2_position, b.uwb.gate_chi2_position);
-  EXPECT_EQ(a.uwb.sphere_center, b.uwb.sphere_center);
-  EXPECT_EQ(a.uwb.sphere_radius, b.uwb.sphere_radius);
-  EXPECT_EQ(a.uwb.max_age, b.uwb.max_age);
-  EXPECT_EQ(a.wheel.enabled, b.wheel.enabled);
-  EXPECT_EQ(a.wheel.noise_std, b.wheel.noise_std);
-  EXPECT_EQ(a.wheel.fuse_in, b.wheel.fuse_in);
-  EXPECT_EQ(a.wheel.estimate_scale, b.wheel.estimate_scale);
-  EXPECT_EQ(a.wheel.scale_std, b.wheel.scale_std);
-  EXPECT_EQ(a.wheel.scale_rw, b.wheel.scale_rw);
-  EXPECT_EQ(a.wheel.min_speed_for_scale, b.wheel.min_speed_for_scale);
-  EXPECT_EQ(a.wheel.max_age, b.wheel.max_age);
-  EXPECT_EQ(a.degeneracy.matrix, b.degeneracy.matrix);
-  EXPECT_EQ(a.degeneracy.normalization, b.degeneracy.normalization);
-  EXPECT_EQ(a.degeneracy.combine, b.degeneracy.combine);
-  EXPECT_EQ(a.degeneracy.threshold_p, b.degeneracy.threshold_p);
-  EXPECT_EQ(a.degeneracy.threshold_r, b.degeneracy.threshold_r);
-  EXPECT_EQ(a.degeneracy.project_lidar, b.degeneracy.project_lidar);
-  EXPECT_EQ(a.modes.sphere_margin, b.modes.sphere_margin);
-  EXPECT_EQ(a.modes.exit_ratio, b.modes.exit_ratio);
-  EXPECT_EQ(a.modes.min_scans, b.modes.min_scans);
-  EXPECT_EQ(a.pipeline.max_lidar_gap, b.pipeline.max_lidar_gap);
-  EXPECT_EQ(a.pipeline.buffer_window, b.pipeline.buffer_window);
-  EXPECT_EQ(a.pipeline.threads, b.pipeline.threads);
-  expect_ext_eq(a.T_I_L, b.T_I_L, "T_I_L");
-  expect_ext_eq(a.T_I_U, b.T_I_U, "T_I_U");
-  expect_ext_eq(a.T_I_W, b.T_I_W, "T_I_W");
-}
+  template <class T>
+  void number(const char* key, const T&, const Spec&, const char*) { add(key); }
+  template <class T>
+  void integer(const char* key, const T&, const Spec&, const char*) { add(key); }
+  void flag(const char* key, const bool&, const char*) { add(key); }
+  void text(const char* key, const std::string&, const Spec&, const char*) { add(key); }
+  template <class T>
+  void vec3(const char* key, const T&, const Spec&, const char*) { add(key); }
+  void numbers(const char* key, const std::vector<double>&, const Spec&, const char*) { add(key); }
+  void rotation(const Eigen::Quaterniond&, const char*) { add("quaternion_xyzw"); }
+  template <class E>
+  void choice(const char* key, const E&, const Choices<E>&, const char*) { add(key); }
+  template <class T, class F>
+  void list(const char* key, const std::vector<T>& items, const char*, F&& item) {
+    for (size_t i = 0; i < items.size(); ++i) {
+      path_.push_back(std::string(key) + "[" + std::to_string(i) + "]");
+      item(*this, items[i]);
+      path_.pop_back();
+    }
+  }
 
-/// A config in which every field differs from its default.
-Config non_default_config() {
+ private:
+  void add(const std::string& key) {
+    std::string s;
+    for (const auto& p : path_) s += p + ".";
+    keys.push_back(s + key);
+  }
+  std::vector<std::string> path_;
+};
+
+/// Changes the `target`-th field of the table (KeyCollector's order) to a valid value other than its current one.
+class Mutator {
+ public:
+  explicit Mutator(size_t target) : target_(target) {}
+  template <class F>
+  void section(const char*, const char*, F&& body) { body(); }
+  void number(const char*, double& v, const Spec& s, const char*) {
+    if (hit()) v = other(v, s);
+  }
+  void number(const char*, std::optional<double>& v, const Spec& s, const char*) {
+    if (hit()) v = v ? other(*v, s) : other(0.0, s);
+  }
+  template <class I>
+  void integer(const char*, I& v, const Spec& s, const char*) {
+    if (hit()) v = static_cast<I>(v + 1 <= s.hi ? v + 1 : v - 1);
+  }
+  void flag(const char*, bool& v, const char*) {
+    if (hit()) v = !v;
+  }
+  void text(const char*, std::string& v, const Spec&, const char*) {
+    if (hit()) v += "/x \"y\"";
+  }
+  void vec3(const char*, Eigen::Vector3d& v, const Spec& s, const char*) {
+    if (hit())
+      for (int i = 0; i < 3; ++i) v[i] = other(v[i] + 0.1 * i, s);
+  }
+  void vec3(const char*, std::optional<Eigen::Vector3d>& v, const Spec& s, const char*) {
+    if (hit()) v = Eigen::Vector3d(other(1.0 / 3.0, s), other(-2.0, s), other(1e-7, s));
+  }
+  void numbers(const char*, std::vector<double>& v, const Spec& s, const char*) {
+    if (hit()) v.push_back(other(0.5, s));
+  }
+  void rotation(Eigen::Quaterniond& q, const char*) {
+    if (hit()) q = q * Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()));
+  }
+  template <class E>
+  void choice(const char*, E& v, const Choices<E>& choices, const char*) {
+    if (!hit()) return;
+    for (size_t i = 0; i < choices.size(); ++i)
+      if (choices[i].value == v) {
+        v = choices[(i + 1) % choices.size()].value;
+        return;
+      }
+  }
+  template <class T, class F>
+  void list(const char*, std::vector<T>& items, const char*, F&& item) {
+    for (T& t : items) item(*this, t);  // the fields of each item
+  }
+
+ private:
+  bool hit() { return counter_++ == target_; }
+  /// A value allowed by s that is not v.
+  static double other(double v, const Spec& s) {
+    const bool lo = std::isfinite(s.lo), hi = std::isfinite(s.hi);
+    double w = (lo && hi) ? s.lo + 0.37 * (s.hi - s.lo) : (lo ? std::max(v, s.lo) + 1.25 : v + 1.25);
+    if (w == v) w = s.lo + 0.61 * (s.hi - s.lo);
+    return w;
+  }
+  size_t target_;
+  size_t counter_ = 0;
+};
+
+/// A config that validates: the defaults with one anchor.
+Config base_config() {
   Config c;
-  c.topics = {"/a/imu", "/b \"quoted\" lidar", "/c", "", "/e:f"};
-  c.imu = {1.1e-3, 2.2e-2, 3.3e-5, 4.4e-4, 9.80665, 0.25};
-  c.init.stationary_time = 2.5;
-  c.init.max_accel_std = 0.3;
-  c.init.has_pose = true;
-  c.init.p_G_I = {1.0 / 3.0, -2.0, 1e-7};
-  c.init.yaw_deg = -123.456;
-  c.init.pos_std = 0.02;
-  c.init.rot_std = 0.03;
-  c.init.yaw_std = 0.04;
-  c.init.vel_std = 0.05;
-  c.init.gyro_bias_std = 0.06;
-  c.init.accel_bias_std = 0.07;
-  c.init.gravity_std = 0.08;
-  c.lidar = {"uniform", 0.05, 0.7, 80.5, 3, 0.35, 0.021, 7, 1.9, 0.11, 0.6, false, 33, 4.5, "cauchy", 2.25};
-  c.map = {0.8, 17, 0.12, 55.5, 0.15};
-  c.iekf = {4, 2e-4};
-  c.uwb.enabled = false;
-  c.uwb.measurement = "both";
-  c.uwb.anchors = {{3, {1.5, 2.5, 3.5}}, {17, {-1e3, 0.1, 0.2}}};
-  c.uwb.range_std = 0.07;
-  c.uwb.range_bias = -0.03;
-  c.uwb.position_std = 0.2;
-  c.uwb.gate_chi2_range = 3.84;
-  c.uwb.gate_chi2_position = 7.81;
-  c.uwb.sphere_center = {10.0, -20.0, 0.5};
-  c.uwb.sphere_radius = 18.0;
-  c.uwb.max_age = 0.3;
-  c.wheel = {false, {0.1, 0.03, 0.04}, "always", false, 0.02, 3e-4, 0.3, 0.15};
-  c.degeneracy.matrix = "B";
-  c.degeneracy.normalization = "none";
-  c.degeneracy.combine = "and";
-  c.degeneracy.threshold_p = 0.07;
-  c.degeneracy.threshold_r = 0.004;
-  c.degeneracy.project_lidar = false;
-  c.modes = {0.7, 0.4, 5};
-  c.pipeline = {0.4, 2.0, 2};
-  c.T_I_L.p_I_X = {0.1, 0.2, 0.3};
-  c.T_I_L.q_I_X = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()));
-  c.T_I_L.estimate = true;
-  c.T_I_L.rot_std = 0.02;
-  c.T_I_L.pos_std = 0.03;
-  c.T_I_U.p_I_X = {-0.5, 0.0, 1.2};
-  c.T_I_U.q_I_X = Eigen::Quaterniond(0.0, 0.0, 0.0, 1.0);
-  c.T_I_W.p_I_X = {0.0, 0.0, -0.4};
-  c.T_I_W.q_I_X = Eigen::Quaterniond(Eigen::AngleAxisd(-1.0, Eigen::Vector3d::UnitZ()));
-  c.T_I_W.pos_std = 0.5;
+  c.uwb.anchors = {{1, {0.5, -1.5, 2.25}}};
   return c;
 }
 
@@ -178,33 +140,75 @@ void expect_error(const std::string& text, std::initializer_list<std::string> pa
 const char* kNoUwb = "uwb:\n  enabled: false\n";
 
 TEST(ConfigYaml, EmptyTextGivesDefaultsWhenUwbDisabled) {
-  const Config c = parse_config(kNoUwb);
   Config expected;
   expected.uwb.enabled = false;
-  expect_config_eq(c, expected);
+  EXPECT_EQ(to_yaml(parse_config(kNoUwb)), to_yaml(expected));
 }
 
-TEST(ConfigYaml, RoundTripOfNonDefaultConfigIsExact) {
-  const Config c = non_default_config();
+// Field by field, from the key table itself: each key changed alone is written, read back exactly, and is a key of
+// the written YAML at its full path.
+TEST(ConfigYaml, EveryKeyOfTheTableRoundTripsExactly) {
+  const Config base = base_config();
+  KeyCollector keys;
+  detail::visit_config(keys, base);
+  ASSERT_GE(keys.keys.size(), 90u);
+  const std::string base_text = to_yaml(base);
+  for (size_t k = 0; k < keys.keys.size(); ++k) {
+    SCOPED_TRACE(keys.keys[k]);
+    Config c = base;
+    Mutator m(k);
+    detail::visit_config(m, c);
+    const std::string text = to_yaml(c);
+    EXPECT_NE(text, base_text) << "the change of this key is not written";
+    Config back;
+    ASSERT_NO_THROW(back = parse_config(text, "roundtrip.yaml")) << text;
+    EXPECT_EQ(to_yaml(back), text) << "this key does not read back exactly";
+    YAML::Node node = YAML::Load(text);
+    std::stringstream path(keys.keys[k]);
+    for (std::string part; std::getline(path, part, '.');) {
+      const size_t br = part.find('[');
+      if (br == std::string::npos) {
+        node.reset(node[part]);
+      } else {
+        node.reset(node[part.substr(0, br)][std::stoul(part.substr(br + 1))]);
+      }
+      ASSERT_TRUE(node.IsDefined()) << part;
+    }
+  }
+}
+
+TEST(ConfigYaml, AbsentOptionalKeysStayAbsent) {
+  Config c = base_config();
   const std::string text = to_yaml(c);
-  const Config back = parse_config(text, "roundtrip.yaml");
-  expect_config_eq(back, c);
-  EXPECT_EQ(to_yaml(back), text);
-}
-
-TEST(ConfigYaml, RoundTripOfDefaultsWithoutPoseKeepsHasPoseFalse) {
-  Config c;
-  c.uwb.enabled = false;
-  const Config back = parse_config(to_yaml(c));
-  EXPECT_FALSE(back.init.has_pose);
-  expect_config_eq(back, c);
+  EXPECT_EQ(text.find("p_G_I"), std::string::npos);
+  EXPECT_EQ(text.find("yaw_deg"), std::string::npos);
+  const Config back = parse_config(text);
+  EXPECT_FALSE(back.init.p_G_I.has_value());
+  EXPECT_FALSE(back.init.yaw_deg.has_value());
 }
 
 TEST(ConfigYaml, SaveAndLoadThroughAFile) {
   test::TempDir dir;
-  const Config c = non_default_config();
+  Config c = base_config();
+  c.init.p_G_I = Eigen::Vector3d(1.0 / 3.0, -2.0, 1e-7);
+  c.lidar.kernel = RobustKernel::kCauchy;
   save_config(c, dir.file("c.yaml"));
-  expect_config_eq(load_config(dir.file("c.yaml")), c);
+  EXPECT_EQ(to_yaml(load_config(dir.file("c.yaml"))), to_yaml(c));
+}
+
+// docs/config.md carries the reference generated from the table (`liuw config --markdown`) between its markers.
+TEST(ConfigYaml, DocsCarryTheGeneratedReference) {
+  std::ifstream in(std::string(LIUW_SOURCE_DIR) + "/docs/config.md");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  const std::string begin = "<!-- BEGIN GENERATED: liuw config --markdown -->\n";
+  const std::string end = "<!-- END GENERATED -->";
+  const size_t b = doc.find(begin), e = doc.find(end);
+  ASSERT_NE(b, std::string::npos);
+  ASSERT_NE(e, std::string::npos);
+  EXPECT_EQ(doc.substr(b + begin.size(), e - b - begin.size()), config_reference_markdown())
+      << "docs/config.md is stale: regenerate its reference with `liuw config --markdown`";
 }
 
 TEST(ConfigYaml, ReadsSectionsAnchorsAndPose) {
@@ -215,8 +219,8 @@ TEST(ConfigYaml, ReadsSectionsAnchorsAndPose) {
       "iekf: {max_iterations: 8}\n");
   EXPECT_EQ(c.topics.imu, "/x/imu");
   EXPECT_EQ(c.topics.lidar, TopicsConfig{}.lidar);
-  EXPECT_TRUE(c.init.has_pose);
-  EXPECT_EQ(c.init.p_G_I, Eigen::Vector3d(1, 2, 3));
+  ASSERT_TRUE(c.init.p_G_I.has_value());
+  EXPECT_EQ(*c.init.p_G_I, Eigen::Vector3d(1, 2, 3));
   ASSERT_EQ(c.uwb.anchors.size(), 2u);
   EXPECT_EQ(c.uwb.anchors[1].id, 9);
   EXPECT_EQ(c.uwb.anchors[1].p_G, Eigen::Vector3d(-1, -2, -3));
@@ -269,7 +273,7 @@ TEST(ConfigYaml, OutOfRangeNamesKeyAndLine) {
   expect_error("uwb:\n  enabled: false\n  range_std: -0.1\n", {"bad.yaml:3:", "uwb.range_std", "> 0"});
   expect_error(std::string(kNoUwb) + "iekf:\n  max_iterations: 0\n", {"bad.yaml:4:", "iekf.max_iterations", ">= 1"});
   expect_error(std::string(kNoUwb) + "degeneracy:\n  combine: xor\n",
-               {"bad.yaml:4:", "degeneracy.combine", "\"xor\"", "\"or\", \"and\", \"translation\""});
+               {"bad.yaml:4:", "degeneracy.combine", "\"xor\"", "\"translation\", \"or\", \"and\""});
   expect_error(std::string(kNoUwb) + "lidar:\n  time_policy: guess\n", {"lidar.time_policy", "require"});
   expect_error(std::string(kNoUwb) + "init:\n  pos_std: -1\n", {"init.pos_std", ">= 0"});
   expect_error(std::string(kNoUwb) + "wheel:\n  noise_std: [0.1, 0, 0.1]\n", {"bad.yaml:4:", "wheel.noise_std[1]"});
@@ -337,27 +341,26 @@ std::map<std::string, std::vector<std::string>> keys_in_config_hpp() {
   return sections;
 }
 
-TEST(ConfigYaml, EveryKeyOfConfigHppIsWrittenAndRead) {
+// A field documented in config.hpp with a [key] but missing from the key table fails here.
+TEST(ConfigYaml, EveryKeyOfConfigHppIsInTheTable) {
   const auto sections = keys_in_config_hpp();
   ASSERT_GE(sections.size(), 14u);  // 11 sections and 3 extrinsics
-  Config c;
-  c.init.has_pose = true;  // so that init.p_G_I is written
-  c.uwb.anchors = {{1, {0, 0, 0}}};
-  const YAML::Node root = YAML::Load(to_yaml(c));
-  ASSERT_TRUE(root.IsMap());
+  KeyCollector table;
+  const Config base = base_config();
+  detail::visit_config(table, base);
+  const std::set<std::string> keys(table.keys.begin(), table.keys.end());
   size_t checked = 0;
-  for (const auto& [section, keys] : sections) {
-    YAML::Node node = YAML::Clone(root);
-    std::stringstream path(section);
-    for (std::string part; std::getline(path, part, '.');) node.reset(node[part]);  // operator= would assign
-    ASSERT_TRUE(node.IsMap()) << section;
-    for (std::string key : keys) {
+  for (const auto& [section, ks] : sections) {
+    for (std::string key : ks) {
       if (key == "rpy_deg") key = "quaternion_xyzw";  // rotations are written as quaternions
-      EXPECT_TRUE(node[key].IsDefined()) << section << "." << key << " is in config.hpp but not in to_yaml";
+      const std::string full = section + "." + key;
+      const auto it = keys.lower_bound(full);
+      const bool found = it != keys.end() && (*it == full || it->rfind(full + "[", 0) == 0);  // a list: its items
+      EXPECT_TRUE(found) << section << "." << key << " is in config.hpp but not in the table";
       ++checked;
     }
   }
-  EXPECT_GE(checked, 85u);  // 89 keys when written; a sanity check of the regexes
+  EXPECT_GE(checked, 85u);  // a sanity check of the header scan
 }
 
 TEST(ConfigYaml, ValidateConfigRejectsOutOfRangeStruct) {

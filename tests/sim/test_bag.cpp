@@ -206,14 +206,14 @@ TEST(SimBag, MessagesHaveTheDriversLayoutsAndTimeOrder) {
   EXPECT_EQ(r.scans, n_cloud);
   // config.yaml loads with liuw's own parser and holds the truth.
   const Config cfg = io::load_config((tmp.path / "config.yaml").string());
-  EXPECT_TRUE(cfg.init.has_pose);
-  EXPECT_LT((cfg.init.p_G_I - sc.motion.p_G_I).norm(), 1e-9);
+  EXPECT_TRUE(cfg.init.p_G_I.has_value());
+  EXPECT_LT((cfg.init.p_G_I.value_or(Eigen::Vector3d::Zero()) - sc.motion.p_G_I).norm(), 1e-9);
   EXPECT_LT((cfg.T_I_L.p_I_X - sc.lidar.extrinsic.p_I_X).norm(), 1e-9);
   EXPECT_LT(cfg.T_I_L.q_I_X.angularDistance(sc.lidar.extrinsic.q_I_X), 1e-9);
   EXPECT_FALSE(cfg.T_I_L.estimate);
   ASSERT_EQ(cfg.uwb.anchors.size(), 4u);
   EXPECT_EQ(cfg.uwb.anchors[0].id, 100);
-  EXPECT_EQ(cfg.lidar.time_policy, "require");
+  EXPECT_EQ(cfg.lidar.time_policy, TimePolicy::kRequire);
   EXPECT_NEAR(cfg.uwb.sphere_radius, 21.0, 1e-12);
   EXPECT_TRUE(fs::exists(tmp.path / "control_points.csv"));
 }

@@ -1,15 +1,32 @@
-// Configuration: plain structs with documented defaults. Parsing and validation live in io/config_yaml
-// (the YAML key of every field is given in brackets). Units are SI unless a name says otherwise.
+// Configuration: plain structs with their defaults. The YAML key of every field is given in brackets; its
+// documentation, unit and allowed range are in the one key table io/src/config_table.hpp, from which the reader,
+// the writer, the validator and docs/config.md are produced. Units are SI unless a name says otherwise.
 // The paper's gaps (noise values, r_max, eigenvalue normalisation, the and/or of eq. 17) are chosen here;
 // docs/config.md explains each choice.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace liuw {
+
+/// How a cloud without per-point times is treated.
+enum class TimePolicy { kRequire, kUniform };
+/// Robust weight of the LiDAR rows from the second iteration on.
+enum class RobustKernel { kGemanMcClure, kCauchy };
+/// Which UWB measurements enter the update: ranges (eq. 7-9), the tag position (eq. 5-6), or both.
+enum class UwbMeasurement { kRanges, kPosition, kBoth };
+/// When the wheel is fused: only in LIW (the paper) or in every mode.
+enum class WheelFusion { kLiw, kAlways };
+/// The matrix of eq. (15): M = B^T B (the paper) or B.
+enum class DegeneracyMatrix { kBtB, kB };
+/// How the eigenvalues of eq. (16) are normalised.
+enum class EigenNormalization { kTrace, kSqrt, kNone };
+/// How eq. (17)'s two conditions combine.
+enum class DegeneracyCombine { kTranslation, kOr, kAnd };
 
 /// A rigid extrinsic T_I_X (maps points from sensor frame X to the IMU frame I) and how it is estimated.
 struct ExtrinsicConfig {
@@ -45,9 +62,8 @@ struct ImuConfig {
 struct InitConfig {
   double stationary_time = 1.0;      ///< [stationary_time] seconds of IMU averaged for gravity and gyro bias
   double max_accel_std = 0.2;        ///< [max_accel_std] stationarity check on the accel norm std [m/s^2]
-  bool has_pose = false;             ///< set when [p_G_I] is given: the surveyed start in G
-  Eigen::Vector3d p_G_I = Eigen::Vector3d::Zero();  ///< [p_G_I] initial IMU position in G
-  double yaw_deg = 0.0;              ///< [yaw_deg] initial heading in G; roll and pitch come from gravity
+  std::optional<Eigen::Vector3d> p_G_I;  ///< [p_G_I] surveyed initial IMU position in G (absent: the origin)
+  std::optional<double> yaw_deg;         ///< [yaw_deg] initial heading in G (absent: 0); roll, pitch from gravity
   double pos_std = 0.01;             ///< [pos_std] initial position std [m]
   double rot_std = 0.01;             ///< [rot_std] initial roll/pitch std [rad]
   double yaw_std = 0.01;             ///< [yaw_std] initial yaw std [rad]
@@ -59,8 +75,7 @@ struct InitConfig {
 
 /// LiDAR preprocessing and point-to-plane model, eq. (14).  [lidar]
 struct LidarConfig {
-  std::string time_policy = "require";  ///< [time_policy] "require": a cloud without a per-point time field
-                                        ///< is an error; "uniform": assume a uniform sweep of scan_period
+  TimePolicy time_policy = TimePolicy::kRequire;  ///< [time_policy] require | uniform
   double scan_period = 0.1;      ///< [scan_period] sweep duration for time_policy uniform [s]
   double blind = 0.5;            ///< [blind] points closer than this to the LiDAR are dropped [m]
   double max_range = 100.0;      ///< [max_range] [m]
@@ -75,8 +90,7 @@ struct LidarConfig {
   int min_matches = 20;          ///< [min_matches] fewer matched planes than this: the scan brings no update
   double inlier_gate = 0.0;      ///< [inlier_gate] from the second iteration on, drop rows with |r| > gate *
                                  ///< noise_std (wrong associations at structure edges); 0 = off
-  std::string kernel = "gm";     ///< [kernel] robust weight from the second iteration on: "gm" (Geman-McClure)
-                                 ///< w/(1+u^2)^2 or "cauchy" w/(1+u^2); the first iteration is always Cauchy, 3 sigma
+  RobustKernel kernel = RobustKernel::kGemanMcClure;  ///< [kernel] gm | cauchy
   double kernel_scale = 1.5;     ///< [kernel_scale] u = r / (kernel_scale * noise_std); see docs/config.md
 };
 
@@ -103,7 +117,7 @@ struct Anchor {
 /// UWB measurements, eq. (5)-(9), and the range sphere of eq. (18).  [uwb]
 struct UwbConfig {
   bool enabled = true;               ///< [enabled] false = the paper's "w/o UWB" ablation
-  std::string measurement = "ranges";///< [measurement] "ranges", "position" or "both"; see docs/config.md
+  UwbMeasurement measurement = UwbMeasurement::kRanges;  ///< [measurement] ranges | position | both
   std::vector<Anchor> anchors;       ///< [anchors] list of {id, position: [x, y, z]}
   double range_std = 0.05;           ///< [range_std] [m]
   double range_bias = 0.0;           ///< [range_bias] subtracted from every range [m]
@@ -119,7 +133,7 @@ struct UwbConfig {
 struct WheelConfig {
   bool enabled = true;                ///< [enabled] false = the paper's "w/o wheel" ablation
   Eigen::Vector3d noise_std{0.05, 0.02, 0.02};  ///< [noise_std] sigma_x, sigma_y (NHC), sigma_z (NHC) [m/s]
-  std::string fuse_in = "liw";        ///< [fuse_in] "liw": only in LIW mode (the paper); "always"
+  WheelFusion fuse_in = WheelFusion::kLiw;  ///< [fuse_in] liw | always
   bool estimate_scale = true;         ///< [estimate_scale] learn the wheel scale in LIU/LIO, use it in LIW
   double scale_std = 0.05;            ///< [scale_std] prior std of the scale factor
   double scale_rw = 1e-4;             ///< [scale_rw] random walk of the scale per sqrt(s)
@@ -129,10 +143,9 @@ struct WheelConfig {
 
 /// Degeneracy detection from the pose covariance, eq. (15)-(17).  [degeneracy]
 struct DegeneracyConfig {
-  std::string matrix = "BtB";          ///< [matrix] "BtB": M = B^T B as the paper; "B": M = B
-  std::string normalization = "trace"; ///< [normalization] "trace": sqrt(eig(M_xx)) / sum (anisotropy, 1/3..1);
-                                       ///< "sqrt": sqrt(eig(M_xx)) (variance units for BtB); "none": raw eig
-  std::string combine = "translation"; ///< [combine] "translation" (the paper's experiment), "or", "and" (eq. 17)
+  DegeneracyMatrix matrix = DegeneracyMatrix::kBtB;                  ///< [matrix] BtB | B
+  EigenNormalization normalization = EigenNormalization::kTrace;   ///< [normalization] trace | sqrt | none
+  DegeneracyCombine combine = DegeneracyCombine::kTranslation;      ///< [combine] translation | or | and
   double threshold_p = 0.7;            ///< [threshold_p] D_p (the paper's 0.05 is for its "sqrt"-like scale)
   double threshold_r = 0.9;            ///< [threshold_r] D_r
   bool project_lidar = true;           ///< [project_lidar] in LIW, drop the LiDAR's translation information along
