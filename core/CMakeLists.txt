@@ -19,6 +19,8 @@ add_library(liuw_core
   src/uwb_updater.cpp
   src/wheel_updater.cpp
   src/divergence_guard.cpp
+  src/epoch_result.cpp
+  src/epoch_scheduler.cpp
   src/pipeline.cpp)
 target_include_directories(liuw_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(liuw_core PUBLIC Eigen3::Eigen Threads::Threads)

@@ -7,6 +7,12 @@ bool DivergenceGuard::valid(const UpdateResult& up, const FilterState& b) const 
          b.x.v_G_I.norm() < kMaxSpeed;
 }
 
+bool DivergenceGuard::check(const UpdateResult& up, FilterState& b) const {
+  if (valid(up, b)) return true;
+  restore(b);
+  return false;
+}
+
 void DivergenceGuard::restore(FilterState& b) const {
   b.x = good_.x;
   b.P = good_.P;

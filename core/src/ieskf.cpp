@@ -30,6 +30,23 @@ void NormalEquations::add_reduced(const Eigen::Ref<const Eigen::MatrixXd>& A, co
   rows += rows_k;
 }
 
+IekfOptions make_iekf_options(const Config& c) {
+  IekfOptions o;
+  o.max_iterations = c.iekf.max_iterations;
+  o.convergence_eps = c.iekf.convergence_eps;
+  auto set_active = [&](int i, bool on) {
+    for (int k = 0; k < 3; ++k) o.active[static_cast<size_t>(i + k)] = on;
+  };
+  set_active(idx::kGrav, c.init.gravity_std > 0.0);
+  set_active(idx::kRotIL, c.T_I_L.estimate);
+  set_active(idx::kPosIL, c.T_I_L.estimate);
+  set_active(idx::kRotIU, false);
+  set_active(idx::kPosIU, c.T_I_U.estimate);
+  set_active(idx::kRotIW, c.T_I_W.estimate);
+  set_active(idx::kPosIW, c.T_I_W.estimate);
+  return o;
+}
+
 RowCounts counts_of(const UpdateResult& update, const std::vector<MeasurementModel*>& models,
                     const MeasurementModel* model) {
   const auto it = std::find(models.begin(), models.end(), model);

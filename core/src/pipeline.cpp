@@ -4,15 +4,16 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 #include "liuw/core/degeneracy.hpp"
 #include "liuw/core/divergence_guard.hpp"
+#include "liuw/core/epoch_scheduler.hpp"
 #include "liuw/core/ieskf.hpp"
 #include "liuw/core/imu_integrator.hpp"
 #include "liuw/core/lidar_updater.hpp"
 #include "liuw/core/mode_switch.hpp"
 #include "liuw/core/static_initializer.hpp"
-#include "liuw/core/timed_buffer.hpp"
 #include "liuw/core/uwb_updater.hpp"
 #include "liuw/core/wheel_updater.hpp"
 
@@ -21,25 +22,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
 void add_event(std::string& events, const char* event) { events += (events.empty() ? "" : ";") + std::string(event); }
-
-IekfOptions iekf_options(const Config& c) {
-  IekfOptions o;
-  o.max_iterations = c.iekf.max_iterations;
-  o.convergence_eps = c.iekf.convergence_eps;
-  auto set_active = [&](int i, bool on) {
-    for (int k = 0; k < 3; ++k) o.active[static_cast<size_t>(i + k)] = on;
-  };
-  set_active(idx::kGrav, c.init.gravity_std > 0.0);
-  set_active(idx::kRotIL, c.T_I_L.estimate);
-  set_active(idx::kPosIL, c.T_I_L.estimate);
-  set_active(idx::kRotIU, false);  // the UWB antenna is a point: its rotation is unobservable
-  set_active(idx::kPosIU, c.T_I_U.estimate);
-  set_active(idx::kRotIW, c.T_I_W.estimate);
-  set_active(idx::kPosIW, c.T_I_W.estimate);
-  return o;
-}
 
 }  // namespace
 
@@ -52,7 +35,8 @@ struct Pipeline::Impl {
         uwb(cfg.uwb, cfg.T_I_U.estimate),
         wheel(cfg.wheel, cfg.T_I_W.estimate),
         modes(cfg.uwb, cfg.wheel, cfg.degeneracy, cfg.modes),
-        iekf(iekf_options(cfg)) {}
+        iekf(make_iekf_options(cfg)),
+        scheduler(cfg.pipeline) {}
 
   void log(LogLevel l, const std::string& m) const {
     if (logger) logger(l, m);
@@ -69,9 +53,9 @@ struct Pipeline::Impl {
 
   void add_init_sample(const ImuSample& s);
   void process_epoch(double t_k, const LidarScan* scan);
-  bool guard_update(const UpdateResult& up, double t_k, EpochResult& res);
+  EpochResult begin_epoch(double t_k, const LidarScan* scan);
   void record(const UpdateResult& up, const std::vector<MeasurementModel*>& models, EpochResult& res) const;
-  void record_posterior(EpochResult& res) const;
+  void end_epoch(double t_k, Mode mode_now, bool valid, EpochResult& res);
   void try_process();
 
   const Config cfg;
@@ -84,8 +68,7 @@ struct Pipeline::Impl {
   ModeSwitch modes;
   DivergenceGuard guard;
   IekfOptions iekf;
-  TimedBuffer<LidarScan> scans;
-  double last_imu_t = -1e300, last_scan_t = -1e300;
+  EpochScheduler scheduler;
   double t_origin = std::numeric_limits<double>::quiet_NaN();
 
   bool initialized = false;
@@ -112,7 +95,6 @@ void Pipeline::Impl::add_init_sample(const ImuSample& s) {
   std::snprintf(buf, sizeof buf, " (%.6f) from %zu IMU samples: |g|=%.4f gyro bias=%.3g %.3g %.3g", belief.t,
                 init.samples_used(), init.gravity_norm(), belief.x.b_g.x(), belief.x.b_g.y(), belief.x.b_g.z());
   log(LogLevel::kInfo, "initialised at " + rel(belief.t) + buf);
-  scans.prune_through(belief.t);
 }
 
 // One epoch of the paper's loop: IMU propagation (eq. 1), the models the mode asks for (LiDAR eq. 14, UWB
@@ -120,10 +102,7 @@ void Pipeline::Impl::add_init_sample(const ImuSample& s) {
 // (eq. 15-17) and the mode of the next epoch (eq. 18-19).
 void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   const auto t0 = Clock::now();
-  EpochResult res;
-  res.t = t_k;
-  res.event = std::move(pending_event);
-  pending_event.clear();
+  EpochResult res = begin_epoch(t_k, scan);
   const double t_prev = last_epoch_t;
   bool imu_gap = false;
   const ImuTrajectory& traj = imu.propagate_to(t_k, belief, imu_gap);
@@ -131,20 +110,16 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   const State x_prior = belief.x;
   const Mode mode_now = (mode == Mode::kInit) ? Mode::kLIO : modes.mode();
   std::vector<MeasurementModel*> models;
-  res.has_lidar = scan != nullptr;
-  if (scan) {
-    res.points_in = scan->points.size();
-    res.points_used = lidar.collect(*scan, t_k, traj, belief.x, mode_now, deg, models);
-  } else {
-    add_event(res.event, "lidar_blackout");
-  }
+  if (scan) res.points_used = lidar.collect(*scan, t_k, traj, belief.x, mode_now, deg, models);
   res.ms_preprocess = ms_since(t0);
   const auto t1 = Clock::now();
   counters.uwb_dropped += uwb.collect(t_prev, t_k, traj, mode_now, models);
   res.wheel_used = wheel.collect(t_prev, t_k, traj, x_prior, mode_now, models);
   const UpdateResult up = models.empty() ? UpdateResult{} : iterated_update(belief.x, belief.P, models, iekf);
   record(up, models, res);
-  const bool valid = guard_update(up, t_k, res);
+  const bool valid = guard.check(up, belief);  // else it restored the last good belief
+  if (!valid) add_event(res.event, "reinit");
+  if (!valid) log(LogLevel::kError, "filter diverged at " + rel(t_k) + ": re-initialising from the last good state");
   res.ms_update = ms_since(t1);
   const auto t2 = Clock::now();
   if (scan) lidar.insert(belief.x, res.matched);
@@ -152,26 +127,32 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   wheel.learn_scale(t_k - t_prev, belief.x, belief.P, mode_now, valid);
   deg = detect_degeneracy(belief.P, cfg.degeneracy);
   modes.update(belief.x.p_G_I, deg);
+  end_epoch(t_k, mode_now, valid, res);
+  res.ms_total = ms_since(t0);
+  if (on_epoch && *on_epoch) (*on_epoch)(res);
+}
+
+EpochResult Pipeline::Impl::begin_epoch(double t_k, const LidarScan* scan) {
+  EpochResult res;
+  res.t = t_k;
+  res.event = std::exchange(pending_event, std::string());
+  res.has_lidar = scan != nullptr;
+  res.points_in = scan ? scan->points.size() : 0;
+  if (!scan) add_event(res.event, "lidar_blackout");
+  return res;
+}
+
+void Pipeline::Impl::end_epoch(double t_k, Mode mode_now, bool valid, EpochResult& res) {
   mode = mode_now;
   if (valid) guard.accept(belief);
   wheel.prune_through(t_k);
   uwb.prune_through(t_k);
   last_epoch_t = t_k;
   res.mode = mode_now;
-  record_posterior(res);
-  res.ms_total = ms_since(t0);
-  if (on_epoch && *on_epoch) (*on_epoch)(res);
+  record_posterior(belief, deg, wheel.scale(), res);
 }
 
-bool Pipeline::Impl::guard_update(const UpdateResult& up, double t_k, EpochResult& res) {
-  if (guard.valid(up, belief)) return true;
-  add_event(res.event, "reinit");
-  log(LogLevel::kError, "filter diverged at " + rel(t_k) + ": re-initialising from the last good state");
-  guard.restore(belief);
-  return false;
-}
-
-/// The epoch's row: what the models used, and the posterior (pose, covariance, degeneracy are filled after it).
+/// What the models used and rejected.
 void Pipeline::Impl::record(const UpdateResult& up, const std::vector<MeasurementModel*>& models,
                             EpochResult& res) const {
   res.iterations = up.iterations;
@@ -184,36 +165,11 @@ void Pipeline::Impl::record(const UpdateResult& up, const std::vector<Measuremen
   res.uwb_positions_rejected = u.positions.rejected;
 }
 
-void Pipeline::Impl::record_posterior(EpochResult& res) const {
-  res.p_G_I = belief.x.p_G_I;
-  res.q_G_I = Eigen::Quaterniond(belief.x.R_G_I).normalized();
-  res.v_G_I = belief.x.v_G_I;
-  res.pose_cov_diag = belief.P.diagonal().head<6>();
-  res.sigma_p_max = deg.sigma_p_max();
-  res.sigma_r_max = deg.sigma_r_max();
-  res.degenerate_dir_p = deg.V_p.col(0);
-  res.degenerate = deg.degenerate;
-  res.wheel_scale = wheel.scale();
-}
-
 void Pipeline::Impl::try_process() {
   while (initialized) {
-    // Late scans (ending before the state) cannot be used.
-    while (!scans.empty() && scans.front().t_end <= last_epoch_t) {
-      scans.take_front();
-      ++counters.scans_dropped;
-    }
-    if (!scans.empty()) {
-      if (last_imu_t < scans.front().t_end) return;  // wait for the IMU to pass the scan end
-      const LidarScan s = scans.take_front();
-      process_epoch(s.t_end, &s);
-      continue;
-    }
-    if (last_imu_t - last_epoch_t > cfg.pipeline.max_lidar_gap + 1e-9) {
-      process_epoch(last_epoch_t + cfg.pipeline.max_lidar_gap, nullptr);  // LiDAR blackout epoch
-      continue;
-    }
-    return;
+    std::optional<EpochScheduler::Epoch> e = scheduler.next(last_epoch_t, counters.scans_dropped);
+    if (!e) return;
+    process_epoch(e->t_k, e->scan ? &*e->scan : nullptr);
   }
 }
 
@@ -223,64 +179,45 @@ Pipeline::~Pipeline() = default;
 void Pipeline::feed_imu(const ImuSample& s) {
   auto& m = *impl_;
   m.note_stamp(s.t);
-  if (!s.gyro.allFinite() || !s.accel.allFinite() || !std::isfinite(s.t) || s.t <= m.last_imu_t) {
+  if (!s.gyro.allFinite() || !s.accel.allFinite() || !std::isfinite(s.t) || s.t <= m.scheduler.imu_time()) {
     ++m.counters.imu_dropped;
     return;
   }
-  m.last_imu_t = s.t;
-  if (!m.initialized) {
-    m.add_init_sample(s);
-  } else {
-    m.imu.add(s);
-  }
+  m.scheduler.imu_reached(s.t);
+  if (m.initialized) m.imu.add(s);
+  if (!m.initialized) m.add_init_sample(s);
   m.try_process();
 }
 
 void Pipeline::feed_scan(LidarScan scan) {
   auto& m = *impl_;
   m.note_stamp(scan.t_start);
-  if (!std::isfinite(scan.t_end) || scan.t_end <= m.last_scan_t || scan.t_end < scan.t_start) {
-    ++m.counters.scans_dropped;
-    return;
-  }
-  m.last_scan_t = scan.t_end;
-  if (!m.initialized) {  // scans before initialisation are not used
-    ++m.counters.scans_dropped;
-    return;
-  }
-  m.scans.insert(std::move(scan));
+  // Scans before initialisation are not used.
+  if (!m.initialized || !m.scheduler.add(std::move(scan))) ++m.counters.scans_dropped;
   m.try_process();
 }
 
 void Pipeline::feed_wheel(const WheelSample& s) {
   auto& m = *impl_;
   m.note_stamp(s.t);
-  const bool ok = s.v_W.allFinite() && std::isfinite(s.t) && !(m.initialized && s.t <= m.last_epoch_t) && m.wheel.add(s);
-  if (!ok) ++m.counters.wheel_dropped;
+  if (!m.wheel.add(s, m.initialized ? m.last_epoch_t : -INFINITY)) ++m.counters.wheel_dropped;
 }
 
 void Pipeline::feed_uwb_range(const UwbRange& r) {
   auto& m = *impl_;
   m.note_stamp(r.t);
-  const bool ok = std::isfinite(r.range) && r.range > 0.0 && std::isfinite(r.t) &&
-                  !(m.initialized && r.t <= m.last_epoch_t) && m.uwb.add(r);
-  if (!ok) ++m.counters.uwb_dropped;
+  if (!m.uwb.add(r, m.initialized ? m.last_epoch_t : -INFINITY)) ++m.counters.uwb_dropped;
 }
 
 void Pipeline::feed_uwb_position(const UwbPosition& p) {
   auto& m = *impl_;
   m.note_stamp(p.t);
-  const bool ok =
-      p.p_G_U.allFinite() && std::isfinite(p.t) && !(m.initialized && p.t <= m.last_epoch_t) && m.uwb.add(p);
-  if (!ok) ++m.counters.uwb_dropped;
+  if (!m.uwb.add(p, m.initialized ? m.last_epoch_t : -INFINITY)) ++m.counters.uwb_dropped;
 }
 
 void Pipeline::finish() {
-  auto& m = *impl_;
-  m.try_process();
-  // Scans whose end the IMU never reached cannot be processed.
-  m.counters.scans_dropped += m.scans.size();
-  m.scans.clear();
+  impl_->try_process();
+  impl_->counters.scans_dropped += impl_->scheduler.drop_all();  // scans whose end the IMU never reached
 }
 
 const std::vector<Eigen::Vector3f>& Pipeline::last_scan_G() const { return impl_->lidar.last_scan_G(); }

@@ -10,6 +10,28 @@ namespace {
 
 void set_block_var(StateMat& P, int i, double std) { P.block<3, 3>(i, i) = Eigen::Matrix3d::Identity() * std * std; }
 
+/// The prior of eq. (3) at the start: init stds, and the stds of the extrinsics that are estimated.
+StateMat initial_covariance(const Config& cfg) {
+  StateMat P = StateMat::Zero();
+  set_block_var(P, idx::kRot, cfg.init.rot_std);
+  P(idx::kRot + 2, idx::kRot + 2) = cfg.init.yaw_std * cfg.init.yaw_std;
+  set_block_var(P, idx::kPos, cfg.init.pos_std);
+  set_block_var(P, idx::kVel, cfg.init.vel_std);
+  set_block_var(P, idx::kBg, cfg.init.gyro_bias_std);
+  set_block_var(P, idx::kBa, cfg.init.accel_bias_std);
+  set_block_var(P, idx::kGrav, cfg.init.gravity_std);
+  if (cfg.T_I_L.estimate) {
+    set_block_var(P, idx::kRotIL, cfg.T_I_L.rot_std);
+    set_block_var(P, idx::kPosIL, cfg.T_I_L.pos_std);
+  }
+  if (cfg.T_I_U.estimate) set_block_var(P, idx::kPosIU, cfg.T_I_U.pos_std);
+  if (cfg.T_I_W.estimate) {
+    set_block_var(P, idx::kRotIW, cfg.T_I_W.rot_std);
+    set_block_var(P, idx::kPosIW, cfg.T_I_W.pos_std);
+  }
+  return P;
+}
+
 }  // namespace
 
 StaticInitializer::StaticInitializer(const Config& config) : cfg_(config) {}
@@ -55,24 +77,7 @@ StaticInitializer::Status StaticInitializer::try_init() {
   x.p_I_U = cfg_.T_I_U.p_I_X;
   x.R_I_W = cfg_.T_I_W.q_I_X.toRotationMatrix();
   x.p_I_W = cfg_.T_I_W.p_I_X;
-  StateMat& P = result_.P;
-  P.setZero();
-  set_block_var(P, idx::kRot, cfg_.init.rot_std);
-  P(idx::kRot + 2, idx::kRot + 2) = cfg_.init.yaw_std * cfg_.init.yaw_std;
-  set_block_var(P, idx::kPos, cfg_.init.pos_std);
-  set_block_var(P, idx::kVel, cfg_.init.vel_std);
-  set_block_var(P, idx::kBg, cfg_.init.gyro_bias_std);
-  set_block_var(P, idx::kBa, cfg_.init.accel_bias_std);
-  set_block_var(P, idx::kGrav, cfg_.init.gravity_std);
-  if (cfg_.T_I_L.estimate) {
-    set_block_var(P, idx::kRotIL, cfg_.T_I_L.rot_std);
-    set_block_var(P, idx::kPosIL, cfg_.T_I_L.pos_std);
-  }
-  if (cfg_.T_I_U.estimate) set_block_var(P, idx::kPosIU, cfg_.T_I_U.pos_std);
-  if (cfg_.T_I_W.estimate) {
-    set_block_var(P, idx::kRotIW, cfg_.T_I_W.rot_std);
-    set_block_var(P, idx::kPosIW, cfg_.T_I_W.pos_std);
-  }
+  result_.P = initial_covariance(cfg_);
   result_.t = window_.back().t;
   last_sample_ = window_.back();
   samples_used_ = window_.size();

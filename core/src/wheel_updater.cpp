@@ -1,6 +1,7 @@
 #include "liuw/core/wheel_updater.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace liuw {
 namespace {
@@ -18,6 +19,10 @@ Eigen::Vector3d gyro_at(const ImuTrajectory& traj, double t, const Eigen::Vector
 
 WheelUpdater::WheelUpdater(const WheelConfig& config, bool estimate_extrinsic)
     : cfg_(config), estimate_extrinsic_(estimate_extrinsic), scale_(config) {}
+
+bool WheelUpdater::add(const WheelSample& s, double not_before) {
+  return s.v_W.allFinite() && std::isfinite(s.t) && s.t > not_before && buffer_.insert(s);
+}
 
 bool WheelUpdater::fuses(Mode mode) const {
   return cfg_.enabled && (mode == Mode::kLIW || cfg_.fuse_in == WheelFusion::kAlways);

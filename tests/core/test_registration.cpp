@@ -145,7 +145,9 @@ TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
   const double dz_cauchy = s.register_with("cauchy", 3.0, 0.0, offset, OneSidedScene::tight());
   std::cout << "z bias from one-sided outliers: gm " << dz_gm * 1000 << " mm, cauchy " << dz_cauchy * 1000 << " mm\n";
   EXPECT_LT(std::abs(dz_gm), 0.003);
-  EXPECT_LT(dz_cauchy, -0.006);  // raised floor and roof points pull the scan, hence the pose, down
+  // Precondition, not the point of the test: the Cauchy kernel's weakness (raised floor and roof points pull the
+  // scan, hence the pose, down) must show, or the scene does not test the kernel.
+  EXPECT_LT(dz_cauchy, -0.006);
   // The hard gate (2 sigma = 6 cm, below the 8 cm offset) drops them whatever the kernel.
   const double dz_gated = s.register_with("cauchy", 3.0, 2.0, offset, OneSidedScene::tight());
   std::cout << "with inlier_gate 2: cauchy " << dz_gated * 1000 << " mm\n";
@@ -158,7 +160,7 @@ TEST(Registration, RedescendingKernelRejectsOneSidedWrongAssociations) {
 TEST(Registration, FirstIterationKernelIsNotMistakenForConvergence) {
   const OneSidedScene s;
   const double dz_cauchy = s.register_with("cauchy", 3.0, 0.0, {0.0, 0.0, 0.0}, OneSidedScene::tight());
-  ASSERT_LT(dz_cauchy, -0.006);
+  ASSERT_LT(dz_cauchy, -0.006);  // precondition: the Cauchy minimum is biased (see the test above)
   IekfOptions loose;  // the default iteration limit and FAST-LIO2's threshold
   loose.max_iterations = 5;
   loose.convergence_eps = 1e-3;
@@ -168,4 +170,38 @@ TEST(Registration, FirstIterationKernelIsNotMistakenForConvergence) {
             << " mm, tight " << dz_gm_tight * 1000 << " mm\n";
   EXPECT_LT(std::abs(dz_gm), 0.003);
   EXPECT_NEAR(dz_gm, dz_gm_tight, 0.001);
+}
+
+// LIW's projection (beyond the paper): with a degenerate direction d, the LiDAR rows carry no translation
+// information along d (H_p d = 0 for every row), and the rest of their information is unchanged.
+TEST(Registration, LiwProjectionRemovesTheInformationAlongTheDegenerateDirection) {
+  const VoxelMap map = dense_scene_map();
+  State x;
+  x.p_G_I = Eigen::Vector3d(1.5, 0.3, 1.0);
+  std::vector<Eigen::Vector3f> scan_L;
+  for (const auto& p : scene(0.23)) scan_L.push_back((p.cast<double>() - x.p_G_I).cast<float>());
+  const LidarConfig lcfg;
+  const Eigen::Vector3d d = Eigen::Vector3d(1.0, 0.4, 0.0).normalized();
+  auto information = [&](const Eigen::Vector3d& dir) {
+    LidarModel model(lcfg, map, false, 1);
+    model.points_L() = scan_L;
+    model.set_degenerate_direction(dir);
+    NormalEquations ne;
+    LinearizeContext ctx;
+    const RowCounts c = model.linearize(x, ctx, ne);
+    EXPECT_GT(c.used, 500);
+    return ne;
+  };
+  const NormalEquations full = information(Eigen::Vector3d::Zero());
+  const NormalEquations proj = information(d);
+  const Eigen::Matrix3d Hpp_full = full.HtWH.block<3, 3>(idx::kPos, idx::kPos);
+  const Eigen::Matrix3d Hpp_proj = proj.HtWH.block<3, 3>(idx::kPos, idx::kPos);
+  EXPECT_GT(d.dot(Hpp_full * d), 1e4) << "the scene constrains d without the projection";
+  EXPECT_LT((Hpp_proj * d).norm(), 1e-9 * Hpp_full.norm());
+  EXPECT_LT((proj.HtWH.block<3, 3>(idx::kRot, idx::kPos) * d).norm(), 1e-9 * Hpp_full.norm());
+  const Eigen::Matrix3d Pi = Eigen::Matrix3d::Identity() - d * d.transpose();
+  EXPECT_LT((Hpp_proj - Pi * Hpp_full * Pi).norm(), 1e-9 * Hpp_full.norm()) << "only the part along d is removed";
+  const Eigen::Matrix3d Hrr_full = full.HtWH.block<3, 3>(idx::kRot, idx::kRot);
+  const Eigen::Matrix3d Hrr_proj = proj.HtWH.block<3, 3>(idx::kRot, idx::kRot);
+  EXPECT_EQ(Hrr_proj, Hrr_full);
 }

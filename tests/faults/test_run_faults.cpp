@@ -119,7 +119,9 @@ const char* kPlainTunnel =
     "  structure: []\n"
     "uwb: {enabled: false}\n";
 
-TEST_F(RunFaults, WheelSlipAndStuckWheelInLiw) {
+// What this test shows: LIW uses the wheel along the axis (a run that ignored it would not carry the slip error).
+// That the slip is believed is today's known weakness; the slip-detection work changes the last bound openly.
+TEST_F(RunFaults, LiwUsesTheWheelThroughSlipAndStuckWheel) {
   // fault_wheel moved: +40 % slip t = 8-12 s, stuck wheel (reads 0 while moving) t = 15-18 s, 24 s of data.
   simulate_and_run(std::string("name: wheel_short\nseed: 24\nduration: 24.0\n") + kCommon + kPlainTunnel +
                    "faults:\n"
@@ -132,8 +134,8 @@ TEST_F(RunFaults, WheelSlipAndStuckWheelInLiw) {
   // Bounds: the error stays below 0.8 m through both faults and to the end (measured 0.54 m: LIW trusts the
   // wheel along the axis, so the 40 % slip over 4 s at 0.3 m/s costs ~0.5 m, the stuck wheel pulls it back).
   EXPECT_LT(err_.max(), 0.8);
-  // And the slip error is not forgotten: at the end it is still more than 0.1 m (measured 0.35 m) - the test
-  // would notice if the wheel were silently ignored in LIW.
+  // The wheel is used: the slip error is still there at the end, more than 0.1 m (measured 0.35 m). A run that
+  // ignored the wheel in LIW would not carry it.
   EXPECT_GT(err_.at(23.5), 0.1);
 }
 

@@ -336,8 +336,8 @@ TEST(PointCloud2, DecodeIntoReusedScan) {
   EXPECT_TRUE(scan.points.empty());
 }
 
-TEST(PointCloud2, DecodesThirtyThousandPointsQuickly) {
-  // A measurement, not a timed test: the number is printed for the report; the decode must only be correct.
+TEST(PointCloud2, DecodesThirtyThousandPointsCorrectlyAndReportsTheTime) {
+  // A measurement, not a timed test: the time is printed for the report; what is asserted is the decoded values.
   CloudBuilder b({{"x", 0, FLOAT32, 1},
                   {"y", 4, FLOAT32, 1},
                   {"z", 8, FLOAT32, 1},
@@ -364,6 +364,18 @@ TEST(PointCloud2, DecodesThirtyThousandPointsQuickly) {
   for (int r = 0; r < reps; ++r) total += decode_pointcloud2(v).points.size();  // a new scan each time
   const double ms_new = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count() / reps;
   EXPECT_EQ(total, size_t(n) * reps * 2);
+  // Every decoded value against what was written: x, y, z, intensity, ring, and the time relative to the earliest.
+  ASSERT_EQ(scan.points.size(), size_t(n));
+  EXPECT_NEAR(scan.t_start, 50.0, 1e-9);
+  EXPECT_NEAR(scan.t_end, 50.0 + (n - 1) * 3e-6, 1e-7);
+  for (int i = 0; i < n; i += 997) {
+    const LidarPoint& p = scan.points[static_cast<size_t>(i)];
+    EXPECT_EQ(p.p_L, Eigen::Vector3f(static_cast<float>(std::cos(i * 1e-3)), static_cast<float>(std::sin(i * 1e-3)),
+                                     static_cast<float>(0.1 * (i % 32))));
+    EXPECT_EQ(p.intensity, 1.0f);
+    EXPECT_EQ(p.ring, i % 32);
+    EXPECT_NEAR(p.dt, i * 3e-6, 2e-8);  // dt is a float
+  }
   std::printf(
       "[ measure  ] decode_pointcloud2: %d points (XYZIRT float32/float64): %.3f ms wall (%.3f ms CPU) "
       "into a reused scan, %.3f ms wall into a new one\n",

@@ -27,7 +27,48 @@ TEST(SimScenario, ShippedScenariosLoadAndBuild) {
 TEST(SimScenario, DefaultFileEqualsBuiltInDefaultLayout) {
   const Scenario file = load_scenario(resolve_scenario("default"));
   const Scenario code = default_scenario();
-  EXPECT_EQ(file.tunnel.segments.size(), code.tunnel.segments.size());
+  ASSERT_EQ(file.tunnel.segments.size(), code.tunnel.segments.size());
+  for (size_t i = 0; i < code.tunnel.segments.size(); ++i) {
+    SCOPED_TRACE(i);
+    const SegmentSpec &a = file.tunnel.segments[i], &b = code.tunnel.segments[i];
+    EXPECT_EQ(a.type, b.type);
+    if (a.type == "straight") {
+      EXPECT_EQ(a.length, b.length);
+    } else {
+      EXPECT_EQ(a.radius, b.radius);
+    }
+    EXPECT_EQ(a.angle_deg, b.angle_deg);
+    EXPECT_EQ(a.grade, b.grade);
+    EXPECT_EQ(a.pipe, b.pipe);
+  }
+  ASSERT_EQ(file.tunnel.structure.size(), code.tunnel.structure.size());
+  for (size_t i = 0; i < code.tunnel.structure.size(); ++i) {
+    const StructureZone &a = file.tunnel.structure[i], &b = code.tunnel.structure[i];
+    EXPECT_EQ(a.segment, b.segment);
+    EXPECT_EQ(a.s_begin, b.s_begin);
+    EXPECT_EQ(a.s_end, b.s_end);
+    EXPECT_EQ(a.arch_spacing, b.arch_spacing);
+    EXPECT_EQ(a.cabinet_spacing, b.cabinet_spacing);
+    EXPECT_EQ(a.prop_spacing, b.prop_spacing);
+    EXPECT_EQ(a.niche_spacing, b.niche_spacing);
+    EXPECT_EQ(a.crosscuts, b.crosscuts);
+  }
+  EXPECT_EQ(file.tunnel.width, code.tunnel.width);
+  EXPECT_EQ(file.tunnel.height, code.tunnel.height);
+  EXPECT_EQ(file.tunnel.start, code.tunnel.start);
+  EXPECT_LT(file.lidar.extrinsic.q_I_X.angularDistance(code.lidar.extrinsic.q_I_X), 1e-12);
+  EXPECT_EQ(file.lidar.extrinsic.p_I_X, code.lidar.extrinsic.p_I_X);
+  EXPECT_EQ(file.wheel.extrinsic.p_I_X, code.wheel.extrinsic.p_I_X);
+  EXPECT_EQ(file.uwb.extrinsic.p_I_X, code.uwb.extrinsic.p_I_X);
+  EXPECT_EQ(file.uwb.sphere_center, code.uwb.sphere_center);
+  EXPECT_EQ(file.uwb.sphere_radius, code.uwb.sphere_radius);
+  EXPECT_EQ(file.motion.speed, code.motion.speed);
+  EXPECT_EQ(file.motion.travel, code.motion.travel);
+  ASSERT_EQ(file.uwb.anchors.size(), code.uwb.anchors.size());
+  for (size_t i = 0; i < code.uwb.anchors.size(); ++i) {
+    EXPECT_EQ(file.uwb.anchors[i].id, code.uwb.anchors[i].id);
+    EXPECT_EQ(file.uwb.anchors[i].p_G, code.uwb.anchors[i].p_G);
+  }
   EXPECT_LT((file.motion.p_G_I - Eigen::Vector3d(11.490, -0.019, 0.971)).norm(), 1e-12);
   ASSERT_EQ(file.uwb.anchors.size(), 4u);
   EXPECT_EQ(file.uwb.anchors[3].id, 103);

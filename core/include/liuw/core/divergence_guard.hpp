@@ -11,6 +11,8 @@ class DivergenceGuard {
  public:
   /// Whether the update result and the belief after it are usable.
   bool valid(const UpdateResult& update, const FilterState& belief) const;
+  /// valid(), and when not, replaces `belief` by the last accepted one, its position and velocity variance inflated.
+  bool check(const UpdateResult& update, FilterState& belief) const;
   /// Replaces `belief` by the last accepted one, its position and velocity variance inflated.
   void restore(FilterState& belief) const;
   /// Remembers a valid belief.

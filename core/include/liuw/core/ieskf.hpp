@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "liuw/core/config.hpp"
 #include "liuw/core/state.hpp"
 
 namespace liuw {
@@ -61,6 +62,10 @@ struct IekfOptions {
   /// Which error-state indices are estimated; the others (e.g. fixed extrinsics) are held.
   std::vector<bool> active = std::vector<bool>(kStateDim, true);
 };
+
+/// The options of the configuration: iterations, convergence, and which states are estimated (gravity unless its
+/// prior std is 0, the extrinsics marked `estimate`; never the UWB antenna's rotation, which a point cannot show).
+IekfOptions make_iekf_options(const Config& config);
 
 struct UpdateResult {
   int iterations = 0;

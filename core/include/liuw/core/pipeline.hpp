@@ -12,33 +12,11 @@
 #include <vector>
 
 #include "liuw/core/config.hpp"
+#include "liuw/core/epoch_result.hpp"
 #include "liuw/core/mode.hpp"
 #include "liuw/core/types.hpp"
 
 namespace liuw {
-
-/// Everything known about one processed epoch (one row of scans.csv).
-struct EpochResult {
-  double t = 0.0;                  ///< epoch time = scan end time
-  Mode mode = Mode::kInit;
-  bool has_lidar = true;           ///< false for blackout epochs (UWB / wheel / IMU only)
-  Eigen::Vector3d p_G_I = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond q_G_I = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d v_G_I = Eigen::Vector3d::Zero();
-  Eigen::Matrix<double, 6, 1> pose_cov_diag = Eigen::Matrix<double, 6, 1>::Zero();  ///< [rot(3), pos(3)]
-  double sigma_p_max = 0.0, sigma_r_max = 0.0;   ///< eq. (16) normalised max eigenvalues
-  Eigen::Vector3d degenerate_dir_p = Eigen::Vector3d::Zero();  ///< eigenvector of sigma_p_max
-  bool degenerate = false;
-  size_t points_in = 0, points_used = 0, matched = 0;
-  int iterations = 0;
-  bool converged = false;
-  int uwb_ranges_used = 0, uwb_ranges_rejected = 0;
-  int uwb_positions_used = 0, uwb_positions_rejected = 0;
-  int wheel_used = 0;
-  double wheel_scale = 1.0;
-  double ms_preprocess = 0.0, ms_update = 0.0, ms_map = 0.0, ms_total = 0.0;
-  std::string event;               ///< e.g. "init", "imu_gap", "reinit", "lidar_blackout"
-};
 
 /// Logger hook: the library never prints.
 enum class LogLevel { kDebug, kInfo, kWarn, kError };

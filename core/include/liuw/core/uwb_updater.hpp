@@ -24,9 +24,10 @@ class UwbUpdater {
  public:
   /// `config` must outlive the updater.
   UwbUpdater(const UwbConfig& config, bool estimate_lever_arm);
-  /// Buffers a measurement; false when it is a duplicate.
-  bool add(const UwbRange& range) { return ranges_.insert(range); }
-  bool add(const UwbPosition& position) { return positions_.insert(position); }
+  /// Buffers a measurement taken after `not_before` (the last processed epoch); false (dropped) when it is not
+  /// finite (or a range not positive), too late or a duplicate.
+  bool add(const UwbRange& range, double not_before);
+  bool add(const UwbPosition& position, double not_before);
   /// In LIU (and with UWB enabled), the models of the measurements taken in (t_prev - max_age, t_k], appended to
   /// `models`. Returns the number of ranges from unknown anchors.
   size_t collect(double t_prev, double t_k, const ImuTrajectory& traj, Mode mode,

@@ -21,8 +21,9 @@ class WheelUpdater {
  public:
   /// `config` must outlive the updater.
   WheelUpdater(const WheelConfig& config, bool estimate_extrinsic);
-  /// Buffers a sample; false when it is a duplicate.
-  bool add(const WheelSample& sample) { return buffer_.insert(sample); }
+  /// Buffers a sample taken after `not_before` (the last processed epoch); false (dropped) when it is not finite,
+  /// too late or a duplicate.
+  bool add(const WheelSample& sample, double not_before);
   /// Compensates the samples of (t_prev, t_k] to t_k with the epoch's IMU trajectory and the prior's gyro bias, and
   /// appends the velocity model to `models` when `mode` fuses the wheel. Returns the number of samples fused.
   int collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, Mode mode,

@@ -1,0 +1,41 @@
+// What one processed epoch reports (one row of scans.csv), and how the pipeline's parts fill it.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+
+#include "liuw/core/degeneracy.hpp"
+#include "liuw/core/filter_state.hpp"
+#include "liuw/core/mode.hpp"
+
+namespace liuw {
+
+/// Everything known about one processed epoch (one row of scans.csv).
+struct EpochResult {
+  double t = 0.0;                  ///< epoch time = scan end time
+  Mode mode = Mode::kInit;
+  bool has_lidar = true;           ///< false for blackout epochs (UWB / wheel / IMU only)
+  Eigen::Vector3d p_G_I = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_G_I = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d v_G_I = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 6, 1> pose_cov_diag = Eigen::Matrix<double, 6, 1>::Zero();  ///< [rot(3), pos(3)]
+  double sigma_p_max = 0.0, sigma_r_max = 0.0;   ///< eq. (16) normalised max eigenvalues
+  Eigen::Vector3d degenerate_dir_p = Eigen::Vector3d::Zero();  ///< eigenvector of sigma_p_max
+  bool degenerate = false;
+  size_t points_in = 0, points_used = 0, matched = 0;
+  int iterations = 0;
+  bool converged = false;
+  int uwb_ranges_used = 0, uwb_ranges_rejected = 0;
+  int uwb_positions_used = 0, uwb_positions_rejected = 0;
+  int wheel_used = 0;
+  double wheel_scale = 1.0;
+  double ms_preprocess = 0.0, ms_update = 0.0, ms_map = 0.0, ms_total = 0.0;
+  std::string event;               ///< e.g. "init", "imu_gap", "reinit", "lidar_blackout"
+};
+
+/// The posterior's part of the row: pose, velocity, pose covariance, degeneracy (eq. 15-17), wheel scale.
+void record_posterior(const FilterState& belief, const DegeneracyResult& degeneracy, double wheel_scale,
+                      EpochResult& result);
+
+}  // namespace liuw

@@ -1,0 +1,91 @@
+// preprocess_scan against a brute-force reference: stride, blind and maximum range, and one point per voxel (the
+// one nearest the voxel centre, the first of equals), each keeping its own firing time.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+#include <tuple>
+
+#include "liuw/core/preprocess.hpp"
+
+using namespace liuw;
+
+namespace {
+
+LidarScan random_scan(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-30.0f, 30.0f);
+  LidarScan scan;
+  for (int i = 0; i < n; ++i) {
+    LidarPoint p;
+    p.p_L = Eigen::Vector3f(u(rng), u(rng), 0.2f * u(rng));
+    if (i % 50 == 0) p.p_L *= 0.01f;  // inside the blind radius
+    if (i % 97 == 0) p.p_L.x() = std::nanf("");
+    p.dt = 1e-5f * static_cast<float>(i);
+    p.ring = static_cast<uint16_t>(i % 32);
+    scan.points.push_back(p);
+  }
+  return scan;
+}
+
+/// The reference: a map from voxel to the kept point, by plain loops.
+std::vector<LidarPoint> brute_force(const LidarScan& scan, const LidarConfig& c) {
+  std::map<std::tuple<long, long, long>, LidarPoint> best;
+  std::vector<std::tuple<long, long, long>> order;
+  for (size_t i = 0; i < scan.points.size(); i += static_cast<size_t>(c.point_stride)) {
+    const LidarPoint& p = scan.points[i];
+    const double r = p.p_L.cast<double>().norm();
+    if (!(r >= c.blind && r <= c.max_range)) continue;
+    // Distances in voxel units, in float as the points are (so that near-ties resolve as in the code).
+    const float inv = static_cast<float>(1.0 / c.voxel_size);
+    const Eigen::Vector3f f = p.p_L * inv;
+    const auto key = std::make_tuple(static_cast<long>(std::floor(f.x())), static_cast<long>(std::floor(f.y())),
+                                     static_cast<long>(std::floor(f.z())));
+    const Eigen::Vector3f centre(std::get<0>(key) + 0.5f, std::get<1>(key) + 0.5f, std::get<2>(key) + 0.5f);
+    auto it = best.find(key);
+    if (it == best.end()) {
+      best[key] = p;
+      order.push_back(key);
+    } else if ((it->second.p_L * inv - centre).squaredNorm() > (f - centre).squaredNorm()) {
+      it->second = p;
+    }
+  }
+  std::vector<LidarPoint> out;
+  for (const auto& k : order) out.push_back(best[k]);
+  return out;
+}
+
+}  // namespace
+
+TEST(Preprocess, MatchesBruteForceVoxelSelection) {
+  const LidarScan scan = random_scan(20000, 4);
+  LidarConfig c;
+  c.point_stride = 3;
+  c.blind = 0.5;
+  c.max_range = 35.0;
+  c.voxel_size = 1.3;
+  const std::vector<LidarPoint> got = preprocess_scan(scan, c);
+  const std::vector<LidarPoint> want = brute_force(scan, c);
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].p_L, want[i].p_L) << i;
+    EXPECT_EQ(got[i].dt, want[i].dt) << "each kept point keeps its own firing time";
+    EXPECT_EQ(got[i].ring, want[i].ring);
+  }
+}
+
+TEST(Preprocess, NoVoxelKeepsEveryStridedPointInRange) {
+  const LidarScan scan = random_scan(1000, 5);
+  LidarConfig c;
+  c.point_stride = 2;
+  c.voxel_size = 0.0;
+  size_t expected = 0;
+  for (size_t i = 0; i < scan.points.size(); i += 2) {
+    const float r = scan.points[i].p_L.norm();
+    expected += (r >= c.blind && r <= c.max_range) ? 1 : 0;
+  }
+  const auto got = preprocess_scan(scan, c);
+  EXPECT_EQ(got.size(), expected);
+  for (const auto& p : got) EXPECT_TRUE(p.p_L.allFinite());
+}

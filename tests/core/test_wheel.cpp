@@ -1,0 +1,97 @@
+// The wheel-scale estimator against the closed form of a scalar Kalman filter, its slip gate, and the
+// WheelUpdater: one pass over the epoch's samples, the model only in LIW (or always), scale learning in LIU/LIO.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "liuw/core/wheel_scale.hpp"
+#include "liuw/core/wheel_updater.hpp"
+
+using namespace liuw;
+
+TEST(WheelScale, ConvergesLikeTheClosedFormScalarFilter) {
+  WheelConfig c;
+  c.scale_std = 0.05;
+  c.noise_std = Eigen::Vector3d(0.02, 0.02, 0.02);
+  WheelScaleEstimator est(c);
+  std::mt19937 rng(1);
+  std::normal_distribution<double> n(0.0, 0.02);
+  const double s_true = 1.03, var_v = 1e-6;
+  // Closed form with a constant R (s ~ 1, var_v tiny): information adds up.
+  double info = 1.0 / (c.scale_std * c.scale_std), sum = info * 1.0;
+  for (int i = 0; i < 400; ++i) {
+    const double v = 0.3 + 0.001 * (i % 50);
+    const double z = s_true * v + n(rng);
+    const double R = c.noise_std.x() * c.noise_std.x() + est.scale() * est.scale() * var_v;
+    const int before = est.updates();
+    est.update(z, v, var_v);
+    if (est.updates() == before) continue;  // beyond its 3-sigma gate (about 1 in 370 samples)
+    info += v * v / R;
+    sum += v * z / R;
+  }
+  EXPECT_NEAR(est.scale(), sum / info, 2e-4) << "the recursive estimate equals the batch least-squares one";
+  EXPECT_NEAR(est.variance(), 1.0 / info, 0.05 / info);
+  EXPECT_NEAR(est.scale(), s_true, 3.0 * std::sqrt(est.variance()) + 1e-3);
+  EXPECT_GE(est.updates(), 390);
+}
+
+TEST(WheelScale, GrossOutliersAndSlowSamplesDoNotTeachIt) {
+  WheelConfig c;
+  WheelScaleEstimator est(c);
+  for (int i = 0; i < 200; ++i) est.update(0.3, 0.3, 1e-6);
+  const double s = est.scale();
+  est.update(0.0, 0.3, 1e-6);  // a stuck wheel: 6 sigma of the 5 cm/s wheel noise away
+  EXPECT_EQ(est.scale(), s);
+  est.update(0.05, 0.03, 1e-6);  // below min_speed_for_scale
+  EXPECT_EQ(est.scale(), s);
+  const double var = est.variance();
+  est.predict(100.0);
+  EXPECT_NEAR(est.variance(), var + 100.0 * c.scale_rw * c.scale_rw, 1e-15);
+}
+
+namespace {
+
+ImuTrajectory straight_at(double v, double t0, double t1) {
+  ImuTrajectory traj;
+  for (double t = t0; t <= t1 + 1e-12; t += 0.005) {
+    TrajectorySample s;
+    s.t = t;
+    s.v_G_I = Eigen::Vector3d(v, 0.0, 0.0);
+    s.p_G_I = Eigen::Vector3d(v * t, 0.0, 0.0);
+    traj.push(s);
+  }
+  return traj;
+}
+
+}  // namespace
+
+TEST(WheelUpdater, FusesOnlyInLiwAndLearnsTheScaleElsewhere) {
+  WheelConfig c;
+  WheelUpdater up(c, false);
+  for (int i = 1; i <= 50; ++i) {
+    WheelSample s;
+    s.t = 0.02 * i;
+    s.v_W = Eigen::Vector3d(0.3 * 1.05, 0.0, 0.0);  // the wheel reads 5 % high
+    EXPECT_TRUE(up.add(s, 0.0));
+  }
+  const ImuTrajectory traj = straight_at(0.3, 0.0, 1.0);
+  State x;
+  x.v_G_I = Eigen::Vector3d(0.3, 0.0, 0.0);
+  StateMat P = StateMat::Identity() * 1e-6;
+  std::vector<MeasurementModel*> models;
+  EXPECT_EQ(up.collect(0.0, 0.5, traj, x, Mode::kLIO, models), 0);
+  EXPECT_TRUE(models.empty()) << "the paper fuses the wheel only in LIW";
+  up.learn_scale(0.5, x, P, Mode::kLIO, true);
+  EXPECT_GT(up.scale(), 1.0) << "25 samples at +5 % move the scale up";
+  up.prune_through(0.5);
+  EXPECT_EQ(up.collect(0.5, 1.0, traj, x, Mode::kLIW, models), 25);
+  ASSERT_EQ(models.size(), 1u);
+  NormalEquations ne;
+  LinearizeContext ctx;
+  const RowCounts counts = models[0]->linearize(x, ctx, ne);
+  EXPECT_EQ(counts.used, 25);
+  EXPECT_EQ(ne.rows, 75);  // forward + two NHC rows per sample
+  const double s = up.scale();
+  up.learn_scale(0.5, x, P, Mode::kLIW, true);
+  EXPECT_EQ(up.scale(), s) << "LIW does not learn the scale from itself";
+}
