@@ -40,16 +40,18 @@ const std::vector<std::string> kScanColumns = {
     "var_pz", "sigma_p_max", "sigma_r_max", "degen_x", "degen_y", "degen_z", "degenerate", "points_in",
     "points_used", "matched", "iterations", "converged", "uwb_ranges_used", "uwb_ranges_rejected",
     "uwb_positions_used", "uwb_positions_rejected", "wheel_used", "wheel_scale", "ms_preprocess", "ms_update",
-    "ms_map", "ms_total", "event"};
+    "ms_map", "ms_total", "event", "cov_rx_ry", "cov_rx_rz", "cov_rx_px", "cov_rx_py", "cov_rx_pz", "cov_ry_rz",
+    "cov_ry_px", "cov_ry_py", "cov_ry_pz", "cov_rz_px", "cov_rz_py", "cov_rz_pz", "cov_px_py", "cov_px_pz",
+    "cov_py_pz"};
 
 std::vector<std::string> scan_row(const EpochResult& r) {
   using C = io::CsvWriter;
   std::ostringstream t;
   t << std::fixed << std::setprecision(6) << r.t;
-  return {t.str(), to_string(r.mode), C::cell(r.p_G_I.x()), C::cell(r.p_G_I.y()), C::cell(r.p_G_I.z()),
+  std::vector<std::string> row = {t.str(), to_string(r.mode), C::cell(r.p_G_I.x()), C::cell(r.p_G_I.y()), C::cell(r.p_G_I.z()),
           C::cell(r.q_G_I.x()), C::cell(r.q_G_I.y()), C::cell(r.q_G_I.z()), C::cell(r.q_G_I.w()),
-          C::cell(r.pose_cov_diag(0)), C::cell(r.pose_cov_diag(1)), C::cell(r.pose_cov_diag(2)),
-          C::cell(r.pose_cov_diag(3)), C::cell(r.pose_cov_diag(4)), C::cell(r.pose_cov_diag(5)),
+          C::cell(r.pose_cov(0, 0)), C::cell(r.pose_cov(1, 1)), C::cell(r.pose_cov(2, 2)),
+          C::cell(r.pose_cov(3, 3)), C::cell(r.pose_cov(4, 4)), C::cell(r.pose_cov(5, 5)),
           C::cell(r.sigma_p_max), C::cell(r.sigma_r_max), C::cell(r.degenerate_dir_p.x()),
           C::cell(r.degenerate_dir_p.y()), C::cell(r.degenerate_dir_p.z()), r.degenerate ? "1" : "0",
           std::to_string(r.points_in), std::to_string(r.points_used), std::to_string(r.matched),
@@ -57,6 +59,10 @@ std::vector<std::string> scan_row(const EpochResult& r) {
           std::to_string(r.uwb_ranges_rejected), std::to_string(r.uwb_positions_used),
           std::to_string(r.uwb_positions_rejected), std::to_string(r.wheel_used), C::cell(r.wheel_scale),
           C::cell(r.ms_preprocess), C::cell(r.ms_update), C::cell(r.ms_map), C::cell(r.ms_total), r.event};
+  // The upper triangle of the pose covariance, off the diagonal (the variances are the var_* columns).
+  for (int i = 0; i < 6; ++i)
+    for (int j = i + 1; j < 6; ++j) row.push_back(C::cell(r.pose_cov(i, j)));
+  return row;
 }
 
 /// Downsampled global map for map.pcd: one point per output_resolution cell.

@@ -25,8 +25,7 @@ void decompose(const Eigen::Matrix3d& Mxx, EigenNormalization normalization, Eig
 
 }  // namespace
 
-DegeneracyResult detect_degeneracy(const StateMat& P, const DegeneracyConfig& cfg) {
-  const Eigen::Matrix<double, 6, 6> B = P.topLeftCorner<6, 6>();  // [rot, pos] block
+DegeneracyResult detect_degeneracy(const Eigen::Matrix<double, 6, 6>& B, const DegeneracyConfig& cfg) {
   const Eigen::Matrix<double, 6, 6> M = (cfg.matrix == DegeneracyMatrix::kB) ? B : Eigen::Matrix<double, 6, 6>(B.transpose() * B);
   DegeneracyResult res;
   decompose(M.topLeftCorner<3, 3>(), cfg.normalization, res.sigma_r, res.V_r);      // M_rr
@@ -40,6 +39,14 @@ DegeneracyResult detect_degeneracy(const StateMat& P, const DegeneracyConfig& cf
   else
     res.degenerate = res.degenerate_p || res.degenerate_r;
   return res;
+}
+
+DegeneracyResult degenerate_without_lidar(const DegeneracyResult& last) {
+  DegeneracyResult d = last;
+  d.sigma_p = Eigen::Vector3d(1.0, 0.0, 0.0);
+  d.sigma_r = Eigen::Vector3d(1.0, 0.0, 0.0);
+  d.degenerate_p = d.degenerate_r = d.degenerate = true;
+  return d;
 }
 
 }  // namespace liuw

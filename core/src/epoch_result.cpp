@@ -6,7 +6,7 @@ void record_posterior(const FilterState& b, const DegeneracyResult& deg, double 
   res.p_G_I = b.x.p_G_I;
   res.q_G_I = Eigen::Quaterniond(b.x.R_G_I).normalized();
   res.v_G_I = b.x.v_G_I;
-  res.pose_cov_diag = b.P.diagonal().head<6>();
+  res.pose_cov = b.P.topLeftCorner<6, 6>();
   res.sigma_p_max = deg.sigma_p_max();
   res.sigma_r_max = deg.sigma_r_max();
   res.degenerate_dir_p = deg.V_p.col(0);

@@ -52,12 +52,20 @@ bool LidarModel::wants_another_iteration(const State& x, const LinearizeContext&
   return search_next_ || ctx.iteration == 0;  // the first iteration's weights are not the configured kernel
 }
 
-void LidarModel::associate(const State& x) {
+State LidarModel::pose_in_map(const State& x) {
+  State m = x;
+  m.R_G_I = x.R_G_M.transpose() * x.R_G_I;
+  m.p_G_I = x.G_to_map(x.p_G_I);
+  return m;
+}
+
+void LidarModel::associate(const State& x_G) {
+  const State x = pose_in_map(x_G);  // the map is stored in M
   const size_t n = points_L_.size();
   planes_.resize(n);
   valid_.assign(n, 0);
-  R_assoc_ = x.R_G_I;
-  p_assoc_ = x.p_G_I;
+  R_assoc_ = x_G.R_G_I;
+  p_assoc_ = x_G.p_G_I;
   const Eigen::Matrix3d R_G_L = x.R_G_I * x.R_I_L;
   const Eigen::Vector3d p_G_L = x.R_G_I * x.p_I_L + x.p_G_I;
   const int k = cfg_.num_neighbors;
@@ -77,11 +85,12 @@ void LidarModel::associate(const State& x) {
   });
 }
 
-RowCounts LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
+RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, NormalEquations& ne) {
   if (ctx.iteration == 0 || search_next_) {
-    associate(x);
+    associate(x_G);
     search_next_ = false;
   }
+  const State x = pose_in_map(x_G);
   const double w = 1.0 / (cfg_.noise_std * cfg_.noise_std);
   const double gate = cfg_.inlier_gate * cfg_.noise_std;
   // The first iteration uses a wide Cauchy weight so that a prior off by decimetres (after a blackout) still pulls
@@ -95,12 +104,9 @@ RowCounts LidarModel::linearize(const State& x, const LinearizeContext& ctx, Nor
   double cost = 0.0;
   int m = 0;
   Eigen::Matrix<double, 1, 12> H;
-  const bool project = degenerate_dir_.squaredNorm() > 0.5;
-  const Eigen::Matrix3d Pi = Eigen::Matrix3d::Identity() - degenerate_dir_ * degenerate_dir_.transpose();
   for (size_t i = 0; i < points_L_.size(); ++i) {
     if (!valid_[i]) continue;
     const double h = point_to_plane(x, points_L_[i].cast<double>(), planes_[i], &H);
-    if (project) H.segment<3>(3) = H.segment<3>(3) * Pi;
     const double r = -h;  // z = 0
     // Once the first iteration has pulled the scan in, a row far beyond the noise is a wrong association (a point
     // on a roof matched to the beam under it, a leg's edge): it is dropped rather than merely down-weighted.
@@ -118,14 +124,46 @@ RowCounts LidarModel::linearize(const State& x, const LinearizeContext& ctx, Nor
     ++m;
   }
   const RowCounts counts{m, static_cast<int>(points_L_.size()) - m};
+  information_.setZero();
   if (m < cfg_.min_matches) return counts;
   A.triangularView<Eigen::StrictlyLower>() = A.transpose();
-  if (estimate_extrinsic_) {
-    ne.add_reduced(A, b, cost, m, {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL});
-  } else {
-    ne.add_reduced(A.topLeftCorner<6, 6>(), b.head<6>(), cost, m, {idx::kRot, idx::kPos});
-  }
+  information_ = A.topLeftCorner<6, 6>();
+  add_to_state(x_G, A, b, cost, m, ne);
   return counts;
+}
+
+// The rows were linearised in M, over e = [dtheta (body), dp_M, dtheta_I_L, dp_I_L] (FAST-LIO2's point-to-plane
+// Jacobian of the pose in the map). With the anchor's error about p_G_ref, e = T dx over the state's
+// [dtheta_G_I, dp_G_I, dtheta_I_L, dp_I_L, dtheta_G_M, dp_G_M]:
+//   dtheta = dtheta_G_I - R_G_I^T dtheta_G_M,   dp_M = R_M_G (dp_G_I - dp_G_M + [p_G_I - p_G_ref]x dtheta_G_M).
+// In LIW, the translation along the degenerate direction d is projected out of the rows first (H_p -> H_p Pi).
+void LidarModel::add_to_state(const State& x, const Eigen::Matrix<double, 12, 12>& A_e,
+                              const Eigen::Matrix<double, 12, 1>& b_e, double cost, int rows, NormalEquations& ne) const {
+  const int ne_cols = estimate_extrinsic_ ? 12 : 6;
+  Eigen::Matrix<double, 12, 12> D = Eigen::Matrix<double, 12, 12>::Identity();
+  if (degenerate_dir_.squaredNorm() > 0.5) {
+    const Eigen::Vector3d d_M = x.R_G_M.transpose() * degenerate_dir_;
+    D.block<3, 3>(3, 3) -= d_M * d_M.transpose();
+  }
+  // T: ne_cols rows (e) x (ne_cols + 6) columns (the state blocks, the anchor last).
+  Eigen::Matrix<double, 12, 18> T = Eigen::Matrix<double, 12, 18>::Zero();
+  const Eigen::Matrix3d R_M_G = x.R_G_M.transpose();
+  const int a = ne_cols;  // first anchor column
+  T.block<3, 3>(0, 0).setIdentity();
+  T.block<3, 3>(0, a) = -x.R_G_I.transpose();
+  T.block<3, 3>(3, 3) = R_M_G;
+  T.block<3, 3>(3, a) = R_M_G * so3::hat(x.p_G_I - x.p_G_ref);
+  T.block<3, 3>(3, a + 3) = -R_M_G;
+  if (estimate_extrinsic_) T.block<6, 6>(6, 6).setIdentity();
+  const int n = ne_cols + 6;
+  const Eigen::MatrixXd DT = D.topLeftCorner(ne_cols, ne_cols) * T.topLeftCorner(ne_cols, n);
+  const Eigen::MatrixXd A_s = DT.transpose() * A_e.topLeftCorner(ne_cols, ne_cols) * DT;
+  const Eigen::VectorXd b_s = DT.transpose() * b_e.head(ne_cols);
+  if (estimate_extrinsic_) {
+    ne.add_reduced(A_s, b_s, cost, rows, {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL, idx::kRotGM, idx::kPosGM});
+  } else {
+    ne.add_reduced(A_s, b_s, cost, rows, {idx::kRot, idx::kPos, idx::kRotGM, idx::kPosGM});
+  }
 }
 
 }  // namespace liuw

@@ -1,6 +1,7 @@
 #include "liuw/core/lidar_updater.hpp"
 
 #include "liuw/core/preprocess.hpp"
+#include "liuw/core/so3.hpp"
 
 namespace liuw {
 
@@ -18,6 +19,7 @@ size_t LidarUpdater::collect(const LidarScan& scan, double t_k, const ImuTraject
     for (size_t i = 0; i < pts.size(); ++i) points_L[i] = pts[i].p_L;
   }
   first_scan_ = map_.num_points() == 0;
+  registering_ = !first_scan_;
   if (!first_scan_) {
     const bool project = mode == Mode::kLIW && cfg_.degeneracy.project_lidar;
     model_.set_degenerate_direction(project ? Eigen::Vector3d(degeneracy.V_p.col(0)) : Eigen::Vector3d::Zero());
@@ -32,13 +34,60 @@ size_t LidarUpdater::matched(const UpdateResult& update, const std::vector<Measu
 
 void LidarUpdater::insert(const State& x, size_t matched) {
   const std::vector<Eigen::Vector3f>& points_L = model_.points_L();
-  const Eigen::Matrix3d R_G_L = x.R_G_I * x.R_I_L;
-  const Eigen::Vector3d p_G_L = x.R_G_I * x.p_I_L + x.p_G_I;
-  last_scan_G_.resize(points_L.size());
-  for (size_t i = 0; i < points_L.size(); ++i)
-    last_scan_G_[i] = (R_G_L * points_L[i].cast<double>() + p_G_L).cast<float>();
-  if (first_scan_ || matched >= static_cast<size_t>(cfg_.lidar.min_matches)) map_.insert(last_scan_G_);
-  if (++scans_ % 10 == 0) map_.remove_far(x.p_G_I, cfg_.map.local_radius);
+  auto transform = [&](const State& pose, std::vector<Eigen::Vector3f>& out) {
+    const Eigen::Matrix3d R_X_L = pose.R_G_I * pose.R_I_L;
+    const Eigen::Vector3d p_X_L = pose.R_G_I * pose.p_I_L + pose.p_G_I;
+    out.resize(points_L.size());
+    for (size_t i = 0; i < points_L.size(); ++i) out[i] = (R_X_L * points_L[i].cast<double>() + p_X_L).cast<float>();
+  };
+  transform(x, last_scan_G_);  // the scan in G, for the outputs
+  if (first_scan_ || matched >= static_cast<size_t>(cfg_.lidar.min_matches)) {
+    const State x_M = LidarModel::pose_in_map(x);  // the map is stored in its own frame M
+    transform(x_M, scan_M_);
+    map_.insert(scan_M_);
+  }
+  if (++scans_ % 10 == 0) map_.remove_far(x.G_to_map(x.p_G_I), cfg_.map.local_radius);
+}
+
+void LidarUpdater::advance_anchor(FilterState& b, bool building_map) const {
+  const double d = (b.x.p_G_I - b.x.p_G_ref).norm();
+  move_anchor_reference(b.x, b.P, b.x.p_G_I);
+  if (!building_map || d <= 0.0) return;
+  // The drift moves the map and the pose registered to it together (the pose relative to the map stays as
+  // certain): common-mode noise on [dtheta_G_I, dp_G_I] and [dtheta_G_M, dp_G_M], G = [R_G_I^T; I] per block.
+  Eigen::Matrix<double, kStateDim, 6> G = Eigen::Matrix<double, kStateDim, 6>::Zero();
+  G.block<3, 3>(idx::kRot, 0) = b.x.R_G_I.transpose();
+  G.block<3, 3>(idx::kRotGM, 0).setIdentity();
+  G.block<3, 3>(idx::kPos, 3).setIdentity();
+  G.block<3, 3>(idx::kPosGM, 3).setIdentity();
+  Eigen::Matrix<double, 6, 1> q;
+  q << Eigen::Vector3d::Constant(cfg_.map.drift_rot * cfg_.map.drift_rot * d),
+      Eigen::Vector3d::Constant(cfg_.map.drift_pos * cfg_.map.drift_pos * d);
+  b.P += G * q.asDiagonal() * G.transpose();
+}
+
+Eigen::Matrix<double, 6, 6> LidarUpdater::scan_covariance(const FilterState& b) const {
+  // The pose relative to the map (LidarModel::add_to_state's T, position in G): e = T dx.
+  Eigen::Matrix<double, 6, kStateDim> T = Eigen::Matrix<double, 6, kStateDim>::Zero();
+  T.block<3, 3>(0, idx::kRot).setIdentity();
+  T.block<3, 3>(0, idx::kRotGM) = -b.x.R_G_I.transpose();
+  T.block<3, 3>(3, idx::kPos).setIdentity();
+  T.block<3, 3>(3, idx::kRotGM) = so3::hat(b.x.p_G_I - b.x.p_G_ref);
+  T.block<3, 3>(3, idx::kPosGM) = -Eigen::Matrix3d::Identity();
+  const Eigen::Matrix<double, 6, 6> P_rel = T * b.P * T.transpose();
+  Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Identity();  // [dtheta, dp_M] = R [dtheta, dp_G]
+  R.block<3, 3>(3, 3) = b.x.R_G_M.transpose();
+  const Eigen::Matrix<double, 6, 6> A =
+      registering_ ? Eigen::Matrix<double, 6, 6>(R.transpose() * model_.information() * R) : Eigen::Matrix<double, 6, 6>::Zero();
+  // (P^-1 + A)^-1 = P (I + A P)^-1, valid for a singular P or A.
+  const Eigen::Matrix<double, 6, 6> M = P_rel * (Eigen::Matrix<double, 6, 6>::Identity() + A * P_rel).inverse();
+  return 0.5 * (M + M.transpose());
+}
+
+std::vector<Eigen::Vector3f> LidarUpdater::map_points_G(const State& x) const {
+  std::vector<Eigen::Vector3f> pts = map_.points();
+  for (auto& p : pts) p = x.map_to_G(p.cast<double>()).cast<float>();
+  return pts;
 }
 
 }  // namespace liuw

@@ -47,14 +47,25 @@ struct Pipeline::Impl {
     std::snprintf(buf, sizeof buf, "t=%+.3f s", t - t_origin);
     return buf;
   }
+  /// Every message's stamp: the origin of the log's times, and the bound of the buffers (pipeline.buffer_window
+  /// behind the newest message: a stream that stops cannot make the others pile up).
   void note_stamp(double t) {
-    if (std::isnan(t_origin) && std::isfinite(t)) t_origin = t;
+    if (!std::isfinite(t)) return;
+    if (std::isnan(t_origin)) t_origin = t;
+    if (t <= t_newest) return;
+    t_newest = t;
+    const double horizon = t_newest - cfg.pipeline.buffer_window;
+    counters.wheel_dropped += wheel.drop_before(horizon);
+    counters.uwb_dropped += uwb.drop_before(horizon);
+    counters.scans_dropped += scheduler.drop_before(horizon);
   }
 
   void add_init_sample(const ImuSample& s);
   void process_epoch(double t_k, const LidarScan* scan);
   EpochResult begin_epoch(double t_k, const LidarScan* scan);
   void record(const UpdateResult& up, const std::vector<MeasurementModel*>& models, EpochResult& res) const;
+  bool guard_update(const UpdateResult& up, const FilterState& prior, EpochResult& res);
+  DegeneracyResult degeneracy(bool has_scan, const FilterState& prior) const;
   void end_epoch(double t_k, Mode mode_now, bool valid, EpochResult& res);
   void try_process();
 
@@ -69,7 +80,7 @@ struct Pipeline::Impl {
   DivergenceGuard guard;
   IekfOptions iekf;
   EpochScheduler scheduler;
-  double t_origin = std::numeric_limits<double>::quiet_NaN();
+  double t_origin = std::numeric_limits<double>::quiet_NaN(), t_newest = -1e300;
 
   bool initialized = false;
   FilterState belief;
@@ -107,7 +118,9 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   bool imu_gap = false;
   const ImuTrajectory& traj = imu.propagate_to(t_k, belief, imu_gap);
   if (imu_gap) add_event(res.event, "imu_gap");
-  const State x_prior = belief.x;
+  lidar.advance_anchor(belief, scan != nullptr);
+  const FilterState prior = belief;
+  const State& x_prior = prior.x;
   const Mode mode_now = (mode == Mode::kInit) ? Mode::kLIO : modes.mode();
   std::vector<MeasurementModel*> models;
   if (scan) res.points_used = lidar.collect(*scan, t_k, traj, belief.x, mode_now, deg, models);
@@ -117,15 +130,13 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   res.wheel_used = wheel.collect(t_prev, t_k, traj, x_prior, mode_now, models);
   const UpdateResult up = models.empty() ? UpdateResult{} : iterated_update(belief.x, belief.P, models, iekf);
   record(up, models, res);
-  const bool valid = guard.check(up, belief);  // else it restored the last good belief
-  if (!valid) add_event(res.event, "reinit");
-  if (!valid) log(LogLevel::kError, "filter diverged at " + rel(t_k) + ": re-initialising from the last good state");
+  const bool valid = guard_update(up, prior, res);
   res.ms_update = ms_since(t1);
   const auto t2 = Clock::now();
   if (scan) lidar.insert(belief.x, res.matched);
   res.ms_map = ms_since(t2);
   wheel.learn_scale(t_k - t_prev, belief.x, belief.P, mode_now, valid);
-  deg = detect_degeneracy(belief.P, cfg.degeneracy);
+  deg = degeneracy(scan != nullptr, prior);
   modes.update(belief.x.p_G_I, deg);
   end_epoch(t_k, mode_now, valid, res);
   res.ms_total = ms_since(t0);
@@ -150,6 +161,24 @@ void Pipeline::Impl::end_epoch(double t_k, Mode mode_now, bool valid, EpochResul
   last_epoch_t = t_k;
   res.mode = mode_now;
   record_posterior(belief, deg, wheel.scale(), res);
+}
+
+bool Pipeline::Impl::guard_update(const UpdateResult& up, const FilterState& prior, EpochResult& res) {
+  const DivergenceGuard::Outcome o = guard.check(up, prior, belief);
+  if (o == DivergenceGuard::Outcome::kPosterior) return true;
+  add_event(res.event, o == DivergenceGuard::Outcome::kPrior ? "update_rejected" : "reinit");
+  log(LogLevel::kError, "filter diverged at " + rel(res.t) +
+                            (o == DivergenceGuard::Outcome::kPrior ? ": the update is rejected, the prior kept"
+                                                                   : ": re-initialising from the last good state"));
+  return false;
+}
+
+// eq. (15)-(17) on the configured pose covariance; an epoch without LiDAR counts as degenerate (the wheel is used).
+DegeneracyResult Pipeline::Impl::degeneracy(bool has_scan, const FilterState& prior) const {
+  if (!has_scan) return degenerate_without_lidar(deg);
+  if (cfg.degeneracy.covariance == DegeneracyCovariance::kPosterior)
+    return detect_degeneracy(belief.P.topLeftCorner<6, 6>(), cfg.degeneracy);
+  return detect_degeneracy(lidar.scan_covariance(prior), cfg.degeneracy);
 }
 
 /// What the models used and rejected.
@@ -221,7 +250,7 @@ void Pipeline::finish() {
 }
 
 const std::vector<Eigen::Vector3f>& Pipeline::last_scan_G() const { return impl_->lidar.last_scan_G(); }
-std::vector<Eigen::Vector3f> Pipeline::local_map_points() const { return impl_->lidar.map().points(); }
+std::vector<Eigen::Vector3f> Pipeline::local_map_points() const { return impl_->lidar.map_points_G(impl_->belief.x); }
 void Pipeline::set_logger(LogFn logger) { impl_->logger = std::move(logger); }
 bool Pipeline::initialized() const { return impl_->initialized; }
 Mode Pipeline::mode() const { return impl_->mode; }

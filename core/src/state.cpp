@@ -18,6 +18,9 @@ State State::boxplus(const StateVec& dx) const {
   x.p_I_U += dx.segment<3>(idx::kPosIU);
   x.R_I_W = so3::normalize(R_I_W * so3::Exp(dx.segment<3>(idx::kRotIW)));
   x.p_I_W += dx.segment<3>(idx::kPosIW);
+  const Eigen::Matrix3d dR_M = so3::Exp(dx.segment<3>(idx::kRotGM));
+  x.R_G_M = so3::normalize(dR_M * R_G_M);
+  x.p_G_M = dR_M * (p_G_M - p_G_ref) + p_G_ref + dx.segment<3>(idx::kPosGM);
   return x;
 }
 
@@ -35,19 +38,35 @@ StateVec State::boxminus(const State& o) const {
   d.segment<3>(idx::kPosIU) = p_I_U - o.p_I_U;
   d.segment<3>(idx::kRotIW) = so3::Log(o.R_I_W.transpose() * R_I_W);
   d.segment<3>(idx::kPosIW) = p_I_W - o.p_I_W;
+  const Eigen::Vector3d e_M = so3::Log(R_G_M * o.R_G_M.transpose());
+  d.segment<3>(idx::kRotGM) = e_M;
+  d.segment<3>(idx::kPosGM) = p_G_M - o.p_G_ref - so3::Exp(e_M) * (o.p_G_M - o.p_G_ref);
   return d;
 }
 
 bool State::all_finite() const {
   return R_G_I.allFinite() && p_G_I.allFinite() && v_G_I.allFinite() && b_g.allFinite() &&
          b_a.allFinite() && g_G.allFinite() && R_I_L.allFinite() && p_I_L.allFinite() &&
-         R_I_U.allFinite() && p_I_U.allFinite() && R_I_W.allFinite() && p_I_W.allFinite();
+         R_I_U.allFinite() && p_I_U.allFinite() && R_I_W.allFinite() && p_I_W.allFinite() && R_G_M.allFinite() &&
+         p_G_M.allFinite() && p_G_ref.allFinite();
 }
 
 StateMat boxminus_jacobian(const StateVec& e) {
   StateMat J = StateMat::Identity();
   for (int b : idx::kRotationBlocks) J.block<3, 3>(b, b) = so3::JrInv(e.segment<3>(b));
+  J.block<3, 3>(idx::kRotGM, idx::kRotGM) = so3::JrInv(-e.segment<3>(idx::kRotGM));  // Jl^{-1}(e) = Jr^{-1}(-e)
+  J.block<3, 3>(idx::kPosGM, idx::kRotGM) = -so3::hat(e.segment<3>(idx::kPosGM));
   return J;
+}
+
+void move_anchor_reference(State& x, StateMat& P, const Eigen::Vector3d& p_G_ref) {
+  const Eigen::Matrix3d S = so3::hat(p_G_ref - x.p_G_ref);
+  // F = I except F(dp_M, dtheta_M) = -S: P' = F P F^T.
+  const Eigen::Matrix<double, 3, kStateDim> rows = P.middleRows<3>(idx::kRotGM);
+  P.middleRows<3>(idx::kPosGM) -= S * rows;
+  const Eigen::Matrix<double, kStateDim, 3> cols = P.middleCols<3>(idx::kRotGM);
+  P.middleCols<3>(idx::kPosGM) -= cols * S.transpose();
+  x.p_G_ref = p_G_ref;
 }
 
 }  // namespace liuw

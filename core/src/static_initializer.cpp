@@ -32,6 +32,21 @@ StateMat initial_covariance(const Config& cfg) {
   return P;
 }
 
+/// The map will be built from the first scan at the start pose, so its anchor error is the start pose's error: with
+/// the reference at the start, dtheta_G_M = R_G_I dtheta_G_I and dp_G_M = dp_G_I (fully correlated).
+void anchor_map_to_start(FilterState& b) {
+  b.x.R_G_M.setIdentity();
+  b.x.p_G_M.setZero();
+  b.x.p_G_ref = b.x.p_G_I;
+  Eigen::Matrix<double, 6, kStateDim> G = Eigen::Matrix<double, 6, kStateDim>::Zero();
+  G.block<3, 3>(0, idx::kRot) = b.x.R_G_I;
+  G.block<3, 3>(3, idx::kPos).setIdentity();
+  const Eigen::Matrix<double, 6, kStateDim> cross = G * b.P;
+  b.P.middleRows<6>(idx::kRotGM) = cross;
+  b.P.middleCols<6>(idx::kRotGM) = cross.transpose();
+  b.P.block<6, 6>(idx::kRotGM, idx::kRotGM) = cross * G.transpose();
+}
+
 }  // namespace
 
 StaticInitializer::StaticInitializer(const Config& config) : cfg_(config) {}
@@ -78,6 +93,7 @@ StaticInitializer::Status StaticInitializer::try_init() {
   x.R_I_W = cfg_.T_I_W.q_I_X.toRotationMatrix();
   x.p_I_W = cfg_.T_I_W.p_I_X;
   result_.P = initial_covariance(cfg_);
+  anchor_map_to_start(result_);
   result_.t = window_.back().t;
   last_sample_ = window_.back();
   samples_used_ = window_.size();

@@ -8,13 +8,16 @@ UwbUpdater::UwbUpdater(const UwbConfig& config, bool estimate_lever_arm)
   for (const auto& a : config.anchors) anchors_[a.id] = a.p_G;
 }
 
-bool UwbUpdater::add(const UwbRange& r, double not_before) {
-  return std::isfinite(r.range) && r.range > 0.0 && std::isfinite(r.t) && r.t > not_before && ranges_.insert(r);
+bool UwbUpdater::add(const UwbRange& r, double last_epoch) {
+  return std::isfinite(r.range) && r.range > 0.0 && std::isfinite(r.t) && r.t > last_epoch - cfg_.max_age &&
+         ranges_.insert(r);
 }
 
-bool UwbUpdater::add(const UwbPosition& p, double not_before) {
-  return p.p_G_U.allFinite() && std::isfinite(p.t) && p.t > not_before && positions_.insert(p);
+bool UwbUpdater::add(const UwbPosition& p, double last_epoch) {
+  return p.p_G_U.allFinite() && std::isfinite(p.t) && p.t > last_epoch - cfg_.max_age && positions_.insert(p);
 }
+
+size_t UwbUpdater::drop_before(double t) { return ranges_.prune_before(t) + positions_.prune_before(t); }
 
 size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, Mode mode,
                            std::vector<MeasurementModel*>& models) {

@@ -20,8 +20,8 @@ Eigen::Vector3d gyro_at(const ImuTrajectory& traj, double t, const Eigen::Vector
 WheelUpdater::WheelUpdater(const WheelConfig& config, bool estimate_extrinsic)
     : cfg_(config), estimate_extrinsic_(estimate_extrinsic), scale_(config) {}
 
-bool WheelUpdater::add(const WheelSample& s, double not_before) {
-  return s.v_W.allFinite() && std::isfinite(s.t) && s.t > not_before && buffer_.insert(s);
+bool WheelUpdater::add(const WheelSample& s, double last_epoch) {
+  return s.v_W.allFinite() && std::isfinite(s.t) && s.t > last_epoch - cfg_.max_age && buffer_.insert(s);
 }
 
 bool WheelUpdater::fuses(Mode mode) const {
@@ -34,7 +34,7 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   epoch_.clear();
   const bool fuse = fuses(mode);
   if (!fuse && !(cfg_.enabled && cfg_.estimate_scale)) return 0;
-  const auto [b, e] = buffer_.window(t_prev, t_k);
+  const auto [b, e] = buffer_.window(t_prev - cfg_.max_age, t_k);  // late samples up to max_age
   for (auto it = b; it != e; ++it) {
     WheelMeas m;
     m.v_W = Eigen::Vector3d(it->v_W.x(), 0.0, 0.0);  // NHC: the lateral and vertical velocity are zero

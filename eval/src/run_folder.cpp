@@ -35,14 +35,6 @@ double get_number(const JsonObject& obj, const std::string& key, const std::stri
   return it->second.number;
 }
 
-/// Column index of `name` in the header or an error naming the file.
-std::size_t column(const std::map<std::string, std::size_t>& header, const std::string& name,
-                   const std::string& path) {
-  const auto it = header.find(name);
-  if (it == header.end()) throw EvalError(where(path, 1, "missing column '" + name + "' in the header"));
-  return it->second;
-}
-
 }  // namespace
 
 RunInfo read_run_info(const std::string& path) {
@@ -63,28 +55,16 @@ RunInfo read_run_info(const std::string& path) {
 }
 
 std::vector<ScanRow> read_scans_csv(const std::string& path) {
-  std::ifstream in = open_input(path, "scans CSV");
-  std::string line;
-  if (!std::getline(in, line)) throw EvalError(where(path, 1, "empty file (expected a header)"));
-  std::map<std::string, std::size_t> header;
-  const auto names = split(trim(line), ",", false);
-  for (std::size_t i = 0; i < names.size(); ++i) header[trim(names[i])] = i;
+  CsvReader csv(path, "scans CSV");
   const char* numeric[] = {"t", "x", "y", "z", "var_px", "var_py", "var_pz", "sigma_p_max"};
   std::vector<std::size_t> idx;
-  for (const char* name : numeric) idx.push_back(column(header, name, path));
-  const std::size_t mode_idx = column(header, "mode", path);
+  for (const char* name : numeric) idx.push_back(csv.column(name));
+  const std::size_t mode_idx = csv.column("mode");
   std::vector<ScanRow> rows;
-  int line_no = 1;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (trim(line).empty()) continue;
-    const auto fields = split(trim(line), ",", false);
-    if (fields.size() < names.size()) {
-      throw EvalError(where(path, line_no, "expected " + std::to_string(names.size()) + " fields, got " +
-                                               std::to_string(fields.size())));
-    }
+  std::vector<std::string> fields;
+  while (csv.next(fields)) {
     double v[8];
-    for (std::size_t k = 0; k < idx.size(); ++k) v[k] = parse_number(fields[idx[k]], path, line_no, numeric[k]);
+    for (std::size_t k = 0; k < idx.size(); ++k) v[k] = csv.number(fields, idx[k]);
     rows.push_back(ScanRow{v[0], trim(fields[mode_idx]), v[1], v[2], v[3], v[4], v[5], v[6], v[7]});
   }
   if (rows.empty()) throw EvalError(where(path, 0, "no scan rows"));

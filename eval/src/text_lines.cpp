@@ -47,4 +47,39 @@ std::string trim(const std::string& s) {
   return s.substr(first, last - first + 1);
 }
 
+CsvReader::CsvReader(const std::string& path, const std::string& what) : path_(path), in_(open_input(path, what)) {
+  std::string line;
+  if (!std::getline(in_, line)) throw EvalError(where(path_, 1, "empty file (expected a header)"));
+  names_ = split(trim(line), ",", false);
+  for (std::size_t i = 0; i < names_.size(); ++i) index_[trim(names_[i])] = i;
+}
+
+std::size_t CsvReader::column(const std::string& name, const std::string& hint) const {
+  const auto it = index_.find(name);
+  if (it == index_.end()) {
+    throw EvalError(where(path_, 1, "missing column '" + name + "' in the header" + (hint.empty() ? "" : " (" + hint + ")")));
+  }
+  return it->second;
+}
+
+bool CsvReader::next(std::vector<std::string>& fields) {
+  std::string line;
+  while (std::getline(in_, line)) {
+    ++line_;
+    const std::string t = trim(line);
+    if (t.empty()) continue;
+    fields = split(t, ",", false);
+    if (fields.size() < names_.size()) {
+      throw EvalError(where(path_, line_, "expected " + std::to_string(names_.size()) + " fields, got " +
+                                              std::to_string(fields.size())));
+    }
+    return true;
+  }
+  return false;
+}
+
+double CsvReader::number(const std::vector<std::string>& fields, std::size_t col) const {
+  return parse_number(fields.at(col), path_, line_, trim(names_.at(col)));
+}
+
 }  // namespace liuw::eval

@@ -26,6 +26,11 @@ inline const Choices<WheelFusion>& wheel_fusions() {
   static const Choices<WheelFusion> c = {{WheelFusion::kLiw, "liw"}, {WheelFusion::kAlways, "always"}};
   return c;
 }
+inline const Choices<DegeneracyCovariance>& degeneracy_covariances() {
+  static const Choices<DegeneracyCovariance> c = {{DegeneracyCovariance::kScan, "scan"},
+                                                  {DegeneracyCovariance::kPosterior, "posterior"}};
+  return c;
+}
 inline const Choices<DegeneracyMatrix>& degeneracy_matrices() {
   static const Choices<DegeneracyMatrix> c = {{DegeneracyMatrix::kBtB, "BtB"}, {DegeneracyMatrix::kB, "B"}};
   return c;
@@ -117,6 +122,10 @@ void visit_config(V& v, C& c) {
              "a new point closer than this to a stored one is dropped");
     v.number("local_radius", c.map.local_radius, positive("m"), "voxels farther than this from the robot are removed");
     v.number("output_resolution", c.map.output_resolution, non_negative("m"), "leaf of the saved global map.pcd");
+    v.number("drift_rot", c.map.drift_rot, non_negative("rad/sqrt(m)"),
+             "random walk of the map anchor's rotation per metre travelled (the map's drift; beyond the paper)");
+    v.number("drift_pos", c.map.drift_pos, non_negative("m/sqrt(m)"),
+             "random walk of the map anchor's translation per metre travelled");
   });
   v.section("iekf", "The iterated update, eq. (4).", [&] {
     v.integer("max_iterations", c.iekf.max_iterations, at_least(1),
@@ -151,6 +160,9 @@ void visit_config(V& v, C& c) {
     v.number("max_age", c.wheel.max_age, positive("s"), "samples older than this at the update are dropped");
   });
   v.section("degeneracy", "Degeneracy detection from the pose covariance, eq. (15)-(17).", [&] {
+    v.choice("covariance", c.degeneracy.covariance, degeneracy_covariances(),
+             "scan: the pose covariance relative to the map that the prior and this scan's LiDAR information give "
+             "(before LIW's projection); posterior: the filter's posterior pose covariance (the paper literally)");
     v.choice("matrix", c.degeneracy.matrix, degeneracy_matrices(), "BtB: M = B^T B as the paper; B: M = B");
     v.choice("normalization", c.degeneracy.normalization, normalizations(),
              "trace: sqrt(eig(M_xx)) / their sum (anisotropy in [1/3, 1]); sqrt: sqrt(eig(M_xx)); none: raw");

@@ -49,11 +49,10 @@ nav_msgs::Odometry to_odometry(const EpochResult& result, const Frames& frames) 
   odom.header = header(result.t, frames.map);
   odom.child_frame_id = frames.body;
   odom.pose.pose = to_pose(result);
-  // ROS order [x y z roll pitch yaw]; the filter's is [rot(3), pos(3)]: diagonal entries 0..2 <- 3..5, 3..5 <- 0..2.
-  for (int i = 0; i < 3; ++i) {
-    odom.pose.covariance[static_cast<size_t>(i * 6 + i)] = result.pose_cov_diag(3 + i);
-    odom.pose.covariance[static_cast<size_t>((i + 3) * 6 + (i + 3))] = result.pose_cov_diag(i);
-  }
+  // ROS order [x y z roll pitch yaw]; the filter's is [rot(3), pos(3)]: index i of ROS is (i + 3) % 6 of the filter.
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      odom.pose.covariance[static_cast<size_t>(i * 6 + j)] = result.pose_cov((i + 3) % 6, (j + 3) % 6);
   const Eigen::Vector3d v_I = result.q_G_I.normalized().conjugate() * result.v_G_I;
   odom.twist.twist.linear.x = v_I.x();
   odom.twist.twist.linear.y = v_I.y();

@@ -31,7 +31,7 @@ struct NodeStats {
 };
 
 /// Pose of I in G, the velocity of I expressed in I (ROS's twist convention: child frame), and the pose
-/// covariance: EpochResult::pose_cov_diag is [rot(3), pos(3)], ROS orders [x y z roll pitch yaw].
+/// covariance: EpochResult::pose_cov is [rot(3), pos(3)], ROS orders [x y z roll pitch yaw].
 nav_msgs::Odometry to_odometry(const EpochResult& result, const Frames& frames);
 geometry_msgs::PoseStamped to_pose_stamped(const EpochResult& result, const Frames& frames);
 /// T_G_I as the tf map -> body.

@@ -28,8 +28,8 @@ std::vector<ImuSample> simulate_imu(const Scenario& sc, const Trajectory& traj, 
   std::normal_distribution<double> gauss(0.0, 1.0);
   auto draw = [&]() { return Eigen::Vector3d(gauss(rng), gauss(rng), gauss(rng)); };
   const bool noisy = !sc.noise_free;
-  Eigen::Vector3d bg = noisy ? imu.gyro_bias : Eigen::Vector3d::Zero();
-  Eigen::Vector3d ba = noisy ? imu.accel_bias : Eigen::Vector3d::Zero();
+  const StartTruth start = draw_start(sc);
+  Eigen::Vector3d bg = start.gyro_bias, ba = start.accel_bias;
   const double sg = imu.gyro_noise * std::sqrt(imu.rate), sa = imu.accel_noise * std::sqrt(imu.rate);
   const double rg = imu.gyro_bias_rw * std::sqrt(dt), ra = imu.accel_bias_rw * std::sqrt(dt);
   std::vector<ImuSample> out;

@@ -1,6 +1,7 @@
 #include "liuw/sim/scenario.hpp"
 
 #include "liuw/io/yaml_fields.hpp"
+#include "liuw/sim/random.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -110,6 +111,13 @@ void visit_scenario(V& v, Scenario& s) {
     v.vec3("accel_bias", m.accel_bias, any("m/s^2"), "");
     v.number("gravity", m.gravity, positive("m/s^2"), "");
   });
+  v.section("prior", "", [&] {
+    PriorSpec& p = s.prior;
+    v.number("pos_std", p.pos_std, non_negative("m"), "");
+    v.number("yaw_std_deg", p.yaw_std_deg, non_negative("deg"), "");
+    v.number("gyro_bias_std", p.gyro_bias_std, non_negative("rad/s"), "");
+    v.number("accel_bias_std", p.accel_bias_std, non_negative("m/s^2"), "");
+  });
   v.section("wheel", "", [&] {
     WheelSpec& w = s.wheel;
     v.number("rate", w.rate, positive("Hz"), "");
@@ -192,6 +200,19 @@ void check_scenario(const Scenario& s, const io::KeyLines& lines, const std::str
 }
 
 }  // namespace
+
+StartTruth draw_start(const Scenario& sc) {
+  StartTruth st;
+  if (sc.noise_free) return st;
+  Rng rng(derive_seed(sc.seed, Stream::kStart));
+  std::normal_distribution<double> g(0.0, 1.0);
+  auto v3 = [&](double s) { return Eigen::Vector3d(s * g(rng), s * g(rng), s * g(rng)); };
+  st.gyro_bias = sc.imu.gyro_bias + v3(sc.prior.gyro_bias_std);
+  st.accel_bias = sc.imu.accel_bias + v3(sc.prior.accel_bias_std);
+  st.position_error = v3(sc.prior.pos_std);
+  st.yaw_error_deg = sc.prior.yaw_std_deg * g(rng);
+  return st;
+}
 
 Scenario default_scenario() {
   Scenario s;

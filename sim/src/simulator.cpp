@@ -109,9 +109,21 @@ Config make_config(const Scenario& sc) {
   c.T_I_W = ext(sc.wheel.extrinsic);
   const Trajectory traj(sc);
   const TrueState s0 = traj.state(0.0);
-  c.init.p_G_I = s0.p_G_I;
-  const double yaw_deg = std::atan2(s0.R_G_I(1, 0), s0.R_G_I(0, 0)) * 180.0 / M_PI;
+  // The surveyed start as the user knows it: drawn around the truth, with the stds of the draw as the priors.
+  const StartTruth start = draw_start(sc);
+  c.init.p_G_I = s0.p_G_I + start.position_error;
+  const double yaw_deg = std::atan2(s0.R_G_I(1, 0), s0.R_G_I(0, 0)) * 180.0 / M_PI + start.yaw_error_deg;
   c.init.yaw_deg = std::abs(yaw_deg) < 1e-9 ? 0.0 : yaw_deg;
+  const auto honest = [&](double std, const Eigen::Vector3d& mean, double floor) {
+    return std::max(floor, std::sqrt(std * std + mean.cwiseAbs2().maxCoeff()));
+  };
+  const bool nf = sc.noise_free;
+  c.init.pos_std = std::max(1e-3, nf ? 0.0 : sc.prior.pos_std);
+  c.init.yaw_std = std::max(1e-3, nf ? 0.0 : sc.prior.yaw_std_deg * M_PI / 180.0);
+  c.init.gyro_bias_std = honest(nf ? 0.0 : sc.prior.gyro_bias_std, nf ? Eigen::Vector3d::Zero() : sc.imu.gyro_bias, 1e-5);
+  c.init.accel_bias_std = honest(nf ? 0.0 : sc.prior.accel_bias_std, nf ? Eigen::Vector3d::Zero() : sc.imu.accel_bias, 1e-3);
+  // Roll and pitch come from gravity at the stationary start: their error is the horizontal bias over g.
+  c.init.rot_std = std::max(1e-3, c.init.accel_bias_std / sc.imu.gravity);
   c.uwb.enabled = sc.uwb.enabled && !sc.uwb.anchors.empty();
   c.uwb.anchors = sc.uwb.anchors;
   c.uwb.range_std = std::max(0.01, sc.uwb.range_std);

@@ -28,6 +28,9 @@ inline State random_state(std::mt19937& rng) {
   x.p_I_U = v3(0.4);
   x.R_I_W = so3::Exp(v3(0.1));
   x.p_I_W = v3(0.4);
+  x.R_G_M = so3::Exp(v3(0.05));
+  x.p_G_M = v3(0.5);
+  x.p_G_ref = x.p_G_I + v3(2.0);
   return x;
 }
 

@@ -10,11 +10,13 @@ using namespace liuw;
 
 namespace {
 
-StateMat cov_with_position_variance(const Eigen::Vector3d& dir, double var_along, double var_other) {
-  StateMat P = StateMat::Identity() * 1e-6;
+using PoseCov = Eigen::Matrix<double, 6, 6>;
+
+/// A pose covariance [rotation, position] with var_along along dir and var_other across.
+PoseCov cov_with_position_variance(const Eigen::Vector3d& dir, double var_along, double var_other) {
+  PoseCov P = PoseCov::Identity() * 1e-6;
   const Eigen::Vector3d d = dir.normalized();
-  P.block<3, 3>(idx::kPos, idx::kPos) =
-      var_other * Eigen::Matrix3d::Identity() + (var_along - var_other) * d * d.transpose();
+  P.block<3, 3>(3, 3) = var_other * Eigen::Matrix3d::Identity() + (var_along - var_other) * d * d.transpose();
   return P;
 }
 
@@ -44,7 +46,7 @@ TEST(Degeneracy, FindsDirectionAndMagnitude) {
 }
 
 TEST(Degeneracy, NormalisationAndCombineOptions) {
-  const StateMat P = cov_with_position_variance(Eigen::Vector3d::UnitX(), 0.1, 0.01);
+  const PoseCov P = cov_with_position_variance(Eigen::Vector3d::UnitX(), 0.1, 0.01);
   DegeneracyConfig cfg = paper_scale();
   cfg.normalization = EigenNormalization::kNone;
   EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.01, 1e-12);  // 0.1^2

@@ -57,8 +57,9 @@ TEST(Ieskf, LinearGaussianEqualsKalmanUpdate) {
   x.p_G_I = Eigen::Vector3d(1, 2, 3);
   x.v_G_I = Eigen::Vector3d(-0.5, 0.2, 0.1);
   StateMat P = random_spd(rng, 0.5);
-  // A vector-space problem: rotations uncorrelated with the rest, so the manifold terms vanish.
-  for (int b : idx::kRotationBlocks) {
+  // A vector-space problem: rotations (and the map anchor, whose translation error is about a point) uncorrelated
+  // with the rest, so the manifold terms vanish.
+  for (int b : {idx::kRot, idx::kRotIL, idx::kRotIU, idx::kRotIW, idx::kRotGM, idx::kPosGM}) {
     const Eigen::Matrix3d Pbb = P.block<3, 3>(b, b);
     P.middleRows<3>(b).setZero();
     P.middleCols<3>(b).setZero();

@@ -46,7 +46,7 @@ TEST(Pipeline, StationaryImuOnlyRunsBlackoutEpochsAndStaysPut) {
   }
   for (size_t i = 1; i < out.size(); ++i) EXPECT_NEAR(out[i].t - out[i - 1].t, 0.3, 1e-9);
   // Without any aiding the position covariance grows (IMU random walk).
-  EXPECT_GT(out.back().pose_cov_diag(3), out.front().pose_cov_diag(3));
+  EXPECT_GT(out.back().pose_cov(3, 3), out.front().pose_cov(3, 3));
 }
 
 TEST(Pipeline, DropsAndCountsBadImuSamples) {

@@ -205,3 +205,52 @@ TEST(Registration, LiwProjectionRemovesTheInformationAlongTheDegenerateDirection
   const Eigen::Matrix3d Hrr_proj = proj.HtWH.block<3, 3>(idx::kRot, idx::kRot);
   EXPECT_EQ(Hrr_proj, Hrr_full);
 }
+
+// The LiDAR rows constrain the pose in the map (T_M_I = T_M_G T_G_I): their normal equations over the state (pose,
+// map anchor) against finite differences of the cost, with a constant weight (a very wide Cauchy kernel) and the
+// associations of the first linearisation held.
+TEST(Registration, NormalEquationsOfPoseAndAnchorMatchFiniteDifferences) {
+  const VoxelMap map = dense_scene_map();
+  State x;
+  x.R_G_I = so3::Exp(Eigen::Vector3d(0.01, -0.02, 0.2));
+  x.p_G_I = Eigen::Vector3d(1.5, 0.3, 1.0);
+  x.R_G_M = so3::Exp(Eigen::Vector3d(0.004, -0.003, 0.01));
+  x.p_G_M = Eigen::Vector3d(0.05, -0.02, 0.01);
+  x.p_G_ref = x.p_G_I + Eigen::Vector3d(-3.0, 1.0, 0.2);
+  std::vector<Eigen::Vector3f> scan_L;
+  const State x_M = LidarModel::pose_in_map(x);
+  for (const auto& p : scene(0.23)) {
+    const Eigen::Vector3d p_L = x_M.R_G_I.transpose() * (p.cast<double>() - x_M.p_G_I) + Eigen::Vector3d(0.004, 0.0, -0.003);
+    scan_L.push_back(p_L.cast<float>());
+  }
+  LidarConfig lcfg;
+  lcfg.kernel = RobustKernel::kCauchy;
+  lcfg.kernel_scale = 1e6;
+  LidarModel model(lcfg, map, false, 1);
+  model.points_L() = scan_L;
+  model.set_degenerate_direction(Eigen::Vector3d::Zero());
+  LinearizeContext ctx;
+  NormalEquations ne;
+  model.linearize(x, ctx, ne);  // associates
+  ctx.iteration = 1;            // later linearisations keep the associations
+  ne.clear();
+  model.linearize(x, ctx, ne);
+  auto cost = [&](const StateVec& dx) {
+    NormalEquations e;
+    model.linearize(x.boxplus(dx), ctx, e);
+    return e.cost;
+  };
+  const double h = 1e-6;
+  for (int k : {idx::kRot, idx::kRot + 2, idx::kPos, idx::kPos + 1, idx::kRotGM, idx::kRotGM + 1, idx::kRotGM + 2,
+                idx::kPosGM, idx::kPosGM + 2}) {
+    StateVec d = StateVec::Zero();
+    d(k) = h;
+    const double grad = (cost(d) - cost(-d)) / (2 * h);
+    EXPECT_NEAR(grad, -2.0 * ne.HtWr(k), 1e-4 * (1.0 + std::abs(grad))) << "column " << k;
+  }
+  // The anchor's rows mirror the pose's: moving the pose and the map together leaves the residuals unchanged.
+  StateVec both = StateVec::Zero();
+  both.segment<3>(idx::kPos) = Eigen::Vector3d(0.01, -0.02, 0.005);
+  both.segment<3>(idx::kPosGM) = Eigen::Vector3d(0.01, -0.02, 0.005);
+  EXPECT_NEAR(both.dot(ne.HtWH * both), 0.0, 1e-9 * ne.HtWH.norm());
+}

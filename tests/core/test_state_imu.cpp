@@ -47,6 +47,32 @@ TEST(State, BoxminusJacobianFiniteDifference) {
   }
 }
 
+// Moving the anchor's reference point is a change of parametrisation only: the true map (the anchor applied to a map
+// point) is the same for an error dx about the old point and F dx about the new one, and P transforms as F P F^T.
+TEST(State, MovingTheAnchorReferenceKeepsTheTrueMap) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0.0, 1e-5);  // small: the change is exact to first order
+  const State x = random_state(rng);
+  StateVec dx;
+  for (int i = 0; i < kStateDim; ++i) dx(i) = n(rng);
+  State y = x;
+  StateMat P = StateMat::Identity();
+  const Eigen::Vector3d new_ref = x.p_G_ref + Eigen::Vector3d(30.0, -5.0, 2.0);
+  move_anchor_reference(y, P, new_ref);
+  EXPECT_EQ(y.p_G_ref, new_ref);
+  EXPECT_EQ(y.R_G_M, x.R_G_M);
+  // F from P' = F I F^T = F F^T; rebuild F directly and map dx.
+  StateMat F = StateMat::Identity();
+  F.block<3, 3>(idx::kPosGM, idx::kRotGM) = -so3::hat(new_ref - x.p_G_ref);
+  EXPECT_NEAR((P - F * F.transpose()).norm(), 0.0, 1e-12);
+  const StateVec dy = F * dx;
+  for (const Eigen::Vector3d& m : {Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(-40, 7, 0.5)}) {
+    const Eigen::Vector3d a = x.boxplus(dx).map_to_G(m), b = y.boxplus(dy).map_to_G(m);
+    EXPECT_LT((a - b).norm(), 1e-8) << "second-order terms only";
+    EXPECT_GT((a - x.map_to_G(m)).norm(), 1e-5) << "the error must move the map, or the test proves nothing";
+  }
+}
+
 TEST(ImuPropagation, JacobiansFiniteDifference) {
   std::mt19937 rng(3);
   for (int trial = 0; trial < 5; ++trial) {

@@ -109,7 +109,7 @@ class PipelineFaults : public ::testing::Test {
     for (size_t i = 0; i < r.epochs.size(); ++i) {
       const EpochResult& e = r.epochs[i];
       const bool ok = std::isfinite(e.t) && e.p_G_I.allFinite() && e.q_G_I.coeffs().allFinite() &&
-                      e.v_G_I.allFinite() && e.pose_cov_diag.allFinite() && std::isfinite(e.sigma_p_max) &&
+                      e.v_G_I.allFinite() && e.pose_cov.allFinite() && std::isfinite(e.sigma_p_max) &&
                       std::isfinite(e.sigma_r_max) && e.degenerate_dir_p.allFinite() && std::isfinite(e.wheel_scale);
       ASSERT_TRUE(ok) << "epoch " << i << " at t=" << e.t << " has NaN/Inf (event '" << e.event << "')";
     }

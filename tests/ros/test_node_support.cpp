@@ -107,7 +107,7 @@ EpochResult example_result() {
   r.p_G_I = Eigen::Vector3d(1.0, 2.0, 3.0);
   r.q_G_I = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));  // yaw 90 deg
   r.v_G_I = Eigen::Vector3d(0.0, 2.0, 0.0);  // moving along +y of G = forward (+x) of the body
-  r.pose_cov_diag << 0.1, 0.2, 0.3, 1.0, 2.0, 3.0;  // [rot(3), pos(3)]
+  r.pose_cov.diagonal() << 0.1, 0.2, 0.3, 1.0, 2.0, 3.0;  // [rot(3), pos(3)]
   r.sigma_p_max = 0.07;
   r.degenerate = true;
   r.matched = 321;

@@ -207,7 +207,12 @@ TEST(SimBag, MessagesHaveTheDriversLayoutsAndTimeOrder) {
   // config.yaml loads with liuw's own parser and holds the truth.
   const Config cfg = io::load_config((tmp.path / "config.yaml").string());
   EXPECT_TRUE(cfg.init.p_G_I.has_value());
-  EXPECT_LT((cfg.init.p_G_I.value_or(Eigen::Vector3d::Zero()) - sc.motion.p_G_I).norm(), 1e-9);
+  // The surveyed start is the truth plus the drawn survey error (the prior), and the prior std is written with it.
+  const StartTruth start = draw_start(sc);
+  EXPECT_GT(start.position_error.norm(), 0.0);
+  EXPECT_LT((cfg.init.p_G_I.value_or(Eigen::Vector3d::Zero()) - (sc.motion.p_G_I + start.position_error)).norm(),
+            1e-6);
+  EXPECT_NEAR(cfg.init.pos_std, sc.prior.pos_std, 1e-12);
   EXPECT_LT((cfg.T_I_L.p_I_X - sc.lidar.extrinsic.p_I_X).norm(), 1e-9);
   EXPECT_LT(cfg.T_I_L.q_I_X.angularDistance(sc.lidar.extrinsic.q_I_X), 1e-9);
   EXPECT_FALSE(cfg.T_I_L.estimate);

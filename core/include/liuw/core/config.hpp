@@ -25,6 +25,8 @@ enum class WheelFusion { kLiw, kAlways };
 enum class DegeneracyMatrix { kBtB, kB };
 /// How the eigenvalues of eq. (16) are normalised.
 enum class EigenNormalization { kTrace, kSqrt, kNone };
+/// Which pose covariance eq. (15)-(17) decompose.
+enum class DegeneracyCovariance { kScan, kPosterior };
 /// How eq. (17)'s two conditions combine.
 enum class DegeneracyCombine { kTranslation, kOr, kAnd };
 
@@ -101,6 +103,8 @@ struct MapConfig {
   double min_point_distance = 0.15; ///< [min_point_distance] a new point closer than this to a stored one is dropped
   double local_radius = 100.0;      ///< [local_radius] voxels farther than this from the robot are removed [m]
   double output_resolution = 0.2;   ///< [output_resolution] leaf of the saved global map.pcd [m]
+  double drift_rot = 5e-4;          ///< [drift_rot] map anchor rotation random walk [rad/sqrt(m)] (beyond the paper)
+  double drift_pos = 1e-3;          ///< [drift_pos] map anchor translation random walk [m/sqrt(m)]
 };
 
 /// The iterated update, eq. (4).  [iekf]
@@ -143,6 +147,7 @@ struct WheelConfig {
 
 /// Degeneracy detection from the pose covariance, eq. (15)-(17).  [degeneracy]
 struct DegeneracyConfig {
+  DegeneracyCovariance covariance = DegeneracyCovariance::kScan;     ///< [covariance] scan | posterior
   DegeneracyMatrix matrix = DegeneracyMatrix::kBtB;                  ///< [matrix] BtB | B
   EigenNormalization normalization = EigenNormalization::kTrace;   ///< [normalization] trace | sqrt | none
   DegeneracyCombine combine = DegeneracyCombine::kTranslation;      ///< [combine] translation | or | and

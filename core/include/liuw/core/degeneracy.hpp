@@ -11,7 +11,7 @@
 #include <Eigen/Core>
 
 #include "liuw/core/config.hpp"
-#include "liuw/core/state.hpp"
+#include "liuw/core/config.hpp"
 
 namespace liuw {
 
@@ -26,6 +26,10 @@ struct DegeneracyResult {
   double sigma_r_max() const { return sigma_r(0); }
 };
 
-DegeneracyResult detect_degeneracy(const StateMat& P, const DegeneracyConfig& config);
+/// eq. (15)-(17) on a 6x6 pose covariance B = [rotation (body), position (G)].
+DegeneracyResult detect_degeneracy(const Eigen::Matrix<double, 6, 6>& B, const DegeneracyConfig& config);
+/// No LiDAR (a blackout): nothing constrains the motion but the IMU, so the epoch counts as degenerate (sigma_max 1)
+/// along the last known direction, and the wheel is used.
+DegeneracyResult degenerate_without_lidar(const DegeneracyResult& last);
 
 }  // namespace liuw

@@ -1,5 +1,6 @@
 // Divergence guard: an update that failed (normal equations not positive definite) or left a non-finite or
-// absurd state (|v| >= max_speed) is replaced by the last good belief, with its uncertainty inflated.
+// absurd state (|v| >= max_speed) is replaced by the epoch's prior when that is valid, else by the last good belief
+// moved to the epoch's time (constant velocity), its uncertainty inflated for the time since.
 #pragma once
 
 #include "liuw/core/filter_state.hpp"
@@ -9,13 +10,13 @@ namespace liuw {
 
 class DivergenceGuard {
  public:
-  /// Whether the update result and the belief after it are usable.
-  bool valid(const UpdateResult& update, const FilterState& belief) const;
-  /// valid(), and when not, replaces `belief` by the last accepted one, its position and velocity variance inflated.
-  bool check(const UpdateResult& update, FilterState& belief) const;
-  /// Replaces `belief` by the last accepted one, its position and velocity variance inflated.
-  void restore(FilterState& belief) const;
-  /// Remembers a valid belief.
+  enum class Outcome { kPosterior, kPrior, kLastGood };
+  /// A usable belief: finite, with non-negative variances and |v| < max speed.
+  static bool usable(const FilterState& belief);
+  /// Keeps the posterior when the update succeeded and left a usable belief; else replaces `belief` by the epoch's
+  /// `prior` when that is usable, else by the last accepted belief moved to the epoch's time.
+  Outcome check(const UpdateResult& update, const FilterState& prior, FilterState& belief) const;
+  /// Remembers a good belief.
   void accept(const FilterState& belief) { good_ = belief; }
 
  private:

@@ -19,7 +19,8 @@ struct EpochResult {
   Eigen::Vector3d p_G_I = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_G_I = Eigen::Quaterniond::Identity();
   Eigen::Vector3d v_G_I = Eigen::Vector3d::Zero();
-  Eigen::Matrix<double, 6, 1> pose_cov_diag = Eigen::Matrix<double, 6, 1>::Zero();  ///< [rot(3), pos(3)]
+  /// Pose covariance [rotation (body, right perturbation), position (G)], the 6x6 block of P.
+  Eigen::Matrix<double, 6, 6> pose_cov = Eigen::Matrix<double, 6, 6>::Zero();
   double sigma_p_max = 0.0, sigma_r_max = 0.0;   ///< eq. (16) normalised max eigenvalues
   Eigen::Vector3d degenerate_dir_p = Eigen::Vector3d::Zero();  ///< eigenvector of sigma_p_max
   bool degenerate = false;

@@ -29,6 +29,8 @@ class EpochScheduler {
   /// The next epoch after the last one at t_prev, or nothing while the IMU has not passed it. `late` counts the
   /// scans dropped because they end at or before t_prev.
   std::optional<Epoch> next(double t_prev, size_t& late);
+  /// Drops scans ending before t (a bounded buffer while the IMU is missing); returns how many.
+  size_t drop_before(double t) { return scans_.prune_before(t); }
   /// Drops the buffered scans (at the end of the data: the IMU never reached their end); returns how many.
   size_t drop_all();
 

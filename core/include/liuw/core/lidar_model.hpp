@@ -39,7 +39,13 @@ class LidarModel : public MeasurementModel {
   /// A zero vector disables the projection.
   void set_degenerate_direction(const Eigen::Vector3d& d_G) { degenerate_dir_ = d_G; }
   /// Rows used: matched planes (fewer than min_matches: none are added); rejected: points without a plane.
+  /// The rows are the pose in the map (T_M_I = T_M_G T_G_I), so they constrain the pose relative to the map anchor.
   RowCounts linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
+  /// The LiDAR's information on the pose in the map, [dtheta (body), dp_M], of the last linearisation, before the
+  /// LIW projection (zero when fewer than min_matches planes matched).
+  const Eigen::Matrix<double, 6, 6>& information() const { return information_; }
+  /// x with its pose expressed in the map frame M (T_M_I), the frame the map's points are stored in.
+  static State pose_in_map(const State& x);
   /// Iterate again when the last linearisation was the first iteration's (its wide Cauchy weight is not the
   /// configured kernel, so a step below convergence_eps there is not convergence of the MAP problem), and
   /// re-associate when the pose moved more than 1 cm / 0.05 deg since the last association.
@@ -47,6 +53,8 @@ class LidarModel : public MeasurementModel {
 
  private:
   void associate(const State& x);
+  void add_to_state(const State& x, const Eigen::Matrix<double, 12, 12>& A_e, const Eigen::Matrix<double, 12, 1>& b_e,
+                    double cost, int rows, NormalEquations& ne) const;
   const LidarConfig& cfg_;
   const VoxelMap& map_;
   bool estimate_extrinsic_;
@@ -58,6 +66,7 @@ class LidarModel : public MeasurementModel {
   Eigen::Matrix3d R_assoc_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p_assoc_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d degenerate_dir_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 6, 6> information_ = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
 }  // namespace liuw

@@ -7,6 +7,7 @@
 
 #include "liuw/core/config.hpp"
 #include "liuw/core/degeneracy.hpp"
+#include "liuw/core/filter_state.hpp"
 #include "liuw/core/deskew.hpp"
 #include "liuw/core/ieskf.hpp"
 #include "liuw/core/lidar_model.hpp"
@@ -25,20 +26,31 @@ class LidarUpdater {
                  const DegeneracyResult& degeneracy, std::vector<MeasurementModel*>& models);
   /// Planes matched by the model in `update` (0 when the model did not run).
   size_t matched(const UpdateResult& update, const std::vector<MeasurementModel*>& models) const;
+  /// Moves the map anchor's reference to the robot's prior position at t_k and adds the map's drift (map.drift_rot,
+  /// map.drift_pos, per metre travelled since the last epoch) to its covariance: the map built from the scans
+  /// inherits their registration errors.
+  void advance_anchor(FilterState& prior, bool building_map) const;
+  /// The pose covariance relative to the map, [dtheta (body), dp (G)], that the prior and the last linearisation's
+  /// LiDAR information (before LIW's projection) give: degeneracy's "scan" covariance (eq. 15-17).
+  Eigen::Matrix<double, 6, 6> scan_covariance(const FilterState& prior) const;
   /// Puts the scan into G with the posterior pose and inserts it into the map when it was registered (at least
   /// lidar.min_matches planes) or is the first scan; every 10th scan drops voxels beyond map.local_radius.
   void insert(const State& x, size_t matched);
   /// The last scan in G (deskewed, downsampled).
   const std::vector<Eigen::Vector3f>& last_scan_G() const { return last_scan_G_; }
   const VoxelMap& map() const { return map_; }
+  /// The local map's points in G (the map is stored in M; T_G_M is the anchor of x).
+  std::vector<Eigen::Vector3f> map_points_G(const State& x) const;
+  const LidarModel& model() const { return model_; }
 
  private:
   const Config& cfg_;
   VoxelMap map_;
   LidarModel model_;
   bool first_scan_ = true;
+  bool registering_ = false;  // the last collected scan was registered (not the first)
   long scans_ = 0;
-  std::vector<Eigen::Vector3f> last_scan_G_;
+  std::vector<Eigen::Vector3f> last_scan_G_, scan_M_;
 };
 
 }  // namespace liuw

@@ -62,6 +62,16 @@ class TimedBuffer {
     return n;
   }
 
+  /// Drops every sample with t < t_begin; returns how many.
+  size_t prune_before(double t_begin) {
+    size_t n = 0;
+    while (!buf_.empty() && stamp_of(buf_.front()) < t_begin) {
+      buf_.pop_front();
+      ++n;
+    }
+    return n;
+  }
+
   bool empty() const { return buf_.empty(); }
   size_t size() const { return buf_.size(); }
   const T& front() const { return buf_.front(); }

@@ -24,10 +24,12 @@ class UwbUpdater {
  public:
   /// `config` must outlive the updater.
   UwbUpdater(const UwbConfig& config, bool estimate_lever_arm);
-  /// Buffers a measurement taken after `not_before` (the last processed epoch); false (dropped) when it is not
-  /// finite (or a range not positive), too late or a duplicate.
-  bool add(const UwbRange& range, double not_before);
-  bool add(const UwbPosition& position, double not_before);
+  /// Buffers a measurement; false (dropped) when it is not finite (or a range not positive), a duplicate, or taken
+  /// more than uwb.max_age before the last processed epoch (a late one within max_age joins the next epoch).
+  bool add(const UwbRange& range, double last_epoch);
+  bool add(const UwbPosition& position, double last_epoch);
+  /// Drops measurements older than t (a bounded buffer when the epochs stop); returns how many.
+  size_t drop_before(double t);
   /// In LIU (and with UWB enabled), the models of the measurements taken in (t_prev - max_age, t_k], appended to
   /// `models`. Returns the number of ranges from unknown anchors.
   size_t collect(double t_prev, double t_k, const ImuTrajectory& traj, Mode mode,

@@ -21,10 +21,10 @@ class WheelUpdater {
  public:
   /// `config` must outlive the updater.
   WheelUpdater(const WheelConfig& config, bool estimate_extrinsic);
-  /// Buffers a sample taken after `not_before` (the last processed epoch); false (dropped) when it is not finite,
-  /// too late or a duplicate.
-  bool add(const WheelSample& sample, double not_before);
-  /// Compensates the samples of (t_prev, t_k] to t_k with the epoch's IMU trajectory and the prior's gyro bias, and
+  /// Buffers a sample; false (dropped) when it is not finite, a duplicate, or taken more than wheel.max_age before
+  /// the last processed epoch (a late sample within max_age joins the next epoch).
+  bool add(const WheelSample& sample, double last_epoch);
+  /// Compensates the samples of (t_prev - max_age, t_k] to t_k with the epoch's IMU trajectory and the prior's gyro bias, and
   /// appends the velocity model to `models` when `mode` fuses the wheel. Returns the number of samples fused.
   int collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, Mode mode,
               std::vector<MeasurementModel*>& models);
@@ -34,6 +34,8 @@ class WheelUpdater {
   double scale() const { return scale_.scale(); }
   /// Drops the samples at or before t (consumed).
   void prune_through(double t) { buffer_.prune_through(t); }
+  /// Drops samples older than t (a bounded buffer when the epochs stop); returns how many.
+  size_t drop_before(double t) { return buffer_.prune_before(t); }
 
  private:
   bool fuses(Mode mode) const;

@@ -96,8 +96,8 @@ struct ImuSpec {
   double accel_noise = 5.9e-4;     ///< [accel_noise] m/s^2/sqrt(Hz)
   double gyro_bias_rw = 2.0e-6;    ///< [gyro_bias_rw] rad/s^2/sqrt(Hz)
   double accel_bias_rw = 4.0e-5;   ///< [accel_bias_rw] m/s^3/sqrt(Hz)
-  Eigen::Vector3d gyro_bias{2e-4, -3e-4, 1.5e-4};   ///< [gyro_bias] initial, rad/s
-  Eigen::Vector3d accel_bias{0.02, -0.015, 0.03};   ///< [accel_bias] initial, m/s^2
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();   ///< [gyro_bias] mean of the initial bias, rad/s
+  Eigen::Vector3d accel_bias = Eigen::Vector3d::Zero();  ///< [accel_bias] mean of the initial bias, m/s^2
   double gravity = 9.81;           ///< [gravity]
 };
 
@@ -124,6 +124,23 @@ struct UwbSpec {
   double nlos_min = 0.3;                ///< [nlos_min] [m]
   double nlos_max = 2.0;                ///< [nlos_max] [m]
   Extrinsic extrinsic;                  ///< [extrinsic] T_I_U
+};
+
+/// What a user's config knows of the start, and how wrong it is: the simulator draws (seeded) the initial IMU biases
+/// around imu.gyro_bias / imu.accel_bias and the error of the surveyed start pose, and writes these stds into
+/// config.yaml as the filter's priors, so that the prior is honest.  [prior]
+struct PriorSpec {
+  double pos_std = 0.01;         ///< [pos_std] error of the surveyed start position, per axis [m]
+  double yaw_std_deg = 0.3;      ///< [yaw_std_deg] error of the surveyed start heading [deg]
+  double gyro_bias_std = 3e-4;   ///< [gyro_bias_std] initial gyro bias ~ N(imu.gyro_bias, std^2) per axis [rad/s]
+  double accel_bias_std = 0.02;  ///< [accel_bias_std] initial accelerometer bias ~ N(imu.accel_bias, std^2) [m/s^2]
+};
+
+/// The drawn start of one drive (sim/src/simulator.cpp draw_start).
+struct StartTruth {
+  Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero(), accel_bias = Eigen::Vector3d::Zero();
+  Eigen::Vector3d position_error = Eigen::Vector3d::Zero();  ///< config's p_G_I minus the true start [m]
+  double yaw_error_deg = 0.0;                               ///< config's yaw minus the true start heading
 };
 
 /// A time window [t_begin, t_end) relative to the start of the data [s].
@@ -156,10 +173,15 @@ struct Scenario {
   MotionSpec motion;
   LidarSpec lidar;
   ImuSpec imu;
+  PriorSpec prior;
   WheelSpec wheel;
   UwbSpec uwb;
   FaultSpec faults;
 };
+
+/// The initial biases and the error of the configured start pose of `scenario` (zero when noise_free), drawn from
+/// its seed.
+StartTruth draw_start(const Scenario& scenario);
 
 /// The paper's field layout (also scenarios/default.yaml).
 Scenario default_scenario();

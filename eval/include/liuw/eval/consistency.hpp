@@ -1,0 +1,63 @@
+// Filter consistency against ground truth (as OpenVINS' ov_eval checks it): does the reported pose covariance cover
+// the real error? Per scan of `liuw run`'s scans.csv (pose and the 6x6 pose covariance: var_* and cov_* columns),
+// the error against the ground truth interpolated at the scan's time, on six axes: along the roadway, lateral and
+// vertical (from the ground truth's heading), and the body-frame rotation error Log(R_gt^T R_est) as roll, pitch,
+// yaw. Per axis: the share of scans with |e| <= 3 sigma and RMS(e / sigma) (1 for a consistent filter, < 1/3 when
+// sigma is inflated more than 3x, > 1 when overconfident); and the pose NEES e^T P^-1 e (6 dof, consistent mean 6)
+// and the position NEES (3 dof, mean 3).
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "liuw/eval/trajectory.hpp"
+
+namespace liuw::eval {
+
+/// The six axes, in this order.
+constexpr std::array<const char*, 6> kConsistencyAxes = {"along", "lateral", "vertical", "roll", "pitch", "yaw"};
+
+/// One scan: its time, mode, error and sigma per axis, and the NEES.
+struct ScanConsistency {
+  double t = 0.0;
+  std::string mode;
+  std::array<double, 6> error{};  ///< [m] for along/lateral/vertical, [rad] for roll/pitch/yaw
+  std::array<double, 6> sigma{};
+  double nees_pose = 0.0, nees_position = 0.0;
+};
+
+struct AxisConsistency {
+  std::size_t n = 0;
+  std::size_t within_3sigma = 0;
+  double sum_sq_normalized = 0.0;  ///< sum (e / sigma)^2
+  double max_abs_error = 0.0;
+  double share_within_3sigma() const { return n ? double(within_3sigma) / double(n) : 0.0; }
+  double rms_normalized() const;
+};
+
+struct ConsistencyResult {
+  std::array<AxisConsistency, 6> axes;
+  std::vector<ScanConsistency> scans;
+  double nees_pose_mean = 0.0, nees_pose_median = 0.0;
+  double nees_position_mean = 0.0, nees_position_median = 0.0;
+  std::size_t skipped = 0;  ///< scans outside the ground truth's span, or with a covariance that is not positive definite
+};
+
+/// Reads the scans of `scans_path` and evaluates them against the TUM ground truth `gt` (interpolated: linear
+/// position, slerp rotation). Rows with mode INIT are skipped. Throws EvalError naming file and line on bad input,
+/// and when no scan can be evaluated.
+ConsistencyResult evaluate_consistency(const std::string& scans_path, const Trajectory& gt);
+
+/// The pooled result of several runs (e.g. several seeds): scans and per-axis counts added.
+ConsistencyResult pool(const std::vector<ConsistencyResult>& runs);
+
+/// A table of the six axes and the NEES.
+std::string format_consistency(const ConsistencyResult& result);
+/// {"axes": {"along": {"n", "within_3sigma", "share_within_3sigma", "rms_normalized", "max_abs_error"}, ...},
+///  "nees_pose_mean", ...}
+std::string consistency_json(const ConsistencyResult& result);
+/// One row per scan: t, mode, then e and sigma per axis, nees_pose, nees_position (for plots).
+void write_consistency_csv(const ConsistencyResult& result, const std::string& path);
+
+}  // namespace liuw::eval

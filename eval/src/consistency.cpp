@@ -1,0 +1,224 @@
+#include "liuw/eval/consistency.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "liuw/eval/eval_error.hpp"
+#include "liuw/eval/json_text.hpp"
+#include "liuw/eval/text_lines.hpp"
+
+namespace liuw::eval {
+namespace {
+
+constexpr std::array<const char*, 6> kCovAxes = {"rx", "ry", "rz", "px", "py", "pz"};
+
+struct Row {
+  double t = 0.0;
+  std::string mode;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Matrix<double, 6, 6> P = Eigen::Matrix<double, 6, 6>::Zero();  ///< [rot (body), pos (G)]
+};
+
+std::vector<Row> read_rows(const std::string& path) {
+  CsvReader csv(path, "scans CSV");
+  const std::string hint = "a scans.csv of liuw run with the full pose covariance: var_* and cov_*";
+  const char* pose_cols[] = {"t", "x", "y", "z", "qx", "qy", "qz", "qw"};
+  std::vector<std::size_t> pose_idx;
+  for (const char* c : pose_cols) pose_idx.push_back(csv.column(c, hint));
+  std::size_t cov_idx[6][6];
+  for (int i = 0; i < 6; ++i)
+    for (int j = i; j < 6; ++j) {
+      const std::string name = i == j ? std::string("var_") + kCovAxes[i]
+                                      : std::string("cov_") + kCovAxes[i] + "_" + kCovAxes[j];
+      cov_idx[i][j] = cov_idx[j][i] = csv.column(name, hint);
+    }
+  const std::size_t mode_idx = csv.column("mode", hint);
+  std::vector<Row> rows;
+  std::vector<std::string> f;
+  while (csv.next(f)) {
+    Row r;
+    double v[8];
+    for (int k = 0; k < 8; ++k) v[k] = csv.number(f, pose_idx[static_cast<size_t>(k)]);
+    r.t = v[0];
+    r.p = Eigen::Vector3d(v[1], v[2], v[3]);
+    r.q = Eigen::Quaterniond(v[7], v[4], v[5], v[6]).normalized();
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j < 6; ++j) r.P(i, j) = csv.number(f, cov_idx[i][j]);
+    r.mode = trim(f[mode_idx]);
+    rows.push_back(r);
+  }
+  if (rows.empty()) throw EvalError(where(path, 0, "no scan rows"));
+  return rows;
+}
+
+/// The ground-truth pose at t (linear position, slerp rotation); false outside its span.
+bool gt_at(const Trajectory& gt, double t, Eigen::Vector3d& p, Eigen::Quaterniond& q) {
+  const auto& s = gt.stamps;
+  if (s.empty() || t < s.front() || t > s.back()) return false;
+  const auto it = std::lower_bound(s.begin(), s.end(), t);
+  const std::size_t j = static_cast<std::size_t>(it - s.begin());
+  const std::size_t i = j == 0 ? 0 : j - 1;
+  const double a = (j == i || s[j] == s[i]) ? 0.0 : (t - s[i]) / (s[j] - s[i]);
+  p = (1.0 - a) * gt.poses[i].p_G_I + a * gt.poses[j].p_G_I;
+  q = Eigen::Quaterniond(gt.poses[i].R_G_I).slerp(a, Eigen::Quaterniond(gt.poses[j].R_G_I));
+  return true;
+}
+
+Eigen::Vector3d log_so3(const Eigen::Matrix3d& R) {
+  const Eigen::AngleAxisd aa(R);
+  return aa.angle() * aa.axis();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+void summarise(ConsistencyResult& r) {
+  for (auto& a : r.axes) a = AxisConsistency{};
+  std::vector<double> pose, position;
+  for (const ScanConsistency& s : r.scans) {
+    for (std::size_t k = 0; k < 6; ++k) {
+      AxisConsistency& a = r.axes[k];
+      const double u = s.error[k] / s.sigma[k];
+      ++a.n;
+      a.within_3sigma += std::abs(u) <= 3.0 ? 1 : 0;
+      a.sum_sq_normalized += u * u;
+      a.max_abs_error = std::max(a.max_abs_error, std::abs(s.error[k]));
+    }
+    pose.push_back(s.nees_pose);
+    position.push_back(s.nees_position);
+  }
+  auto mean = [](const std::vector<double>& v) {
+    double sum = 0.0;
+    for (double x : v) sum += x;
+    return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+  };
+  r.nees_pose_mean = mean(pose);
+  r.nees_pose_median = median(pose);
+  r.nees_position_mean = mean(position);
+  r.nees_position_median = median(position);
+}
+
+}  // namespace
+
+double AxisConsistency::rms_normalized() const { return n ? std::sqrt(sum_sq_normalized / double(n)) : 0.0; }
+
+ConsistencyResult evaluate_consistency(const std::string& scans_path, const Trajectory& gt) {
+  if (!gt.has_stamps()) throw EvalError("--scans needs a TUM ground truth (with times)");
+  ConsistencyResult res;
+  for (const Row& r : read_rows(scans_path)) {
+    if (r.mode == "INIT") continue;
+    Eigen::Vector3d p_gt;
+    Eigen::Quaterniond q_gt;
+    Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(r.P);
+    if (!gt_at(gt, r.t, p_gt, q_gt) || llt.info() != Eigen::Success) {
+      ++res.skipped;
+      continue;
+    }
+    const Eigen::Matrix3d R_gt = q_gt.toRotationMatrix();
+    const double yaw = std::atan2(R_gt(1, 0), R_gt(0, 0));
+    Eigen::Matrix3d axes;  // rows: along, lateral, vertical (from the ground truth's heading)
+    axes.row(0) = Eigen::Vector3d(std::cos(yaw), std::sin(yaw), 0.0);
+    axes.row(1) = Eigen::Vector3d(-std::sin(yaw), std::cos(yaw), 0.0);
+    axes.row(2) = Eigen::Vector3d::UnitZ();
+    Eigen::Matrix<double, 6, 1> e;  // [rot (body), pos (G)], the order of P
+    e.head<3>() = log_so3(R_gt.transpose() * r.q.toRotationMatrix());
+    e.tail<3>() = r.p - p_gt;
+    ScanConsistency s;
+    s.t = r.t;
+    s.mode = r.mode;
+    const Eigen::Matrix3d Ppp = axes * r.P.bottomRightCorner<3, 3>() * axes.transpose();
+    const Eigen::Vector3d e_p = axes * e.tail<3>();
+    for (int k = 0; k < 3; ++k) {
+      s.error[static_cast<size_t>(k)] = e_p(k);
+      s.sigma[static_cast<size_t>(k)] = std::sqrt(Ppp(k, k));
+      s.error[static_cast<size_t>(3 + k)] = e(k);
+      s.sigma[static_cast<size_t>(3 + k)] = std::sqrt(r.P(k, k));
+    }
+    s.nees_pose = e.dot(llt.solve(e));
+    s.nees_position = e.tail<3>().dot(r.P.bottomRightCorner<3, 3>().ldlt().solve(e.tail<3>()));
+    res.scans.push_back(s);
+  }
+  if (res.scans.empty()) {
+    throw EvalError(where(scans_path, 0, "no scan inside the ground truth's time span (or no valid covariance)"));
+  }
+  summarise(res);
+  return res;
+}
+
+ConsistencyResult pool(const std::vector<ConsistencyResult>& runs) {
+  ConsistencyResult p;
+  for (const auto& r : runs) {
+    p.scans.insert(p.scans.end(), r.scans.begin(), r.scans.end());
+    p.skipped += r.skipped;
+  }
+  summarise(p);
+  return p;
+}
+
+std::string format_consistency(const ConsistencyResult& r) {
+  std::ostringstream o;
+  char buf[200];
+  o << "consistency: " << r.scans.size() << " scans (" << r.skipped << " skipped)\n";
+  std::snprintf(buf, sizeof buf, "%-10s %8s %14s %16s %14s\n", "axis", "n", "within 3 sigma", "RMS(e / sigma)",
+                "max |e|");
+  o << buf;
+  for (std::size_t k = 0; k < 6; ++k) {
+    const AxisConsistency& a = r.axes[k];
+    std::snprintf(buf, sizeof buf, "%-10s %8zu %13.1f%% %16.3f %14.4f %s\n", kConsistencyAxes[k], a.n,
+                  100.0 * a.share_within_3sigma(), a.rms_normalized(), a.max_abs_error, k < 3 ? "m" : "rad");
+    o << buf;
+  }
+  std::snprintf(buf, sizeof buf, "NEES pose (6 dof): mean %.2f, median %.2f; position (3 dof): mean %.2f, median %.2f\n",
+                r.nees_pose_mean, r.nees_pose_median, r.nees_position_mean, r.nees_position_median);
+  o << buf;
+  return o.str();
+}
+
+std::string consistency_json(const ConsistencyResult& r) {
+  std::ostringstream o;
+  o << "{\"axes\": {";
+  for (std::size_t k = 0; k < 6; ++k) {
+    const AxisConsistency& a = r.axes[k];
+    o << (k ? ", " : "") << "\"" << kConsistencyAxes[k] << "\": {\"n\": " << a.n
+      << ", \"within_3sigma\": " << a.within_3sigma << ", \"share_within_3sigma\": " << json_number(a.share_within_3sigma())
+      << ", \"rms_normalized\": " << json_number(a.rms_normalized()) << ", \"max_abs_error\": " << json_number(a.max_abs_error)
+      << "}";
+  }
+  o << "}, \"scans\": " << r.scans.size() << ", \"skipped\": " << r.skipped
+    << ", \"nees_pose_mean\": " << json_number(r.nees_pose_mean) << ", \"nees_pose_median\": " << json_number(r.nees_pose_median)
+    << ", \"nees_position_mean\": " << json_number(r.nees_position_mean)
+    << ", \"nees_position_median\": " << json_number(r.nees_position_median) << "}";
+  return o.str();
+}
+
+void write_consistency_csv(const ConsistencyResult& r, const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw EvalError(where(path, 0, "cannot write the consistency CSV"));
+  out << "t,mode";
+  for (const char* a : kConsistencyAxes) out << ",e_" << a << ",sigma_" << a;
+  out << ",nees_pose,nees_position\n";
+  char buf[64];
+  for (const ScanConsistency& s : r.scans) {
+    std::snprintf(buf, sizeof buf, "%.6f", s.t);
+    out << buf << "," << s.mode;
+    for (std::size_t k = 0; k < 6; ++k) {
+      std::snprintf(buf, sizeof buf, ",%.9g,%.9g", s.error[k], s.sigma[k]);
+      out << buf;
+    }
+    std::snprintf(buf, sizeof buf, ",%.9g,%.9g\n", s.nees_pose, s.nees_position);
+    out << buf;
+  }
+  if (!out) throw EvalError(where(path, 0, "write failed"));
+}
+
+}  // namespace liuw::eval
