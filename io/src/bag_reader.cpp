@@ -4,6 +4,7 @@
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -212,6 +213,8 @@ BagReader::BagReader(const std::string& path, const TopicsConfig& topics, const 
 
 BagReader::~BagReader() { delete impl_; }
 
+double BagReader::t_begin() const { return impl_->t_begin; }
+double BagReader::t_end() const { return impl_->t_end; }
 double BagReader::duration() const { return impl_->t_end - impl_->t_begin; }
 
 BagSummary BagReader::read(const BagVisitor& visitor) {
@@ -223,11 +226,14 @@ BagSummary BagReader::read(const BagVisitor& visitor) {
   BagSummary sum;
   sum.t_begin = im.t_begin;
   sum.t_end = im.t_end;
-  const double span = im.t_end - im.t_begin;
+  const double t_from = std::max(visitor.t_from, im.t_begin), t_to = std::min(visitor.t_to, im.t_end);
+  const bool windowed = t_from > im.t_begin || t_to < im.t_end;
+  const double span = t_to - t_from;
   double next_progress = 0.0;
-  double t_last = im.t_begin;
+  double t_last = t_from;
   // One message: decode and deliver, or skip it with a warning.
   auto step = [&](const auto& source, const std::string& topic, double t) {
+    if (t < t_from || t > t_to) return;  // outside the window (only an unindexed bag gets here)
     t_last = t;
     const auto it = im.topics.find(topic);
     if (it == im.topics.end()) return;
@@ -240,7 +246,7 @@ BagSummary BagReader::read(const BagVisitor& visitor) {
       ++sum.skipped;
       warn(im.path + ": " + topic + " at t=" + fmt_time(t) + ": skipped, malformed: " + e.what());
     }
-    const double fraction = span > 0.0 ? (t - im.t_begin) / span : 1.0;
+    const double fraction = span > 0.0 ? (t - t_from) / span : 1.0;
     if (visitor.on_progress && fraction >= next_progress) {
       visitor.on_progress(fraction);
       next_progress = fraction + 0.01;
@@ -255,9 +261,15 @@ BagSummary BagReader::read(const BagVisitor& visitor) {
   }
   std::vector<std::string> names;
   for (const auto& kv : im.topics) names.push_back(kv.first);
+  if (t_from > t_to) {  // the window lies outside the bag
+    if (visitor.on_progress) visitor.on_progress(1.0);
+    return sum;
+  }
   try {
-    rosbag::View view(im.bag, rosbag::TopicQuery(names));
-    for (const rosbag::MessageInstance& m : view) step(InstanceSource{m}, m.getTopic(), m.getTime().toSec());
+    const auto view = windowed ? std::make_unique<rosbag::View>(im.bag, rosbag::TopicQuery(names),
+                                                                 ros::Time(t_from), ros::Time(t_to))
+                               : std::make_unique<rosbag::View>(im.bag, rosbag::TopicQuery(names));
+    for (const rosbag::MessageInstance& m : *view) step(InstanceSource{m}, m.getTopic(), m.getTime().toSec());
   } catch (const ros::Exception& e) {  // rosbag::BagException and serialisation errors of the container
     throw BagError(im.path + ": read failed after t=" + fmt_time(t_last) + " (truncated or corrupt bag: " + e.what() +
                    ")");

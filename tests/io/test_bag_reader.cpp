@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -214,6 +215,66 @@ TEST(BagReader, WheelAsTwistStampedAndProgress) {
   // UWB topics are absent: a warning each, no error.
   EXPECT_EQ(rec.warnings.size(), 2u);
   for (const auto& w : rec.warnings) EXPECT_NE(w.find("not in the bag"), std::string::npos) << w;
+}
+
+// A time window reads exactly the messages whose bag time lies inside it, from an indexed bag (through the
+// index) and from a truncated one (by filtering), with the progress counted over the window.
+TEST(BagReader, TimeWindowReadsOnlyItsMessages) {
+  TempDir dir;
+  const TopicsConfig t;
+  {
+    rosbag::Bag bag(dir.file("long.bag"), rosbag::bagmode::Write);
+    bag.setChunkThreshold(4096);
+    for (int i = 0; i < 2000; ++i) {
+      bag.write(t.imu, ros::Time(1.0 + 0.005 * i), imu_msg(1.0 + 0.005 * i));
+      if (i % 20 == 0) bag.write(t.lidar, ros::Time(1.0 + 0.005 * i), cloud_msg(1.0 + 0.005 * i, 5));
+    }
+  }
+  BagReader reader(dir.file("long.bag"), t, LidarConfig{});
+  EXPECT_DOUBLE_EQ(reader.t_begin(), 1.0);
+  EXPECT_NEAR(reader.t_end(), 1.0 + 0.005 * 1999, 1e-9);
+  // Window [3.0025, 6.0025]: IMU 401..1000 (stamps 3.005 .. 6.0), scans at 420, 440, ..., 1000.
+  Recorded rec;
+  std::vector<double> progress;
+  reader.on_warning = [&rec](const std::string& w) { rec.warnings.push_back(w); };
+  BagVisitor v;
+  v.on_imu = [&rec](const ImuSample& s) { rec.imu.push_back(s); };
+  v.on_scan = [&rec](LidarScan&& s) { rec.scans.push_back(std::move(s)); };
+  v.on_progress = [&progress](double f) { progress.push_back(f); };
+  v.t_from = 3.0025;
+  v.t_to = 6.0025;
+  const BagSummary sum = reader.read(v);
+  ASSERT_EQ(rec.imu.size(), 600u);
+  EXPECT_NEAR(rec.imu.front().t, 3.005, 1e-9);
+  EXPECT_NEAR(rec.imu.back().t, 6.0, 1e-9);
+  EXPECT_EQ(sum.imu, 600u);
+  ASSERT_EQ(rec.scans.size(), 30u);
+  EXPECT_NEAR(rec.scans.front().t_start, 3.1, 1e-9);
+  ASSERT_FALSE(progress.empty());
+  EXPECT_LT(progress.front(), 0.01);
+  EXPECT_DOUBLE_EQ(progress.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(progress.begin(), progress.end()));
+  EXPECT_GT(progress.size(), 50u);  // every 1 % of the window, not of the bag
+
+  // A window after the end delivers nothing; a truncated bag honours the window too.
+  BagVisitor after;
+  size_t n_after = 0;
+  after.on_imu = [&n_after](const ImuSample&) { ++n_after; };
+  after.t_from = 100.0;
+  reader.read(after);
+  EXPECT_EQ(n_after, 0u);
+  std::filesystem::copy_file(dir.file("long.bag"), dir.file("cut.bag"));
+  std::filesystem::resize_file(dir.file("cut.bag"), std::filesystem::file_size(dir.file("long.bag")) * 6 / 10);
+  BagReader cut(dir.file("cut.bag"), t, LidarConfig{});
+  std::vector<double> stamps;
+  BagVisitor w;
+  w.on_imu = [&stamps](const ImuSample& s) { stamps.push_back(s.t); };
+  w.t_from = 2.0025;
+  w.t_to = 3.0025;
+  EXPECT_THROW(cut.read(w), BagError);  // truncated: reported after delivering what was read
+  ASSERT_EQ(stamps.size(), 200u);
+  EXPECT_NEAR(stamps.front(), 2.005, 1e-9);
+  EXPECT_NEAR(stamps.back(), 3.0, 1e-9);
 }
 
 TEST(BagReader, BadMessagesAreSkippedWithWarnings) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -22,8 +23,12 @@ struct BagVisitor {
   std::function<void(const WheelSample&)> on_wheel;
   std::function<void(const UwbRange&)> on_uwb_range;
   std::function<void(const UwbPosition&)> on_uwb_position;
-  /// Called now and then with the fraction of the bag's time span read so far.
+  /// Called now and then with the fraction of the bag's time span (of the window, when set) read so far.
   std::function<void(double fraction)> on_progress;
+  /// Time window: only messages whose bag time lies in [t_from, t_to] (absolute seconds, both inclusive) are
+  /// read. An indexed bag is seeked through its index, so nothing outside the window is read or decoded.
+  double t_from = -std::numeric_limits<double>::infinity();
+  double t_to = std::numeric_limits<double>::infinity();
 };
 
 struct BagSummary {
@@ -45,6 +50,9 @@ class BagReader {
   /// (topic, time, reason); a truncated bag ends the read with a BagError after delivering what was read.
   BagSummary read(const BagVisitor& visitor);
 
+  /// Bag time of the first and of the last message (any topic) [s]; duration() = t_end() - t_begin().
+  double t_begin() const;
+  double t_end() const;
   double duration() const;
   std::function<void(const std::string&)> on_warning;
 
