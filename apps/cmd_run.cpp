@@ -1,24 +1,24 @@
 // `liuw run BAG --config CFG --out DIR`: the odometry offline on a ROS1 bag, as fast as the CPU allows.
-// Writes DIR/trajectory.tum, DIR/scans.csv, DIR/map.pcd and DIR/run_info.json; every trajectory and CSV row is
-// flushed as it is computed, so a run that fails part-way keeps what it had computed.
+// Writes DIR/trajectory.tum, DIR/scans.csv, DIR/map.pcd and DIR/run_info.json (apps/run_output.hpp); every
+// trajectory and CSV row is flushed as it is computed, so a run that fails part-way keeps what it had computed.
+// `--start S --duration D` processes part of the bag (apps/run_window.hpp). Times in the log are seconds after
+// the bag's first message (t0, printed once in full).
 #include <unistd.h>
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <iomanip>
 #include <iostream>
 #include <memory>
 #include <sstream>
-#include <unordered_set>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "run_common.hpp"
+#include "run_output.hpp"
+#include "run_window.hpp"
 #include "liuw/core/pipeline.hpp"
-#include "liuw/eval/json_text.hpp"
 #include "liuw/io/bag_reader.hpp"
 #include "liuw/io/config_yaml.hpp"
 #include "liuw/io/pointcloud2.hpp"
@@ -33,52 +33,16 @@ struct RunOptions {
   std::string bag, config, out, label;
   bool no_uwb = false, no_wheel = false, quiet = false, no_map = false;
   int threads = -1;
+  RunWindow window;
 };
 
-const std::vector<std::string> kScanColumns = {
-    "t", "mode", "x", "y", "z", "qx", "qy", "qz", "qw", "var_rx", "var_ry", "var_rz", "var_px", "var_py",
-    "var_pz", "sigma_p_max", "sigma_r_max", "degen_x", "degen_y", "degen_z", "degenerate", "points_in",
-    "points_used", "matched", "iterations", "converged", "uwb_ranges_used", "uwb_ranges_rejected",
-    "uwb_positions_used", "uwb_positions_rejected", "wheel_used", "wheel_scale", "ms_preprocess", "ms_update",
-    "ms_map", "ms_total", "event"};
-
-std::vector<std::string> scan_row(const EpochResult& r) {
-  using C = io::CsvWriter;
-  std::ostringstream t;
-  t << std::fixed << std::setprecision(6) << r.t;
-  return {t.str(), to_string(r.mode), C::cell(r.p_G_I.x()), C::cell(r.p_G_I.y()), C::cell(r.p_G_I.z()),
-          C::cell(r.q_G_I.x()), C::cell(r.q_G_I.y()), C::cell(r.q_G_I.z()), C::cell(r.q_G_I.w()),
-          C::cell(r.pose_cov_diag(0)), C::cell(r.pose_cov_diag(1)), C::cell(r.pose_cov_diag(2)),
-          C::cell(r.pose_cov_diag(3)), C::cell(r.pose_cov_diag(4)), C::cell(r.pose_cov_diag(5)),
-          C::cell(r.sigma_p_max), C::cell(r.sigma_r_max), C::cell(r.degenerate_dir_p.x()),
-          C::cell(r.degenerate_dir_p.y()), C::cell(r.degenerate_dir_p.z()), r.degenerate ? "1" : "0",
-          std::to_string(r.points_in), std::to_string(r.points_used), std::to_string(r.matched),
-          std::to_string(r.iterations), r.converged ? "1" : "0", std::to_string(r.uwb_ranges_used),
-          std::to_string(r.uwb_ranges_rejected), std::to_string(r.uwb_positions_used),
-          std::to_string(r.uwb_positions_rejected), std::to_string(r.wheel_used), C::cell(r.wheel_scale),
-          C::cell(r.ms_preprocess), C::cell(r.ms_update), C::cell(r.ms_map), C::cell(r.ms_total), r.event};
+std::string default_label(const RunOptions& o) {
+  if (!o.label.empty()) return o.label;
+  if (o.no_uwb && o.no_wheel) return "w/o both";
+  if (o.no_uwb) return "w/o UWB";
+  if (o.no_wheel) return "w/o wheel";
+  return "full";
 }
-
-/// Downsampled global map for map.pcd: one point per output_resolution cell.
-class GlobalMap {
- public:
-  explicit GlobalMap(double res) : inv_(1.0 / res) {}
-  void add(const std::vector<Eigen::Vector3f>& pts) {
-    for (const auto& p : pts) {
-      const int64_t kx = static_cast<int64_t>(std::floor(p.x() * inv_)), ky = static_cast<int64_t>(std::floor(p.y() * inv_)),
-                    kz = static_cast<int64_t>(std::floor(p.z() * inv_));
-      const uint64_t key = (static_cast<uint64_t>(kx & 0x1FFFFF) << 42) | (static_cast<uint64_t>(ky & 0x1FFFFF) << 21) |
-                           static_cast<uint64_t>(kz & 0x1FFFFF);
-      if (cells_.insert(key).second) points_.push_back(p);
-    }
-  }
-  const std::vector<Eigen::Vector3f>& points() const { return points_; }
-
- private:
-  double inv_;
-  std::unordered_set<uint64_t> cells_;
-  std::vector<Eigen::Vector3f> points_;
-};
 
 int run(const RunOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
@@ -93,19 +57,15 @@ int run(const RunOptions& o) {
     return 1;
   }
   Config cfg;
-  const auto overrides = [&o](Config& c) {
+  TopicsConfig all_topics;  // before the ablations clear some: the rest check reads the wheel regardless
+  const auto overrides = [&o, &all_topics](Config& c) {
+    all_topics = c.topics;
     if (o.no_uwb) c.uwb.enabled = false;
     if (o.no_wheel) c.wheel.enabled = false;
     if (o.threads >= 0) c.pipeline.threads = o.threads;
   };
   if (!load_run_config(cfg_path, "run", overrides, cfg)) return 1;
 
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec) {
-    std::cerr << "liuw run: error: cannot create output folder '" << o.out << "': " << ec.message() << "\n";
-    return 1;
-  }
   std::unique_ptr<io::BagReader> reader;
   try {
     reader = std::make_unique<io::BagReader>(o.bag, cfg.topics, cfg.lidar);
@@ -113,106 +73,104 @@ int run(const RunOptions& o) {
     std::cerr << "liuw run: error: " << e.what() << "\n";
     return 1;
   }
-  reader->on_warning = [&](const std::string& w) {
-    if (!o.quiet) std::cerr << "\rliuw run: warning: " << w << "\n";
-  };
+  const double t0 = reader->t_begin();
+  try {
+    const std::string bad = check_window(o.bag, cfg, all_topics, t0, reader->t_end(), o.window);
+    if (!bad.empty()) {
+      std::cerr << "liuw run: error: " << bad << "\n";
+      return 1;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "liuw run: error: " << e.what() << "\n";
+    return 1;
+  }
+  for (const std::string& note : adapt_config_to_window(cfg, o.window)) {
+    if (!o.quiet) std::cerr << "liuw run: note: " << note << "\n";
+  }
 
-  io::TumWriter tum((fs::path(o.out) / "trajectory.tum").string());
-  io::CsvWriter csv((fs::path(o.out) / "scans.csv").string(), kScanColumns);
-  GlobalMap gmap(cfg.map.output_resolution);
-  std::vector<double> ms;
-  size_t epochs = 0;
-  std::map<std::string, int> mode_changes;
-  std::string last_mode;
-  std::vector<std::string> switches;
+  RunDescription description;
+  description.label = default_label(o);
+  description.bag = fs::absolute(o.bag).string();
+  description.config = fs::absolute(cfg_path).string();
+  description.groundtruth = bag_sibling(o.bag, "groundtruth.tum");
+  description.control_points = bag_sibling(o.bag, "control_points.csv");
+  description.threshold_p = cfg.degeneracy.threshold_p;
+  description.threshold_r = cfg.degeneracy.threshold_r;
+  description.threads = cfg.pipeline.threads;
+  description.t0 = t0;
+  description.start = o.window.start;
+  description.duration = o.window.duration;
+  description.frame = cfg.init.has_pose || (cfg.uwb.enabled && !cfg.uwb.anchors.empty()) ? "G" : "local";
+  std::unique_ptr<RunOutput> output;
+  try {
+    output = std::make_unique<RunOutput>(o.out, description, cfg.map.output_resolution, !o.no_map);
+  } catch (const std::exception& e) {
+    std::cerr << "liuw run: error: " << e.what() << "\n";
+    return 1;
+  }
+  const double data_end = o.window.duration > 0.0 ? std::min(reader->t_end(), t0 + o.window.start + o.window.duration)
+                                                  : reader->t_end();
+  const double data_span = data_end - (t0 + o.window.start);
+  Progress progress(stderr, isatty(STDERR_FILENO) != 0, !o.quiet, "liuw run", data_span, wall0);
+  if (!o.quiet) {
+    char line[256];
+    std::snprintf(line, sizeof line, "liuw run: %s: t0 = %.9f (first message); times below are seconds after t0",
+                  o.bag.c_str(), t0);
+    progress.message(line);
+    if (o.window.start > 0.0 || o.window.duration > 0.0) {
+      std::snprintf(line, sizeof line, "liuw run: window %.3f .. %.3f s", o.window.start, data_end - t0);
+      progress.message(line);
+    }
+  }
+  reader->on_warning = [&](const std::string& w) {
+    if (!o.quiet) progress.message("liuw run: warning: " + w);
+  };
 
   Pipeline pipe(cfg);
   pipe.set_logger([&](LogLevel l, const std::string& m) {
     if (o.quiet && l < LogLevel::kWarn) return;
-    if (l >= LogLevel::kInfo) std::cerr << "\rliuw run: " << (l >= LogLevel::kWarn ? "warning: " : "") << m << "\n";
+    if (l >= LogLevel::kInfo) progress.message("liuw run: " + std::string(l >= LogLevel::kWarn ? "warning: " : "") + m);
   });
-  pipe.on_epoch = [&](const EpochResult& r) {
-    tum.write(r.t, r.p_G_I, r.q_G_I);
-    csv.write_row(scan_row(r));
-    if (r.has_lidar) ms.push_back(r.ms_total);
-    if (!o.no_map && r.has_lidar) gmap.add(pipe.last_scan_G());
-    const std::string m = to_string(r.mode);
-    if (m != last_mode) {
-      std::ostringstream s;
-      s << std::fixed << std::setprecision(2) << "t=" << r.t << " -> " << m << " at (" << r.p_G_I.x() << ", "
-        << r.p_G_I.y() << ", " << r.p_G_I.z() << ")";
-      switches.push_back(s.str());
-      last_mode = m;
-    }
-    ++epochs;
-  };
+  pipe.on_epoch = [&](const EpochResult& r) { output->add(r, pipe.last_scan_G()); };
 
-  const bool tty = isatty(STDERR_FILENO) && !o.quiet;
-  auto last_draw = std::chrono::steady_clock::now();
   io::BagVisitor vis = pipeline_visitor(pipe, [](auto&& feed) { feed(); });
-  vis.on_progress = [&](double f) {
-    if (!tty) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_draw < std::chrono::milliseconds(200) && f < 1.0) return;
-    last_draw = now;
-    const double el = std::chrono::duration<double>(now - wall0).count();
-    const double eta = f > 1e-6 ? el * (1.0 - f) / f : 0.0;
-    const int w = 30, n = static_cast<int>(f * w);
-    std::fprintf(stderr, "\r[%s%s] %5.1f%%  %6.1f scans/s  ETA %4.0fs ", std::string(static_cast<size_t>(n), '#').c_str(),
-                 std::string(static_cast<size_t>(w - n), '.').c_str(), 100.0 * f, static_cast<double>(epochs) / std::max(el, 1e-9), eta);
-  };
+  vis.on_progress = [&](double f) { progress.update(f, output->scans()); };
+  if (o.window.start > 0.0 || o.window.duration > 0.0) {
+    vis.t_from = t0 + o.window.start;
+    vis.t_to = data_end;
+  }
   int rc = 0;
   io::BagSummary summary;
   try {
     summary = reader->read(vis);
     pipe.finish();
   } catch (const std::exception& e) {
-    if (tty) std::fprintf(stderr, "\n");
+    progress.finish();
     std::cerr << "liuw run: error: " << e.what() << " (results up to the failure are in " << o.out << ")\n";
     rc = 1;
   }
-  if (tty) std::fprintf(stderr, "\n");
-  if (!o.no_map) {
-    try {
-      io::write_pcd((fs::path(o.out) / "map.pcd").string(), gmap.points());
-    } catch (const std::exception& e) {
-      std::cerr << "liuw run: error: " << e.what() << "\n";
-      rc = 1;
-    }
-  }
+  progress.finish();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const double data_span = reader->duration();
-  const double rtf = wall > 0 ? data_span / wall : 0.0;
-  const double med = percentile(ms, 0.5), p99 = percentile(ms, 0.99);
-  {
-    std::ofstream js(fs::path(o.out) / "run_info.json");
-    const std::string label = !o.label.empty() ? o.label
-                              : (o.no_uwb && o.no_wheel) ? "w/o both"
-                              : o.no_uwb                 ? "w/o UWB"
-                              : o.no_wheel               ? "w/o wheel"
-                                                         : "full";
-    using eval::json_string;
-    js << std::setprecision(10) << "{\n  \"label\": " << json_string(label)
-       << ",\n  \"bag\": " << json_string(fs::absolute(o.bag).string())
-       << ",\n  \"config\": " << json_string(fs::absolute(cfg_path).string())
-       << ",\n  \"groundtruth\": " << json_string(bag_sibling(o.bag, "groundtruth.tum"))
-       << ",\n  \"control_points\": " << json_string(bag_sibling(o.bag, "control_points.csv"))
-       << ",\n  \"threshold_p\": " << cfg.degeneracy.threshold_p
-       << ",\n  \"threshold_r\": " << cfg.degeneracy.threshold_r << ",\n  \"scans\": " << ms.size()
-       << ",\n  \"epochs\": " << epochs << ",\n  \"median_ms\": " << med << ",\n  \"p99_ms\": " << p99
-       << ",\n  \"realtime_factor\": " << rtf << ",\n  \"wall_s\": " << wall << ",\n  \"threads\": "
-       << cfg.pipeline.threads << ",\n  \"completed\": " << (rc == 0 ? "true" : "false") << "\n}\n";
+  try {
+    output->save(wall, data_span, rc == 0);
+  } catch (const std::exception& e) {
+    std::cerr << "liuw run: error: " << e.what() << "\n";
+    rc = 1;
   }
   const auto c = pipe.counters();
   if (!o.quiet) {
-    for (const auto& s : switches) std::cerr << "liuw run: mode " << s << "\n";
+    for (const ModeChange& m : output->mode_changes()) {
+      std::fprintf(stderr, "liuw run: mode %s from t = %s s at (%.2f, %.2f, %.2f)\n", to_string(m.mode),
+                   rel_time(m.t, t0).c_str(), m.p_G_I.x(), m.p_G_I.y(), m.p_G_I.z());
+    }
   }
+  const double rtf = wall > 0 ? data_span / wall : 0.0;
   std::fprintf(stderr,
                "liuw run: %zu scans (%zu epochs) in %.1f s: real-time factor %.1fx, %.2f ms median, %.2f ms p99 per "
                "scan; dropped imu %zu scans %zu wheel %zu uwb %zu; output in %s\n",
-               ms.size(), epochs, wall, rtf, med, p99, c.imu_dropped, c.scans_dropped, c.wheel_dropped, c.uwb_dropped,
-               o.out.c_str());
-  if (epochs == 0 && rc == 0) {
+               output->scans(), output->epochs(), wall, rtf, output->median_ms(), output->p99_ms(), c.imu_dropped,
+               c.scans_dropped, c.wheel_dropped, c.uwb_dropped, o.out.c_str());
+  if (output->epochs() == 0 && rc == 0) {
     std::cerr << "liuw run: error: no scan was processed (IMU never initialised or no LiDAR data)\n";
     rc = 1;
   }
@@ -231,6 +189,10 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-wheel", opt->no_wheel, "Ablation: do not use the wheel odometer");
   cmd->add_option("--label", opt->label, "Label of this run in reports (default from the ablation flags)");
   cmd->add_option("--threads,-j", opt->threads, "Worker threads for per-point loops (0 = all cores)");
+  cmd->add_option("--start,-s", opt->window.start,
+                  "Start S seconds after the bag's first message (the robot must be at rest there)");
+  cmd->add_option("--duration,-u", opt->window.duration, "Process only D seconds from the start (default: to the end)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--quiet,-q", opt->quiet, "No progress bar and no info messages");
   cmd->add_flag("--no-map", opt->no_map, "Do not write map.pcd");
   cmd->callback([opt, &exit_code]() { exit_code = run(*opt); });

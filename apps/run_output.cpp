@@ -1,0 +1,138 @@
+#include "run_output.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+#include <utility>
+
+#include "liuw/eval/json_text.hpp"
+#include "run_common.hpp"
+
+namespace liuw::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string& make_dir(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw io::FileError("cannot create the output folder '" + dir + "': " + ec.message());
+  return dir;
+}
+
+std::string fixed6(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.6f", v);
+  return buf;
+}
+
+std::vector<std::string> scan_row(const EpochResult& r, double t0) {
+  using C = io::CsvWriter;
+  return {fixed6(r.t), std::isnan(t0) ? std::string("nan") : fixed6(r.t - t0), to_string(r.mode),
+          C::cell(r.p_G_I.x()), C::cell(r.p_G_I.y()), C::cell(r.p_G_I.z()),
+          C::cell(r.q_G_I.x()), C::cell(r.q_G_I.y()), C::cell(r.q_G_I.z()), C::cell(r.q_G_I.w()),
+          C::cell(r.pose_cov_diag(0)), C::cell(r.pose_cov_diag(1)), C::cell(r.pose_cov_diag(2)),
+          C::cell(r.pose_cov_diag(3)), C::cell(r.pose_cov_diag(4)), C::cell(r.pose_cov_diag(5)),
+          C::cell(r.sigma_p_max), C::cell(r.sigma_r_max), C::cell(r.degenerate_dir_p.x()),
+          C::cell(r.degenerate_dir_p.y()), C::cell(r.degenerate_dir_p.z()), r.degenerate ? "1" : "0",
+          std::to_string(r.points_in), std::to_string(r.points_used), std::to_string(r.matched),
+          std::to_string(r.iterations), r.converged ? "1" : "0", std::to_string(r.uwb_ranges_used),
+          std::to_string(r.uwb_ranges_rejected), std::to_string(r.uwb_positions_used),
+          std::to_string(r.uwb_positions_rejected), std::to_string(r.wheel_used), C::cell(r.wheel_scale),
+          C::cell(r.ms_preprocess), C::cell(r.ms_update), C::cell(r.ms_map), C::cell(r.ms_total), r.event};
+}
+
+/// Writes `text` to `path` through `path`.tmp and a rename (atomic on POSIX file systems).
+void replace_file(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw io::FileError(tmp + ": cannot create the file");
+    out << text;
+    out.flush();
+    if (!out) throw io::FileError(tmp + ": write failed (disk full?)");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw io::FileError(path + ": cannot replace it with " + tmp + ": " + ec.message());
+}
+
+}  // namespace
+
+const std::vector<std::string>& scan_columns() {
+  static const std::vector<std::string> columns = {
+      "t", "t_rel", "mode", "x", "y", "z", "qx", "qy", "qz", "qw", "var_rx", "var_ry", "var_rz", "var_px",
+      "var_py", "var_pz", "sigma_p_max", "sigma_r_max", "degen_x", "degen_y", "degen_z", "degenerate",
+      "points_in", "points_used", "matched", "iterations", "converged", "uwb_ranges_used", "uwb_ranges_rejected",
+      "uwb_positions_used", "uwb_positions_rejected", "wheel_used", "wheel_scale", "ms_preprocess", "ms_update",
+      "ms_map", "ms_total", "event"};
+  return columns;
+}
+
+RunOutput::RunOutput(const std::string& dir, RunDescription description, double map_resolution, bool write_map)
+    : dir_(make_dir(dir)),
+      description_(std::move(description)),
+      write_map_(write_map),
+      tum_((fs::path(dir) / "trajectory.tum").string()),
+      csv_((fs::path(dir) / "scans.csv").string(), scan_columns()),
+      map_(map_resolution) {}
+
+bool RunOutput::add(const EpochResult& result, const std::vector<Eigen::Vector3f>& scan_G) {
+  tum_.write(result.t, result.p_G_I, result.q_G_I);
+  csv_.write_row(scan_row(result, description_.t0));
+  if (result.has_lidar) ms_.push_back(result.ms_total);
+  if (write_map_ && result.has_lidar) map_.add(scan_G);
+  if (epochs_ == 0) t_first_ = result.t;
+  t_last_ = result.t;
+  ++epochs_;
+  if (!changes_.empty() && changes_.back().mode == result.mode) return false;
+  changes_.push_back({result.t, result.mode, result.p_G_I});
+  return true;
+}
+
+double RunOutput::median_ms() const { return percentile(ms_, 0.5); }
+double RunOutput::p99_ms() const { return percentile(ms_, 0.99); }
+
+void RunOutput::save(double wall_s, double data_s, bool completed) {
+  if (write_map_) {
+    const std::string path = (fs::path(dir_) / "map.pcd").string();
+    io::write_pcd(path + ".tmp", map_.points());
+    std::error_code ec;
+    fs::rename(path + ".tmp", path, ec);
+    if (ec) throw io::FileError(path + ": cannot replace it with " + path + ".tmp: " + ec.message());
+  }
+  using eval::json_number;
+  using eval::json_string;
+  const RunDescription& d = description_;
+  std::ostringstream js;
+  js << "{\n  \"label\": " << json_string(d.label) << ",\n  \"source\": " << json_string(d.source)
+     << ",\n  \"bag\": " << json_string(d.bag) << ",\n  \"config\": " << json_string(d.config)
+     << ",\n  \"groundtruth\": " << json_string(d.groundtruth)
+     << ",\n  \"control_points\": " << json_string(d.control_points)
+     << ",\n  \"threshold_p\": " << json_number(d.threshold_p) << ",\n  \"threshold_r\": " << json_number(d.threshold_r)
+     << ",\n  \"t0\": " << json_number(d.t0) << ",\n  \"start\": " << json_number(d.start)
+     << ",\n  \"duration\": " << json_number(d.duration) << ",\n  \"frame\": " << json_string(d.frame)
+     << ",\n  \"t_first\": " << json_number(t_first_) << ",\n  \"t_last\": " << json_number(t_last_)
+     << ",\n  \"scans\": " << scans() << ",\n  \"epochs\": " << epochs_
+     << ",\n  \"map_points\": " << (write_map_ ? map_points() : 0) << ",\n  \"median_ms\": " << json_number(median_ms())
+     << ",\n  \"p99_ms\": " << json_number(p99_ms())
+     << ",\n  \"realtime_factor\": " << json_number(wall_s > 0.0 ? data_s / wall_s : 0.0)
+     << ",\n  \"wall_s\": " << json_number(wall_s) << ",\n  \"threads\": " << d.threads
+     << ",\n  \"completed\": " << (completed ? "true" : "false") << "\n}\n";
+  replace_file((fs::path(dir_) / "run_info.json").string(), js.str());
+}
+
+std::string rel_time(double t, double t0, int decimals) {
+  char buf[64];
+  if (std::isnan(t0)) {
+    std::snprintf(buf, sizeof buf, "%.6f", t);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, t - t0);
+  }
+  return buf;
+}
+
+}  // namespace liuw::apps
