@@ -2,6 +2,8 @@
 // every output file is written and valid, the trajectory follows the simulator's exact ground truth, the
 // ablations run, and bad invocations fail with a message.
 #include <gtest/gtest.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
 
 #include <algorithm>
 #include <array>
@@ -13,6 +15,9 @@
 #include <sstream>
 #include <string>
 
+#include <regex>
+
+#include "liuw/io/config_yaml.hpp"
 #include "liuw/io/writers.hpp"
 
 namespace fs = std::filesystem;
@@ -165,4 +170,142 @@ TEST_F(RunShort, BadInvocationsFailWithAMessage) {
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.output.find("lidar.no_such_key"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(":3"), std::string::npos) << r.output;  // the line
+}
+
+namespace {
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// The bag's first message time and a copy of the messages with bag time in [t0 + from, t0 + to], made here
+/// with rosbag directly (what `rosbag filter` does), independently of liuw's reader.
+double cut_bag(const fs::path& in, const fs::path& out, double from, double to) {
+  rosbag::Bag src(in.string(), rosbag::bagmode::Read);
+  rosbag::View all(src);
+  const double t0 = all.getBeginTime().toSec();
+  rosbag::Bag dst(out.string(), rosbag::bagmode::Write);
+  for (const rosbag::MessageInstance& m : all) {
+    const double t = m.getTime().toSec();
+    if (t >= t0 + from && t <= t0 + to) dst.write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+  }
+  return t0;
+}
+
+}  // namespace
+
+// `liuw run --start S --duration D` gives the same trajectory, bit for bit, as a run on a bag cut to that window
+// (the start pose not surveyed and the UWB off, as --start > 0 says); t_rel counts from the full bag's first
+// message. S and D are chosen between message stamps (IMU 200 Hz, wheel 50 Hz, LiDAR 10 Hz).
+TEST_F(RunShort, WindowEqualsARunOnACutOfTheBag) {
+  const fs::path bag = *dir_ / "sim/data.bag";
+  const double start = 1.0013, duration = 14.0017;
+  const double t0 = cut_bag(bag, *dir_ / "cut.bag", start, start + duration);
+  liuw::Config cfg = liuw::io::load_config((*dir_ / "sim/config.yaml").string());
+  ASSERT_TRUE(cfg.init.has_pose);  // the simulator surveys the start
+  cfg.init.has_pose = false;
+  cfg.init.yaw_deg = 0.0;
+  cfg.uwb.enabled = false;
+  liuw::io::save_config(cfg, (*dir_ / "cut.yaml").string());
+
+  const Result cut = sh(kLiuw + " run " + (*dir_ / "cut.bag").string() + " --config " + (*dir_ / "cut.yaml").string() +
+                        " --out " + (*dir_ / "cut").string() + " -q --no-map");
+  ASSERT_EQ(cut.code, 0) << cut.output;
+  const Result win = sh(kLiuw + " run " + bag.string() + " --out " + (*dir_ / "window").string() +
+                        " --no-map --start 1.0013 --duration 14.0017");
+  ASSERT_EQ(win.code, 0) << win.output;
+  EXPECT_NE(win.output.find("init.p_G_I and init.yaw_deg are the surveyed pose at the bag's start"), std::string::npos)
+      << win.output;
+  EXPECT_NE(win.output.find("UWB not used"), std::string::npos) << win.output;
+  EXPECT_NE(win.output.find("window 1.001 .. 15.003 s"), std::string::npos) << win.output;
+
+  const std::string tum_cut = read_file(*dir_ / "cut/trajectory.tum");
+  const std::string tum_win = read_file(*dir_ / "window/trajectory.tum");
+  EXPECT_GT(std::count(tum_win.begin(), tum_win.end(), '\n'), 100);  // ~13 s of scans after the 1 s initialisation
+  EXPECT_EQ(tum_win, tum_cut);
+  const auto est = liuw::io::read_tum((*dir_ / "window/trajectory.tum").string());
+  ASSERT_FALSE(est.empty());
+  EXPECT_GE(est.front().t, t0 + start);
+  EXPECT_LE(est.back().t, t0 + start + duration);
+
+  // scans.csv: t_rel = t - (the full bag's first message), for every row.
+  std::ifstream csv(*dir_ / "window/scans.csv");
+  std::string line;
+  std::getline(csv, line);
+  ASSERT_EQ(line.rfind("t,t_rel,mode,", 0), 0u) << line;
+  size_t rows = 0;
+  while (std::getline(csv, line)) {
+    const double t = std::stod(line.substr(0, line.find(',')));
+    const double t_rel = std::stod(line.substr(line.find(',') + 1));
+    EXPECT_NEAR(t_rel, t - t0, 2e-6) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, est.size());
+  const std::string info = read_file(*dir_ / "window/run_info.json");
+  EXPECT_NE(info.find("\"start\": 1.0013"), std::string::npos) << info;
+  EXPECT_NE(info.find("\"frame\": \"local\""), std::string::npos) << info;
+
+  // --duration alone keeps the surveyed start (S = 0) and the UWB: the same as the cut [t0, t0 + D].
+  cut_bag(bag, *dir_ / "head.bag", 0.0, 10.0031);
+  const Result head = sh(kLiuw + " run " + (*dir_ / "head.bag").string() + " --config " +
+                         (*dir_ / "sim/config.yaml").string() + " --out " + (*dir_ / "head").string() + " -q --no-map");
+  ASSERT_EQ(head.code, 0) << head.output;
+  const Result first = sh(kLiuw + " run " + bag.string() + " --out " + (*dir_ / "first").string() +
+                          " -q --no-map --duration 10.0031");
+  ASSERT_EQ(first.code, 0) << first.output;
+  EXPECT_EQ(read_file(*dir_ / "first/trajectory.tum"), read_file(*dir_ / "head/trajectory.tum"));
+  EXPECT_GT(liuw::io::read_tum((*dir_ / "first/trajectory.tum").string()).size(), 80u);
+}
+
+// A window that does not begin at rest stops with an error that says so and names the nearest rest; the start it
+// suggests works. test_short stands still for 3 s, then drives.
+TEST_F(RunShort, WindowNotBeginningAtRestFailsNamingTheNearestRest) {
+  const fs::path bag = *dir_ / "sim/data.bag";
+  const Result r = sh(kLiuw + " run " + bag.string() + " --out " + (*dir_ / "moving").string() + " --start 10");
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output.find("--start 10.00 s: the robot is not at rest there (wheel speed up to"), std::string::npos)
+      << r.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.output, m, std::regex("The nearest rest is 0\\.00 \\.\\. ([0-9.]+) s: use --start ([0-9.]+)")))
+      << r.output;
+  const double rest_end = std::stod(m[1]), suggested = std::stod(m[2]);
+  EXPECT_GE(rest_end, 3.0);  // still for the first 3 s (the start of the ramp is still slower than a rest)
+  EXPECT_LT(rest_end, 4.0);
+  EXPECT_NEAR(suggested, rest_end - 1.0, 0.011);  // init.stationary_time = 1 s before the rest ends
+  const Result ok = sh(kLiuw + " run " + bag.string() + " --out " + (*dir_ / "suggested").string() + " -q --no-map --start " +
+                       m[2].str());
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  const Result past = sh(kLiuw + " run " + bag.string() + " --out " + (*dir_ / "past").string() + " --start 60");
+  EXPECT_NE(past.code, 0);
+  EXPECT_NE(past.output.find("past the end"), std::string::npos) << past.output;
+}
+
+// Without a terminal (popen here, like CI or `| tee`) the progress is one line per 10 % with rate and ETA, no
+// carriage returns; times in the log are seconds after the first message, printed once in full.
+TEST_F(RunShort, ProgressWithoutATerminalIsOneLinePerTenPercent) {
+  const Result r = sh(kLiuw + " run " + (*dir_ / "sim/data.bag").string() + " --out " + (*dir_ / "log").string() +
+                      " --no-map");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_EQ(r.output.find('\r'), std::string::npos);
+  EXPECT_NE(r.output.find("t0 = 1700000000.000000000 (first message)"), std::string::npos) << r.output;
+  const std::regex progress("liuw run: +([0-9]+) % \\([0-9.]+ of 27\\.0 s of data\\) after [0-9.]+ s: [0-9.]+ scans/s, "
+                            "[0-9.]+x real time, ETA [0-9]+ s");
+  std::vector<int> percents;
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_match(line, m, progress)) percents.push_back(std::stoi(m[1]));
+  }
+  ASSERT_EQ(percents.size(), 10u) << r.output;
+  for (size_t i = 0; i < percents.size(); ++i) {
+    EXPECT_GE(percents[i], static_cast<int>(10 * (i + 1))) << r.output;
+    EXPECT_LT(percents[i], static_cast<int>(10 * (i + 2))) << r.output;
+  }
+  EXPECT_EQ(percents.back(), 100);
+  EXPECT_TRUE(std::regex_search(r.output, std::regex("liuw run: mode LIU from t = [0-9]+\\.[0-9]{2} s at \\(")))
+      << r.output;
+  EXPECT_EQ(r.output.find("t=17"), std::string::npos) << r.output;  // no absolute time in the log
 }
