@@ -1,5 +1,6 @@
 # ROS1 node (owner: node). Built when the top level found roscpp, tf2_ros and diagnostic_msgs (LiuwDeps.cmake).
 find_package(visualization_msgs REQUIRED)
+find_package(std_srvs REQUIRED)
 
 # ROS-free queue and the EpochResult -> message builders: shared by the node and tests/ros.
 add_library(liuw_node_support STATIC src/input_queue.cpp src/messages.cpp)
@@ -9,10 +10,11 @@ target_include_directories(liuw_node_support SYSTEM PUBLIC
 target_link_libraries(liuw_node_support PUBLIC liuw_core liuw_ros_msgs ${roscpp_LIBRARIES})
 liuw_set_warnings(liuw_node_support)
 
+# The node writes the same output folder as `liuw run` (apps/run_output.hpp, in liuw_app_support).
 add_executable(liuw_node src/main.cpp src/node.cpp)
-target_include_directories(liuw_node SYSTEM PRIVATE ${tf2_ros_INCLUDE_DIRS})
-target_link_libraries(liuw_node PRIVATE liuw_node_support liuw_io liuw_core ${tf2_ros_LIBRARIES} ${roscpp_LIBRARIES}
-                                        Threads::Threads)
+target_include_directories(liuw_node SYSTEM PRIVATE ${tf2_ros_INCLUDE_DIRS} ${std_srvs_INCLUDE_DIRS})
+target_link_libraries(liuw_node PRIVATE liuw_node_support liuw_app_support liuw_io liuw_core ${tf2_ros_LIBRARIES}
+                                        ${roscpp_LIBRARIES} Threads::Threads)
 liuw_set_warnings(liuw_node)
 
 # catkin-style layout: roslaunch finds lib/liuw/liuw_node; launch files, rviz config and package.xml in share/liuw.

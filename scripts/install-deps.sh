@@ -11,6 +11,7 @@ PKGS=(
   libstd-msgs-dev libdiagnostic-msgs-dev libtf2-ros-dev libtf2-msgs-dev libvisualization-msgs-dev
   ros-core-dev librosbag-dev python3-rosbag python3-roslaunch python3-rosmaster catkin
   python3-numpy python3-matplotlib python3-yaml
+  libstd-srvs-dev python3-std-srvs rviz xvfb imagemagick python3-pil
   clang libclang-rt-14-dev
 )
 

@@ -7,6 +7,9 @@
 #include <sensor_msgs/PointCloud2.h>
 #include <sensor_msgs/Range.h>
 
+#include <cmath>
+#include <cstdlib>
+#include <ctime>
 #include <exception>
 #include <stdexcept>
 #include <type_traits>
@@ -44,7 +47,37 @@ ros::Subscriber subscribe_converted(ros::NodeHandle& nh, const std::string& topi
 
 double now_s() { return ros::Time::now().toSec(); }
 
+/// The header stamp of a queued measurement.
+double stamp_of(const Measurement& m) {
+  return std::visit(
+      [](const auto& x) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(x)>, PendingScan>) {
+          return x.stamp;
+        } else {
+          return x.t;
+        }
+      },
+      m);
+}
+
 }  // namespace
+
+std::string default_output_dir() {
+  std::string home;
+  if (const char* ros_home = std::getenv("ROS_HOME"); ros_home != nullptr && *ros_home != '\0') {
+    home = ros_home;
+  } else if (const char* user_home = std::getenv("HOME"); user_home != nullptr && *user_home != '\0') {
+    home = std::string(user_home) + "/.ros";
+  } else {
+    home = ".ros";
+  }
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  char name[32];
+  std::strftime(name, sizeof name, "%Y-%m-%d-%H-%M-%S", &local);
+  return home + "/liuw/" + name;
+}
 
 NodeOptions read_options(const ros::NodeHandle& private_nh) {
   NodeOptions options;
@@ -61,6 +94,8 @@ NodeOptions read_options(const ros::NodeHandle& private_nh) {
   private_nh.param("path_max_poses", options.path_max_poses, options.path_max_poses);
   private_nh.param("publish_tf", options.publish_tf, options.publish_tf);
   private_nh.param("finish_on_shutdown", options.finish_on_shutdown, options.finish_on_shutdown);
+  private_nh.param("output_dir", options.output_dir, options.output_dir);
+  private_nh.param("checkpoint_period", options.checkpoint_period, options.checkpoint_period);
   if (options.wheel_msg_type != "nav_msgs/Odometry" && options.wheel_msg_type != "geometry_msgs/TwistStamped") {
     throw std::invalid_argument("~wheel_msg_type must be nav_msgs/Odometry or geometry_msgs/TwistStamped, not '" +
                                 options.wheel_msg_type + "'");
@@ -70,6 +105,7 @@ NodeOptions read_options(const ros::NodeHandle& private_nh) {
   if (options.map_period < 0.0) throw std::invalid_argument("~map_period must be >= 0");
   if (options.path_period < 0.0) throw std::invalid_argument("~path_period must be >= 0");
   if (options.path_max_poses < 0) throw std::invalid_argument("~path_max_poses must be >= 0");
+  if (!(options.checkpoint_period >= 0.0)) throw std::invalid_argument("~checkpoint_period must be >= 0");
   if (options.frames.map.empty() || options.frames.body.empty()) {
     throw std::invalid_argument("~map_frame and ~body_frame must not be empty");
   }
@@ -93,6 +129,26 @@ Node::Node(ros::NodeHandle& nh, const Config& config, const NodeOptions& options
   pub_mode_ = out.advertise<visualization_msgs::Marker>("mode_marker", 10);
   if (options_.publish_tf) tf_ = std::make_unique<tf2_ros::TransformBroadcaster>();
   path_.header.frame_id = options_.frames.map;
+
+  apps::RunDescription description;
+  description.label = "live";
+  description.source = "ros";
+  description.config = options_.config_path;
+  description.threshold_p = config_.degeneracy.threshold_p;
+  description.threshold_r = config_.degeneracy.threshold_r;
+  description.threads = config_.pipeline.threads;
+  description.frame = config_.init.has_pose || (config_.uwb.enabled && !config_.uwb.anchors.empty()) ? "G" : "local";
+  const std::string dir = options_.output_dir.empty() ? default_output_dir() : options_.output_dir;
+  output_ = std::make_unique<apps::RunOutput>(dir, description, config_.map.output_resolution, true);
+  if (options_.checkpoint_period > 0.0) {
+    ROS_INFO("liuw: output in %s (trajectory and scans as they come; map.pcd and run_info.json every %.1f s of "
+             "data, on the ~save service and at shutdown)", dir.c_str(), options_.checkpoint_period);
+  } else {
+    ROS_INFO("liuw: output in %s (trajectory and scans as they come; map.pcd and run_info.json on the ~save "
+             "service and at shutdown)", dir.c_str());
+  }
+  ros::NodeHandle private_nh("~");
+  save_service_ = private_nh.advertiseService("save", &Node::on_save, this);
 
   worker_ = std::thread([this] { run_worker(); });
   subscribe(nh);
@@ -152,7 +208,40 @@ void Node::stop() {
   for (ros::Subscriber& sub : subscribers_) sub.shutdown();
   queue_.close();
   if (worker_.joinable()) worker_.join();
+  save_service_.shutdown();
   ROS_INFO("liuw: stopped after %zu epochs (%zu clouds dropped by the node)", epochs_, queue_.clouds_dropped());
+  std::lock_guard<std::mutex> lock(output_mutex_);
+  std::string what;
+  if (save_locked(true, what)) ROS_INFO("liuw: %s", what.c_str());
+}
+
+bool Node::save_locked(bool completed, std::string& what) {
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+  const double data = output_->epochs() > 0 ? output_->t_last() - output_->t0() : 0.0;
+  try {
+    output_->save(wall, data, completed);
+  } catch (const std::exception& e) {
+    what = std::string("saving failed: ") + e.what();
+    ROS_ERROR("liuw: %s", what.c_str());
+    return false;
+  }
+  char buf[512];
+  if (output_->epochs() > 0) {
+    std::snprintf(buf, sizeof buf, "saved %zu epochs (to t = %s s) and %zu map points in %s", output_->epochs(),
+                  apps::rel_time(output_->t_last(), output_->t0()).c_str(), output_->map_points(),
+                  output_->dir().c_str());
+  } else {
+    std::snprintf(buf, sizeof buf, "saved in %s (no epoch yet)", output_->dir().c_str());
+  }
+  what = buf;
+  return true;
+}
+
+bool Node::on_save(std_srvs::Trigger::Request& /*request*/, std_srvs::Trigger::Response& response) {
+  std::lock_guard<std::mutex> lock(output_mutex_);
+  response.success = save_locked(false, response.message);
+  if (response.success) ROS_INFO("liuw: ~save: %s", response.message.c_str());
+  return true;
 }
 
 void Node::run_worker() {
@@ -174,6 +263,14 @@ void Node::run_worker() {
     if constexpr (std::is_same_v<T, UwbPosition>) pipeline_.feed_uwb_position(m);
   };
   while (std::optional<QueueItem> item = queue_.pop()) {
+    if (std::isnan(output_->t0())) {  // the first message: the origin of every relative time
+      const double t0 = stamp_of(item->measurement);
+      {
+        std::lock_guard<std::mutex> lock(output_mutex_);
+        output_->set_t0(t0);
+      }
+      ROS_INFO("liuw: first message at t0 = %.9f s; times in this log are seconds after t0", t0);
+    }
     // Lag = how long the input waited in the queue, in ROS time (sim time under use_sim_time). A zero
     // reception time means no /clock had arrived yet.
     if (item->t_received > 0.0) {
@@ -200,6 +297,25 @@ void Node::run_worker() {
 
 void Node::publish(const EpochResult& result) {
   ++epochs_;
+  {
+    std::lock_guard<std::mutex> lock(output_mutex_);
+    try {
+      if (output_->add(result, pipeline_.last_scan_G())) {
+        ROS_INFO("liuw: mode %s from t = %s s at (%.2f, %.2f, %.2f)", to_string(result.mode),
+                 apps::rel_time(result.t, output_->t0()).c_str(), result.p_G_I.x(), result.p_G_I.y(),
+                 result.p_G_I.z());
+      }
+    } catch (const std::exception& e) {
+      ROS_ERROR_THROTTLE(10.0, "liuw: cannot write the output: %s", e.what());
+    }
+    // A first checkpoint at the first epoch (the folder is complete from then on), then one per period.
+    const bool first = last_checkpoint_t_ < -1e299;
+    if (first || (options_.checkpoint_period > 0.0 && result.t - last_checkpoint_t_ >= options_.checkpoint_period)) {
+      std::string what;
+      if (save_locked(false, what)) ROS_DEBUG("liuw: checkpoint: %s", what.c_str());
+      last_checkpoint_t_ = result.t;
+    }
+  }
   pub_odometry_.publish(to_odometry(result, options_.frames));
   if (tf_) tf_->sendTransform(to_transform(result, options_.frames));
 
