@@ -6,12 +6,26 @@
 #include "commands.hpp"
 #include "liuw/eval/eval_error.hpp"
 #include "liuw/eval/report.hpp"
+#include "liuw/io/config_yaml.hpp"
 
 #ifndef LIUW_SOURCE_DIR
 #define LIUW_SOURCE_DIR ""
 #endif
 
 namespace liuw::apps {
+namespace {
+
+/// The anchors and the coverage zone of a run's config for its map figure (the anchors are drawn even when the
+/// run had UWB off: they are where they are). One zone today, the sphere of eq. (18).
+eval::UwbLayout uwb_layout(const std::string& config_path) {
+  const Config cfg = io::load_config(config_path);
+  eval::UwbLayout layout;
+  for (const Anchor& a : cfg.uwb.anchors) layout.anchors.push_back({a.id, a.p_G});
+  if (!cfg.uwb.anchors.empty()) layout.zones.push_back({cfg.uwb.sphere_center, cfg.uwb.sphere_radius});
+  return layout;
+}
+
+}  // namespace
 
 void add_report_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("report", "Table II-style Markdown and paper-like figures for `liuw run` folders");
@@ -22,6 +36,7 @@ void add_report_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--points", options->points_path, "control points CSV for every run (default: run_info.json's)");
   cmd->add_option("--python", options->python, "Python with matplotlib")->capture_default_str();
   cmd->add_flag("!--no-figures", options->figures, "write report.md and the plot data only");
+  options->uwb_layout = uwb_layout;
   cmd->callback([options, &exit_code]() {
     if (options->figures) {
       try {

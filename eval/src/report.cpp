@@ -24,11 +24,40 @@ namespace {
 
 /// The figures scripts/report.py writes, with their captions (paper figure in brackets).
 const std::array<std::pair<const char*, const char*>, 4> kFigures{{
-    {"fig_xz_time.png", "X and Z against time, every run and the ground truth (cf. Fig. 7)"},
+    {"fig_xz_time.png", "X and Z against time since the first message, every run and the ground truth (cf. Fig. 7)"},
     {"fig_covariance.png", "X and Z position covariance along the tunnel with the degeneracy threshold (cf. Fig. 9)"},
     {"fig_top_view.png", "Top view (x-y) of all trajectories and the ground truth"},
-    {"fig_modes.png", "Motion mode of every scan against time, one row per run"},
+    {"fig_modes.png", "Motion mode of every scan against time since the first message, one row per run"},
 }};
+
+/// The map figure of run k (scripts/report.py draws one per run with a map.pcd).
+std::string map_figure(std::size_t k) { return "fig_map_" + std::to_string(k) + ".png"; }
+
+/// The run's time origin: run_info.json's t0, or (folders of older versions) its first scan.
+double time_origin(const RunFolder& run) {
+  if (std::isfinite(run.info.t0)) return run.info.t0;
+  return run.scans.empty() ? 0.0 : run.scans.front().t;
+}
+
+std::string vec_json(const Eigen::Vector3d& v) {
+  return "[" + json_number(v.x()) + ", " + json_number(v.y()) + ", " + json_number(v.z()) + "]";
+}
+
+std::string layout_json(const UwbLayout& layout) {
+  std::ostringstream o;
+  o << "\"anchors\": [";
+  for (std::size_t i = 0; i < layout.anchors.size(); ++i) {
+    o << (i ? ", " : "") << "{\"id\": " << layout.anchors[i].id << ", \"p_G\": " << vec_json(layout.anchors[i].p_G)
+      << "}";
+  }
+  o << "], \"zones\": [";
+  for (std::size_t i = 0; i < layout.zones.size(); ++i) {
+    o << (i ? ", " : "") << "{\"center\": " << vec_json(layout.zones[i].center)
+      << ", \"radius\": " << json_number(layout.zones[i].radius) << "}";
+  }
+  o << "]";
+  return o.str();
+}
 
 std::ofstream open_output(const std::string& path) {
   std::ofstream out(path);
@@ -146,19 +175,36 @@ std::string exe_dir() {
   return ec ? std::string() : exe.parent_path().string();
 }
 
-std::string report_markdown(const std::vector<RunMetrics>& metrics, const std::string& out_dir) {
+std::string report_markdown(const std::vector<RunFolder>& runs, const std::vector<RunMetrics>& metrics,
+                            const std::string& out_dir) {
   std::ostringstream md;
   md << "# liuw report\n\n"
      << "Errors in metres at the control points (TotalErr = sum |p_gt - p_es|, AvgErr = TotalErr / N, the paper's "
         "Table II) and against the ground truth (ATE = translation RMSE after time association with max. 0.01 s, "
         "no alignment; final error = error of the last associated pose). Times per scan from run_info.json.\n\n"
      << format_metrics_table(metrics) << "\nRuns:\n";
-  for (const RunMetrics& m : metrics) {
+  for (std::size_t k = 0; k < metrics.size(); ++k) {
+    const RunMetrics& m = metrics[k];
+    char t0[64];
+    std::snprintf(t0, sizeof t0, "%.9f", time_origin(runs[k]));
     md << "- " << m.label << ": ground truth `" << (m.gt_path.empty() ? "none" : m.gt_path) << "`, control points `"
-       << (m.points_path.empty() ? "none" : m.points_path) << "`\n";
+       << (m.points_path.empty() ? "none" : m.points_path) << "`; times in seconds after t0 = " << t0
+       << (std::isfinite(runs[k].info.t0) ? " (its first message)" : " (its first scan)");
+    if (runs[k].info.start > 0.0 || runs[k].info.duration > 0.0) {
+      md << ", window from " << runs[k].info.start << " s"
+         << (runs[k].info.duration > 0.0 ? " for " + json_number(runs[k].info.duration) + " s" : std::string());
+    }
+    md << "\n";
+  }
+  std::vector<std::pair<std::string, std::string>> figures(kFigures.begin(), kFigures.end());
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    figures.emplace_back(map_figure(k), "Map of " + runs[k].info.label +
+                                            " (map.pcd): top view without the roof and side view along the "
+                                            "trajectory, coloured by height, with the trajectory, the UWB anchors "
+                                            "and zones and the control points");
   }
   bool header = false;
-  for (const auto& [file, caption] : kFigures) {
+  for (const auto& [file, caption] : figures) {
     if (!fs::exists(fs::path(out_dir) / file)) continue;
     if (!header) md << "\n## Figures\n";
     header = true;
@@ -191,7 +237,7 @@ std::string find_report_script(const std::string& source_dir) {
 }
 
 void write_plot_data(const std::vector<RunFolder>& runs, const std::vector<RunMetrics>& metrics,
-                     const std::string& data_dir) {
+                     const std::string& data_dir, const std::vector<UwbLayout>& layouts) {
   fs::create_directories(data_dir);
   DataFiles files(data_dir);
   std::ofstream index = open_output((fs::path(data_dir) / "index.json").string());
@@ -200,11 +246,18 @@ void write_plot_data(const std::vector<RunFolder>& runs, const std::vector<RunMe
     std::string gt_name;
     const Trajectory* gt = files.gt(metrics[k].gt_path, gt_name);
     const std::string series = "run_" + std::to_string(k) + ".csv";
+    const fs::path map = fs::path(runs[k].dir) / "map.pcd";
     write_series(runs[k], gt, (fs::path(data_dir) / series).string());
     index << (k ? ", " : "") << "{\"label\": " << json_string(runs[k].info.label)
           << ", \"series\": " << json_string(series) << ", \"gt\": " << json_string(gt_name)
           << ", \"points\": " << json_string(files.points(metrics[k].points_path))
-          << ", \"threshold_p\": " << json_number(runs[k].info.threshold_p) << "}";
+          << ", \"threshold_p\": " << json_number(runs[k].info.threshold_p)
+          << ", \"t0\": " << json_number(time_origin(runs[k]))
+          << ", \"t_first\": " << json_number(runs[k].scans.empty() ? 0.0 : runs[k].scans.front().t)
+          << ", \"t_last\": " << json_number(runs[k].scans.empty() ? 0.0 : runs[k].scans.back().t)
+          << ", \"map\": " << json_string(fs::exists(map) ? fs::absolute(map).string() : std::string())
+          << ", \"map_figure\": " << json_string(map_figure(k)) << ", "
+          << layout_json(k < layouts.size() ? layouts[k] : UwbLayout{}) << "}";
   }
   index << "]}\n";
 }
@@ -238,7 +291,20 @@ int run_report(const ReportOptions& options, std::ostream& out, std::ostream& er
     }
     fs::create_directories(out_dir);
     const std::string data_dir = (fs::path(out_dir) / "data").string();
-    write_plot_data(runs, metrics, data_dir);
+    std::vector<UwbLayout> layouts(runs.size());
+    if (options.uwb_layout) {
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        const std::string config = resolve_run_path(runs[k].info.config, runs[k].dir);
+        if (config.empty() || !fs::exists(config)) continue;
+        try {
+          layouts[k] = options.uwb_layout(config);
+        } catch (const std::exception& e) {
+          err << "liuw report: warning: no UWB anchors in the map of " << runs[k].info.label << ": " << e.what()
+              << "\n";
+        }
+      }
+    }
+    write_plot_data(runs, metrics, data_dir, layouts);
     std::string figure_error;
     if (options.figures) {
       try {
@@ -248,7 +314,7 @@ int run_report(const ReportOptions& options, std::ostream& out, std::ostream& er
       }
     }
     const std::string md_path = (fs::path(out_dir) / "report.md").string();
-    open_output(md_path) << report_markdown(metrics, out_dir);
+    open_output(md_path) << report_markdown(runs, metrics, out_dir);
     out << format_metrics_table(metrics) << "\nwrote " << md_path << "\n";
     if (!figure_error.empty()) {
       err << "liuw report: error: " << figure_error << "\n(report.md was written without figures)\n";

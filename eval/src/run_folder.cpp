@@ -59,6 +59,10 @@ RunInfo read_run_info(const std::string& path) {
   info.median_ms = get_number(obj, "median_ms", path);
   info.p99_ms = get_number(obj, "p99_ms", path);
   info.realtime_factor = get_number(obj, "realtime_factor", path);
+  info.t0 = get_number(obj, "t0", path);
+  info.start = get_number(obj, "start", path);
+  info.duration = get_number(obj, "duration", path);
+  info.frame = get_string(obj, "frame", path, false);
   return info;
 }
 

@@ -1,5 +1,6 @@
 #include "liuw/eval/run_metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -41,7 +42,16 @@ RunMetrics compute_run_metrics(const RunFolder& run, const std::string& gt_overr
   m.scans = run.scans.size();
   if (!m.points_path.empty()) {
     try {
-      m.points = control_point_errors(run.trajectory, read_control_points(m.points_path), m.points_path);
+      std::vector<ControlPoint> points = read_control_points(m.points_path);
+      m.points_read = points.size();
+      if (run.trajectory.has_stamps()) {
+        const double t_first = run.trajectory.stamps.front(), t_last = run.trajectory.stamps.back();
+        points.erase(std::remove_if(points.begin(), points.end(),
+                                    [&](const ControlPoint& c) { return c.t < t_first || c.t > t_last; }),
+                     points.end());
+      }
+      m.points_outside_span = m.points_read - points.size();
+      m.points = control_point_errors(run.trajectory, points, m.points_path);
     } catch (const std::exception& e) {
       m.problems.push_back(std::string("TotalErr/AvgErr: ") + e.what());
     }
@@ -70,6 +80,13 @@ std::string format_metrics_table(const std::vector<RunMetrics>& runs) {
       << cell(m.ate_rmse.value_or(kMissing)) << " | " << cell(m.final_err.value_or(kMissing)) << " | "
       << cell(m.median_ms, "%.2f") << " | " << cell(m.p99_ms, "%.2f")
       << " | " << m.scans << " |\n";
+  }
+  bool any_cut = false;
+  for (const RunMetrics& m : runs) {
+    if (m.points_outside_span == 0) continue;
+    if (!any_cut) o << "\nControl points outside a run's time span (cut, not in its TotalErr / AvgErr):\n";
+    any_cut = true;
+    o << "- " << m.label << ": " << m.points_outside_span << " of " << m.points_read << "\n";
   }
   bool any_problem = false;
   for (const RunMetrics& m : runs) {

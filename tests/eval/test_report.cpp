@@ -1,10 +1,12 @@
 // `liuw report` end-to-end on two hand-made run folders: report.md with the right numbers, plot data, PNGs.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "liuw/eval/report.hpp"
 #include "temp_dir.hpp"
@@ -107,12 +109,79 @@ TEST(Report, OverridesAndProblemsAreVisible) {
   TempDir dir;
   ReportOptions o = two_runs(dir);
   o.figures = false;
+  // The runs cover 0 .. 4 s: the point at 9 s is cut (and listed), the one at 1 s is 0.5 m off.
   o.points_path = dir.write("late.csv", "t,x,y,z\n1.0,1,0,0\n9.0,9,0,0\n");
   std::ostringstream out, err;
   ASSERT_EQ(run_report(o, out, err), 0) << err.str();
-  const std::string md = read_all(dir.path("out/report/report.md"));
+  std::string md = read_all(dir.path("out/report/report.md"));
+  EXPECT_NE(md.find("| full | 0.500 | 0.500 | 0.500 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Control points outside a run's time span (cut, not in its TotalErr / AvgErr):\n- full: 1 of 2\n"),
+            std::string::npos)
+      << md;
+  // No point within a run: the cells stay empty and the reason is listed.
+  o.points_path = dir.write("later.csv", "t,x,y,z\n8.0,1,0,0\n9.0,9,0,0\n");
+  ASSERT_EQ(run_report(o, out, err), 0) << err.str();
+  md = read_all(dir.path("out/report/report.md"));
   EXPECT_NE(md.find("| full | – | – | 0.500 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("late.csv:3: control point 2"), std::string::npos) << md;
+  EXPECT_NE(md.find("Not computed:\n- full: TotalErr/AvgErr: "), std::string::npos) << md;
+}
+
+/// A binary PCD of x y z float32 (the layout liuw writes), written here byte by byte.
+void write_pcd(const std::string& path, const std::vector<std::array<float, 3>>& points) {
+  std::ofstream out(path, std::ios::binary);
+  out << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH " << points.size()
+      << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << points.size() << "\nDATA binary\n";
+  for (const auto& p : points) out.write(reinterpret_cast<const char*>(p.data()), 12);
+}
+
+// Plot data for the map figure and relative times: index.json carries each run's t0 and span, its map.pcd, and
+// the UWB layout the caller read from its config; the map figure is drawn and listed in report.md.
+TEST(Report, MapFigureWithAnchorsZonesAndRelativeTimes) {
+  TempDir dir;
+  ReportOptions o = two_runs(dir);
+  // A tunnel of points around the runs' path (x 0 .. 4 m, walls at y = +-2, floor and roof).
+  std::vector<std::array<float, 3>> map;
+  for (int i = 0; i <= 40; ++i) {
+    const float x = 0.1f * static_cast<float>(i);
+    for (const float y : {-2.0f, 2.0f}) map.push_back({x, y, 0.5f});
+    for (const float z : {-1.0f, 2.5f}) map.push_back({x, 0.0f, z});
+  }
+  write_pcd(dir.path("out/full/map.pcd"), map);
+  std::string info = read_all(dir.path("out/full/run_info.json"));
+  info.insert(info.rfind('}'), ", \"t0\": -1.5, \"start\": 2, \"duration\": 3");
+  dir.write("out/full/run_info.json", info);
+  o.uwb_layout = [&](const std::string& config) {
+    EXPECT_TRUE(config == dir.path("out/full/c.yaml") || config == dir.path("out/wo_wheel/c.yaml"))
+        << config;  // resolved in the run folder
+    UwbLayout layout;
+    layout.anchors = {{7, Eigen::Vector3d(1.0, 1.5, 2.0)}, {8, Eigen::Vector3d(3.0, -1.5, 2.0)}};
+    layout.zones = {{Eigen::Vector3d(2.0, 0.0, 2.0), 3.0}};
+    return layout;
+  };
+  dir.write("out/full/c.yaml", "# the layout comes from the callback\n");
+  dir.write("out/wo_wheel/c.yaml", "# the layout comes from the callback\n");
+  o.figures = have_matplotlib();
+  std::ostringstream out, err;
+  ASSERT_EQ(run_report(o, out, err), 0) << err.str();
+  const std::string index = read_all(dir.path("out/report/data/index.json"));
+  EXPECT_NE(index.find("\"t0\": -1.5, \"t_first\": 0, \"t_last\": 4"), std::string::npos) << index;
+  EXPECT_NE(index.find("\"t0\": 0,"), std::string::npos) << index;  // no t0 in run_info.json: the first scan
+  EXPECT_NE(index.find("\"map\": \"" + fs::absolute(dir.path("out/full/map.pcd")).string() + "\""), std::string::npos)
+      << index;
+  EXPECT_NE(index.find("\"map\": \"\""), std::string::npos) << index;  // w/o wheel has no map.pcd
+  EXPECT_NE(index.find("\"anchors\": [{\"id\": 7, \"p_G\": [1, 1.5, 2]}, {\"id\": 8, \"p_G\": [3, -1.5, 2]}], "
+                       "\"zones\": [{\"center\": [2, 0, 2], \"radius\": 3}]"),
+            std::string::npos)
+      << index;
+  const std::string md = read_all(dir.path("out/report/report.md"));
+  EXPECT_NE(md.find("times in seconds after t0 = -1.500000000 (its first message), window from 2 s for 3 s"),
+            std::string::npos)
+      << md;
+  if (!o.figures) GTEST_SKIP() << "no matplotlib: figures not drawn";
+  EXPECT_EQ(read_all(dir.path("out/report/fig_map_0.png")).substr(1, 3), "PNG");
+  EXPECT_FALSE(fs::exists(dir.path("out/report/fig_map_1.png")));
+  EXPECT_NE(md.find("](fig_map_0.png)"), std::string::npos) << md;
+  EXPECT_NE(md.find("Map of full (map.pcd)"), std::string::npos) << md;
 }
 
 TEST(Report, ErrorsGiveExitCode1) {

@@ -93,16 +93,63 @@ TEST(RunEval, BadInputGivesAMessageAndExitCode1) {
   EXPECT_NE(err.str().find("no pose of the estimate associates"), std::string::npos) << err.str();
 
   o.t_max_diff = 0.01;
-  o.points_path = f.dir.write("late.csv", "t,x,y,z\n1.0,0,0,0\n9.0,0,0,0\n");
+  o.points_path = f.dir.write("late.csv", "t,x,y,z\n8.0,0,0,0\n9.0,0,0,0\n");  // after the run (0 .. 2 s)
   err.str("");
   EXPECT_EQ(run_eval(o, out, err), 1);
-  EXPECT_NE(err.str().find("late.csv:3: control point 2"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find("late.csv: none of its 2 control points lies within the estimate's span (t = 0.003 .. "
+                           "2.003 s after t0)"),
+            std::string::npos)
+      << err.str();
 
   o.points_path.clear();
   o.format = TrajectoryFormat::kKitti;
   err.str("");
   EXPECT_EQ(run_eval(o, out, err), 1);
   EXPECT_NE(err.str().find("expected 12"), std::string::npos) << err.str();
+}
+
+// A run over part of the data (`liuw run --start/--duration`): ground truth and control points are cut to the
+// estimate's span, the table says how many were left out, and times are relative to run_info.json's t0.
+TEST(RunEval, GroundTruthAndControlPointsAreCutToTheRunsSpan) {
+  TempDir dir;
+  std::ostringstream g, e;
+  for (int i = 0; i <= 1000; ++i) g << 100.0 + i * 0.01 << ' ' << i * 0.01 << " 0 0 0 0 0 1\n";  // 100 .. 110 s
+  for (int i = 0; i <= 30; ++i) e << 103.0 + i * 0.1 << ' ' << 3.0 + i * 0.1 << " 0.5 0 0 0 0 1\n";  // 103 .. 106 s
+  EvalOptions o;
+  o.gt_path = dir.write("gt.tum", g.str());
+  o.est_path = dir.write("run/trajectory.tum", e.str());
+  o.points_path = dir.write("cp.csv", "t,x,y,z\n101,1,0,0\n104,4,0,0\n105.5,5.5,0,0\n109,9,0,0\n");
+  EvalResult r = evaluate(o);
+  EXPECT_EQ(r.n_gt, 1001u);
+  EXPECT_EQ(r.n_gt_in_span, 303u);  // 102.99 .. 106.01 with t_max_diff 0.01 (rounding may add a stamp)
+  EXPECT_EQ(r.n_associated, 31u);
+  ASSERT_TRUE(r.points.has_value());
+  EXPECT_EQ(r.points->errors.size(), 2u);
+  EXPECT_EQ(r.points_outside_span, 2u);
+  EXPECT_NEAR(r.points->avg_err, 0.5, 1e-9);
+  EXPECT_DOUBLE_EQ(r.t0, 100.0);  // no run_info.json: the ground truth's first pose
+  std::ostringstream out, err;
+  ASSERT_EQ(run_eval(o, out, err), 0) << err.str();
+  EXPECT_NE(out.str().find("(31 poses, t = 3.000 .. 6.000 s)"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("seconds after t0 = 100.000000000 (the ground truth's first pose)"), std::string::npos)
+      << out.str();
+  EXPECT_NE(out.str().find("2 more outside the estimate's span, not used"), std::string::npos) << out.str();
+
+  // A liuw run folder: t0 and the frame from its run_info.json.
+  dir.write("run/run_info.json", "{\"label\": \"w\", \"t0\": 99.5, \"frame\": \"local\"}\n");
+  r = evaluate(o);
+  EXPECT_DOUBLE_EQ(r.t0, 99.5);
+  EXPECT_EQ(r.frame, "local");
+  out.str("");
+  ASSERT_EQ(run_eval(o, out, err), 0) << err.str();
+  EXPECT_NE(out.str().find("t = 3.500 .. 6.500 s"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("the run's first message"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("need --align se3"), std::string::npos) << out.str();
+  o.json = true;
+  out.str("");
+  ASSERT_EQ(run_eval(o, out, err), 0) << err.str();
+  EXPECT_NE(out.str().find("\"t0\": 99.5, \"t_first\": 3.5, \"t_last\": 6.5"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("\"points_outside_span\": 2,"), std::string::npos) << out.str();
 }
 
 // --max-distance keeps the first D metres of ground-truth path: an error that grows with distance (y = 0.1 x)

@@ -39,9 +39,20 @@ struct EvalResult {
   std::size_t n_associated = 0;              ///< pairs used by APE (after --max-distance)
   double t_end = 0.0;                        ///< stamp of the last pair used (TUM)
   double max_distance = 0.0;                 ///< the segment evaluated (EvalOptions::max_distance; 0: all)
+  /// The run's span (TUM): the estimate's first and last stamps. Ground truth and control points outside it are
+  /// not part of the run (`liuw run --start/--duration`, or a run that ended early) and are cut.
+  double t_first = 0.0, t_last = 0.0;
+  std::size_t n_gt_in_span = 0;              ///< ground-truth poses within the span (+- t_max_diff)
+  std::size_t points_outside_span = 0;       ///< control points cut (not used)
+  /// Origin of the relative times printed: run_info.json's t0 next to the estimate (the run's first message),
+  /// else the ground truth's first stamp. NaN for KITTI.
+  double t0 = 0.0;
+  std::string t0_source;
+  std::string frame;                         ///< run_info.json's frame ("" when unknown)
 };
 
-/// Reads, associates, aligns and computes everything. Throws EvalError on bad input.
+/// Reads, cuts the ground truth and the control points to the estimate's span, associates, aligns and computes
+/// everything. Throws EvalError on bad input.
 EvalResult evaluate(const EvalOptions& options);
 
 /// `{"ape": {...}, "rpe": {...}, "n_associated"[, "max_distance"][, "total_err", "avg_err", "n_points"]}`.

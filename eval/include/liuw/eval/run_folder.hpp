@@ -21,6 +21,10 @@ struct RunInfo {
   double median_ms = 0.0;
   double p99_ms = 0.0;
   double realtime_factor = 0.0;
+  double t0 = 0.0;             ///< absolute time of the first message [s] (NaN in folders of older versions)
+  double start = 0.0;          ///< window start [s after t0] (`liuw run --start`)
+  double duration = 0.0;       ///< window length [s]; 0: to the end
+  std::string frame;           ///< "G", "local" (started without a surveyed pose), "" when not recorded
 };
 
 /// The columns of DIR/scans.csv the report uses (one row per scan).

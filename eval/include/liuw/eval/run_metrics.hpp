@@ -21,12 +21,15 @@ struct RunMetrics {
   double median_ms = 0.0;
   double p99_ms = 0.0;
   std::size_t scans = 0;
+  std::size_t points_outside_span = 0;  ///< control points outside the run's time span: cut, not used
+  std::size_t points_read = 0;          ///< control points in the file
   std::vector<std::string> problems;  ///< metrics that could not be computed, with the reason
 };
 
 /// Computes the metrics of `run`; gt_override / points_override (non-empty) replace run_info's paths.
-/// A metric that fails (e.g. a control point outside the estimate's span) is reported in `problems`
-/// and its cell stays empty, never silently skipped.
+/// Control points outside the run's time span (its first to last pose: `liuw run --start/--duration`) are cut
+/// and counted (the table lists them). A metric that fails is reported in `problems` and its cell stays empty,
+/// never silently skipped.
 RunMetrics compute_run_metrics(const RunFolder& run, const std::string& gt_override,
                                const std::string& points_override);
 
