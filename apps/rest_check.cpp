@@ -4,17 +4,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "liuw/core/static_initializer.hpp"
+
 namespace liuw::apps {
 namespace {
-
-/// Index of the last sample of the interval that starts at sample `s`: the first k with t_k - t_s >=
-/// stationary_time (the moment try_init tests its buffer), or imu.size() when the data ends before.
-std::size_t interval_end(const std::vector<ImuSample>& imu, std::size_t s, double stationary_time) {
-  const double t_end = imu[s].t + stationary_time;
-  const auto it = std::lower_bound(imu.begin() + static_cast<long>(s), imu.end(), t_end,
-                                   [](const ImuSample& a, double t) { return a.t < t; });
-  return static_cast<std::size_t>(it - imu.begin());
-}
 
 /// The initialiser's statistic over samples [s, k]: sqrt(mean((|a_i| - |mean a|)^2)).
 double accel_std(const std::vector<ImuSample>& imu, std::size_t s, std::size_t k) {
@@ -38,27 +31,36 @@ std::pair<double, std::size_t> wheel_speed_max(const std::vector<WheelSample>& w
 
 RestVerdict test_at(const std::vector<ImuSample>& imu, const std::vector<WheelSample>& wheel, std::size_t s,
                     const RestTest& test) {
+  // The decision on the IMU is the core's own initialiser's, fed from sample s until it decides.
+  Config cfg;
+  cfg.init.stationary_time = test.stationary_time;
+  cfg.init.max_accel_std = test.max_accel_std;
+  StaticInitializer initializer(cfg);
+  StaticInitializer::Status status = StaticInitializer::Status::kWaiting;
+  std::size_t k = s;
+  for (; k < imu.size(); ++k) {
+    status = initializer.add(imu[k]);
+    if (status != StaticInitializer::Status::kWaiting) break;
+  }
   RestVerdict v;
-  const std::size_t k = interval_end(imu, s, test.stationary_time);
   char buf[200];
-  if (k >= imu.size()) {
+  if (status == StaticInitializer::Status::kWaiting) {
     v.imu_samples = imu.size() - s;
     std::snprintf(buf, sizeof buf, "the IMU data ends less than init.stationary_time = %g s after it", test.stationary_time);
     v.reason = buf;
     return v;
   }
   v.imu_samples = k - s + 1;
-  v.accel_std = accel_std(imu, s, k);
+  v.accel_std = accel_std(imu, s, k);  // the initialiser's statistic, for the message
   const auto [vmax, n] = wheel_speed_max(wheel, imu[s].t, imu[k].t);
   v.wheel_speed_max = vmax;
   v.wheel_samples = n;
-  if (!(v.accel_std <= test.max_accel_std)) {
-    std::snprintf(buf, sizeof buf, "accel norm std %.3f m/s^2 over %g s > init.max_accel_std = %g",
-                  v.accel_std, test.stationary_time, test.max_accel_std);
+  if (status == StaticInitializer::Status::kMoving) {
+    std::snprintf(buf, sizeof buf, "accel norm std %.3f m/s^2 over %g s > init.max_accel_std = %g", v.accel_std,
+                  test.stationary_time, test.max_accel_std);
     v.reason = buf;
   } else if (n > 0 && !(vmax <= test.max_wheel_speed)) {
-    std::snprintf(buf, sizeof buf, "wheel speed up to %.3f m/s; at rest below %g m/s", vmax,
-                  test.max_wheel_speed);
+    std::snprintf(buf, sizeof buf, "wheel speed up to %.3f m/s; at rest below %g m/s", vmax, test.max_wheel_speed);
     v.reason = buf;
   } else {
     v.at_rest = true;

@@ -2,9 +2,9 @@
 // filter at S, because the filter starts from rest (gravity and gyro bias from init.stationary_time seconds of
 // IMU, zero velocity).
 //
-// The test is the static initialiser's (Pipeline's try_init): over the IMU samples from the start time until
-// they span init.stationary_time, the standard deviation of |accel| about the norm of the mean accel must be at
-// most init.max_accel_std. That alone passes a robot cruising at constant speed on a smooth floor, so when wheel
+// The test is the static initialiser's (core/static_initializer.hpp, run here on the recorded samples): over the
+// IMU samples from the start time until they span init.stationary_time, the standard deviation of |accel| about
+// the norm of the mean accel must be at most init.max_accel_std. That alone passes a robot cruising at constant speed on a smooth floor, so when wheel
 // samples cover the interval their speed must also stay below max_wheel_speed.
 #pragma once
 
