@@ -34,9 +34,12 @@ def main():
         check(mapping.params.get("/liuw_node/config") is not None
               and mapping.params["/liuw_node/config"].value == "/data/cfg.yaml", "mapping.launch: ~config not set")
         check(mapping.params["/use_sim_time"].value is False, "mapping.launch: use_sim_time should default false")
+        check(mapping.params["/liuw_node/output_dir"].value == "", "mapping.launch: ~output_dir should default empty")
+        check(float(mapping.params["/liuw_node/checkpoint_period"].value) == 10.0,
+              "mapping.launch: ~checkpoint_period should default to 10 s")
 
         play = load(os.path.join(source_dir, "launch", "play_bag.launch"),
-                    ["config:=/data/cfg.yaml", "bag:=/data/x.bag", "rviz:=false"])
+                    ["config:=/data/cfg.yaml", "bag:=/data/x.bag", "rviz:=false", "output_dir:=/data/run1"])
         nodes = {(n.package, n.type): n for n in play.nodes}
         check(("liuw", "liuw_node") in nodes, "play_bag.launch: no liuw/liuw_node")
         check(("rviz", "rviz") not in nodes, "play_bag.launch rviz:=false still starts rviz")
@@ -44,6 +47,7 @@ def main():
         check(player is not None and "--clock" in player.args and "/data/x.bag" in player.args,
               "play_bag.launch: rosbag play --clock BAG missing (%s)" % (player.args if player else None))
         check(play.params["/use_sim_time"].value is True, "play_bag.launch: use_sim_time must be true")
+        check(play.params["/liuw_node/output_dir"].value == "/data/run1", "play_bag.launch: output_dir not passed on")
     finally:
         import shutil
         shutil.rmtree(home, ignore_errors=True)
