@@ -31,7 +31,11 @@ Motion read_motion(const std::string& bag, const Config& cfg, const TopicsConfig
   v.on_wheel = [&m](const WheelSample& s) { m.wheel.push_back(s); };
   v.t_from = from;
   v.t_to = to;
-  reader.read(v);
+  try {
+    reader.read(v);
+  } catch (const io::BagError&) {
+    // A truncated bag: what was read up to the cut is delivered; the run itself reports the truncation.
+  }
   const auto by_time = [](const auto& a, const auto& b) { return a.t < b.t; };
   std::stable_sort(m.imu.begin(), m.imu.end(), by_time);
   std::stable_sort(m.wheel.begin(), m.wheel.end(), by_time);
