@@ -15,8 +15,6 @@
 #include <sstream>
 #include <string>
 
-#include <regex>
-
 #include "liuw/io/config_yaml.hpp"
 #include "liuw/io/writers.hpp"
 
@@ -268,15 +266,21 @@ TEST_F(RunShort, WindowNotBeginningAtRestFailsNamingTheNearestRest) {
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.output.find("--start 10.00 s: the robot is not at rest there (wheel speed up to"), std::string::npos)
       << r.output;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.output, m, std::regex("The nearest rest is 0\\.00 \\.\\. ([0-9.]+) s: use --start ([0-9.]+)")))
+  // (sscanf, not std::regex: in the ASan+UBSan build GCC 12 warns inside <regex>, and -Werror stops the build)
+  const size_t at = r.output.find("The nearest rest is 0.00 .. ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  double rest_end = 0.0, suggested = 0.0;
+  char start_text[32] = {0};
+  ASSERT_EQ(std::sscanf(r.output.c_str() + at, "The nearest rest is 0.00 .. %lf s: use --start %31[0-9.]", &rest_end,
+                        start_text),
+            2)
       << r.output;
-  const double rest_end = std::stod(m[1]), suggested = std::stod(m[2]);
+  suggested = std::stod(start_text);
   EXPECT_GE(rest_end, 3.0);  // still for the first 3 s (the start of the ramp is still slower than a rest)
   EXPECT_LT(rest_end, 4.0);
   EXPECT_NEAR(suggested, rest_end - 1.0, 0.011);  // init.stationary_time = 1 s before the rest ends
   const Result ok = sh(kLiuw + " run " + bag.string() + " --out " + (*dir_ / "suggested").string() + " -q --no-map --start " +
-                       m[2].str());
+                       start_text);
   EXPECT_EQ(ok.code, 0) << ok.output;
   const Result past = sh(kLiuw + " run " + bag.string() + " --out " + (*dir_ / "past").string() + " --start 60");
   EXPECT_NE(past.code, 0);
@@ -291,13 +295,18 @@ TEST_F(RunShort, ProgressWithoutATerminalIsOneLinePerTenPercent) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(r.output.find('\r'), std::string::npos);
   EXPECT_NE(r.output.find("t0 = 1700000000.000000000 (first message)"), std::string::npos) << r.output;
-  const std::regex progress("liuw run: +([0-9]+) % \\([0-9.]+ of 27\\.0 s of data\\) after [0-9.]+ s: [0-9.]+ scans/s, "
-                            "[0-9.]+x real time, ETA [0-9]+ s");
+  // "liuw run:  40 % (10.8 of 27.0 s of data) after 4.1 s: 25.4 scans/s, 2.6x real time, ETA 6 s"
   std::vector<int> percents;
   std::istringstream lines(r.output);
   for (std::string line; std::getline(lines, line);) {
-    std::smatch m;
-    if (std::regex_match(line, m, progress)) percents.push_back(std::stoi(m[1]));
+    int percent = 0, eta = 0, end = 0;
+    double data = 0, after = 0, rate = 0, rtf = 0;
+    if (std::sscanf(line.c_str(), "liuw run: %d %% (%lf of 27.0 s of data) after %lf s: %lf scans/s, %lfx real time, "
+                    "ETA %d s%n", &percent, &data, &after, &rate, &rtf, &eta, &end) == 6 &&
+        static_cast<size_t>(end) == line.size()) {
+      percents.push_back(percent);
+      EXPECT_NEAR(data, 0.27 * percent, 0.3) << line;
+    }
   }
   ASSERT_EQ(percents.size(), 10u) << r.output;
   for (size_t i = 0; i < percents.size(); ++i) {
@@ -305,7 +314,12 @@ TEST_F(RunShort, ProgressWithoutATerminalIsOneLinePerTenPercent) {
     EXPECT_LT(percents[i], static_cast<int>(10 * (i + 2))) << r.output;
   }
   EXPECT_EQ(percents.back(), 100);
-  EXPECT_TRUE(std::regex_search(r.output, std::regex("liuw run: mode LIU from t = [0-9]+\\.[0-9]{2} s at \\(")))
-      << r.output;
+  const size_t mode = r.output.find("liuw run: mode LIU from t = ");
+  ASSERT_NE(mode, std::string::npos) << r.output;
+  double t_mode = -1.0;
+  char tail[8] = {0};
+  EXPECT_EQ(std::sscanf(r.output.c_str() + mode, "liuw run: mode LIU from t = %lf s a%1s", &t_mode, tail), 2) << r.output;
+  EXPECT_GT(t_mode, 0.0);
+  EXPECT_LT(t_mode, 27.0);
   EXPECT_EQ(r.output.find("t=17"), std::string::npos) << r.output;  // no absolute time in the log
 }
