@@ -100,7 +100,7 @@ int run(const RunOptions& o) {
   description.t0 = t0;
   description.start = o.window.start;
   description.duration = o.window.duration;
-  description.frame = cfg.init.has_pose || (cfg.uwb.enabled && !cfg.uwb.anchors.empty()) ? "G" : "local";
+  description.frame = frame_of(cfg);
   std::unique_ptr<RunOutput> output;
   try {
     output = std::make_unique<RunOutput>(o.out, description, cfg.map.output_resolution, !o.no_map);

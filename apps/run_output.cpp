@@ -125,6 +125,10 @@ void RunOutput::save(double wall_s, double data_s, bool completed) {
   replace_file((fs::path(dir_) / "run_info.json").string(), js.str());
 }
 
+std::string frame_of(const Config& config) {
+  return config.init.p_G_I.has_value() || (config.uwb.enabled && !config.uwb.anchors.empty()) ? "G" : "local";
+}
+
 std::string rel_time(double t, double t0, int decimals) {
   char buf[64];
   if (std::isnan(t0)) {

@@ -46,6 +46,10 @@ struct ModeChange {
   Eigen::Vector3d p_G_I = Eigen::Vector3d::Zero();
 };
 
+/// run_info.json's frame for a run with this config: "G" when the start pose is surveyed (init.p_G_I) or UWB
+/// anchors tie the run to G, else "local" (the origin and heading at the start).
+std::string frame_of(const Config& config);
+
 /// The header of scans.csv.
 const std::vector<std::string>& scan_columns();
 

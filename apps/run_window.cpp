@@ -100,12 +100,12 @@ std::vector<std::string> adapt_config_to_window(Config& cfg, const RunWindow& wi
   std::vector<std::string> notes;
   if (window.start == 0.0) return notes;
   const std::string at = "--start " + seconds(window.start) + " s";
-  if (cfg.init.has_pose || cfg.init.yaw_deg != 0.0) {
+  if (cfg.init.p_G_I || cfg.init.yaw_deg) {
     notes.push_back("init.p_G_I and init.yaw_deg are the surveyed pose at the bag's start, not at " + at +
                     ": not used; the trajectory is in a local frame (origin and heading of the IMU at the window "
                     "start, z up)");
-    cfg.init.has_pose = false;
-    cfg.init.yaw_deg = 0.0;
+    cfg.init.p_G_I.reset();
+    cfg.init.yaw_deg.reset();
   }
   if (cfg.uwb.enabled && !cfg.uwb.anchors.empty()) {
     notes.push_back("the UWB anchors are surveyed in G, and the pose in G at " + at +

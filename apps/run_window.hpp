@@ -23,8 +23,8 @@ struct RunWindow {
 std::string check_window(const std::string& bag, const Config& cfg, const TopicsConfig& topics, double t_begin,
                          double t_end, const RunWindow& window);
 
-/// For start > 0: the start pose is unknown in G, so the surveyed pose is not used (init.has_pose false,
-/// init.yaw_deg 0: a local frame at the window start), and neither is the UWB, whose anchors are surveyed in G.
+/// For start > 0: the start pose is unknown in G, so the surveyed pose is not used (init.p_G_I and init.yaw_deg
+/// cleared: a local frame at the window start), and neither is the UWB, whose anchors are surveyed in G.
 /// Returns the notes to print (empty for start 0).
 std::vector<std::string> adapt_config_to_window(Config& cfg, const RunWindow& window);
 

@@ -1,9 +1,19 @@
 #include "liuw/core/uwb_updater.hpp"
 
+#include <cmath>
+
 namespace liuw {
 UwbUpdater::UwbUpdater(const UwbConfig& config, bool estimate_lever_arm)
     : cfg_(config), estimate_lever_arm_(estimate_lever_arm) {
   for (const auto& a : config.anchors) anchors_[a.id] = a.p_G;
+}
+
+bool UwbUpdater::add(const UwbRange& r, double not_before) {
+  return std::isfinite(r.range) && r.range > 0.0 && std::isfinite(r.t) && r.t > not_before && ranges_.insert(r);
+}
+
+bool UwbUpdater::add(const UwbPosition& p, double not_before) {
+  return p.p_G_U.allFinite() && std::isfinite(p.t) && p.t > not_before && positions_.insert(p);
 }
 
 size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, Mode mode,
@@ -11,7 +21,8 @@ size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj,
   range_model_.reset();
   position_model_.reset();
   if (!cfg_.enabled || mode != Mode::kLIU) return 0;
-  const bool want_ranges = cfg_.measurement != "position", want_positions = cfg_.measurement != "ranges";
+  const bool want_ranges = cfg_.measurement != UwbMeasurement::kPosition;
+  const bool want_positions = cfg_.measurement != UwbMeasurement::kRanges;
   auto rel_of = [&](double t) {  // T_G_I(t) = T_G_I(t_k) (dR, dp)
     RelativePose rp;
     Eigen::Vector3d dv;

@@ -1,6 +1,7 @@
 #include "liuw/core/wheel_updater.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace liuw {
 namespace {
@@ -19,8 +20,12 @@ Eigen::Vector3d gyro_at(const ImuTrajectory& traj, double t, const Eigen::Vector
 WheelUpdater::WheelUpdater(const WheelConfig& config, bool estimate_extrinsic)
     : cfg_(config), estimate_extrinsic_(estimate_extrinsic), scale_(config) {}
 
+bool WheelUpdater::add(const WheelSample& s, double not_before) {
+  return s.v_W.allFinite() && std::isfinite(s.t) && s.t > not_before && buffer_.insert(s);
+}
+
 bool WheelUpdater::fuses(Mode mode) const {
-  return cfg_.enabled && (mode == Mode::kLIW || cfg_.fuse_in == "always");
+  return cfg_.enabled && (mode == Mode::kLIW || cfg_.fuse_in == WheelFusion::kAlways);
 }
 
 int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, Mode mode,

@@ -137,7 +137,7 @@ Node::Node(ros::NodeHandle& nh, const Config& config, const NodeOptions& options
   description.threshold_p = config_.degeneracy.threshold_p;
   description.threshold_r = config_.degeneracy.threshold_r;
   description.threads = config_.pipeline.threads;
-  description.frame = config_.init.has_pose || (config_.uwb.enabled && !config_.uwb.anchors.empty()) ? "G" : "local";
+  description.frame = apps::frame_of(config_);
   const std::string dir = options_.output_dir.empty() ? default_output_dir() : options_.output_dir;
   output_ = std::make_unique<apps::RunOutput>(dir, description, config_.map.output_resolution, true);
   if (options_.checkpoint_period > 0.0) {

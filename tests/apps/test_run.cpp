@@ -203,9 +203,9 @@ TEST_F(RunShort, WindowEqualsARunOnACutOfTheBag) {
   const double start = 1.0013, duration = 14.0017;
   const double t0 = cut_bag(bag, *dir_ / "cut.bag", start, start + duration);
   liuw::Config cfg = liuw::io::load_config((*dir_ / "sim/config.yaml").string());
-  ASSERT_TRUE(cfg.init.has_pose);  // the simulator surveys the start
-  cfg.init.has_pose = false;
-  cfg.init.yaw_deg = 0.0;
+  ASSERT_TRUE(cfg.init.p_G_I.has_value());  // the simulator surveys the start
+  cfg.init.p_G_I.reset();
+  cfg.init.yaw_deg.reset();
   cfg.uwb.enabled = false;
   liuw::io::save_config(cfg, (*dir_ / "cut.yaml").string());
 
