@@ -21,6 +21,7 @@
   <depend>std_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>visualization_msgs</depend>
+  <depend>std_srvs</depend>
   <depend>rosbag_storage</depend>
   <depend>roscpp_serialization</depend>
   <depend>yaml-cpp</depend>
@@ -35,6 +36,10 @@
   <test_depend>rosmaster</test_depend>
   <test_depend>rosbag</test_depend>
   <test_depend>python3-rosbag</test_depend>
+  <test_depend>rviz</test_depend>
+  <test_depend>xvfb</test_depend>
+  <test_depend>imagemagick</test_depend>
+  <test_depend>python3-pil</test_depend>
 
   <export>
     <build_type>cmake</build_type>
