@@ -84,6 +84,21 @@ Eigen::Matrix<double, 6, 6> LidarUpdater::scan_covariance(const FilterState& b) 
   return 0.5 * (M + M.transpose());
 }
 
+Eigen::Matrix3d LidarUpdater::position_information_G(const State& x) const {
+  if (!registering_) return Eigen::Matrix3d::Zero();
+  const Eigen::Matrix3d I = x.R_G_M * model_.information().bottomRightCorner<3, 3>() * x.R_G_M.transpose();
+  return 0.5 * (I + I.transpose());
+}
+
+Eigen::Matrix<double, 6, 6> LidarUpdater::information_covariance(const State& x) const {
+  Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Identity();  // [dtheta, dp_M] = R [dtheta, dp_G]
+  R.block<3, 3>(3, 3) = x.R_G_M.transpose();
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Identity() * 1e-6;
+  if (registering_) A += R.transpose() * model_.information() * R;
+  const Eigen::Matrix<double, 6, 6> C = A.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
+  return 0.5 * (C + C.transpose());
+}
+
 std::vector<Eigen::Vector3f> LidarUpdater::map_points_G(const State& x) const {
   std::vector<Eigen::Vector3f> pts = map_.points();
   for (auto& p : pts) p = x.map_to_G(p.cast<double>()).cast<float>();

@@ -130,13 +130,17 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   res.wheel_used = wheel.collect(t_prev, t_k, traj, x_prior, mode_now, models);
   const UpdateResult up = models.empty() ? UpdateResult{} : iterated_update(belief.x, belief.P, models, iekf);
   record(up, models, res);
+  if (scan) res.lidar_info_p_G = lidar.position_information_G(belief.x);
   const bool valid = guard_update(up, prior, res);
   res.ms_update = ms_since(t1);
   const auto t2 = Clock::now();
   if (scan) lidar.insert(belief.x, res.matched);
   res.ms_map = ms_since(t2);
-  wheel.learn_scale(t_k - t_prev, belief.x, belief.P, mode_now, valid);
   deg = degeneracy(scan != nullptr, prior);
+  // The scale is taught only by a velocity the LiDAR pins down along every axis (LIW's exit level): a nearly
+  // degenerate LIO velocity is off by more than its covariance says, and LIW would then trust the wrong scale.
+  const bool constrained = !deg.degenerate && deg.sigma_p_max() < cfg.modes.exit_ratio * cfg.degeneracy.threshold_p;
+  wheel.learn_scale(t_k - t_prev, belief.x, belief.P, mode_now, valid && constrained);
   modes.update(belief.x.p_G_I, deg);
   end_epoch(t_k, mode_now, valid, res);
   res.ms_total = ms_since(t0);
@@ -178,6 +182,8 @@ DegeneracyResult Pipeline::Impl::degeneracy(bool has_scan, const FilterState& pr
   if (!has_scan) return degenerate_without_lidar(deg);
   if (cfg.degeneracy.covariance == DegeneracyCovariance::kPosterior)
     return detect_degeneracy(belief.P.topLeftCorner<6, 6>(), cfg.degeneracy);
+  if (cfg.degeneracy.covariance == DegeneracyCovariance::kInformation)
+    return detect_degeneracy(lidar.information_covariance(belief.x), cfg.degeneracy);
   return detect_degeneracy(lidar.scan_covariance(prior), cfg.degeneracy);
 }
 

@@ -61,11 +61,16 @@ void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mod
   scale_.predict(dt);
   if (mode == Mode::kLIW || !valid) return;
   const Eigen::Matrix3d Pv = P.block<3, 3>(idx::kVel, idx::kVel);
+  // The filter's velocity error is correlated over about kScaleCorrelationTime (a LiDAR that slides along a weak
+  // axis does so for seconds): the samples of that span count as one, or a slide would teach the scale at once.
+  constexpr double kScaleCorrelationTime = 1.0;  // [s]
+  const double inflation =
+      epoch_.empty() ? 1.0 : std::max(1.0, kScaleCorrelationTime * static_cast<double>(epoch_.size()) / std::max(dt, 1e-3));
   for (const WheelMeas& m : epoch_) {
     Eigen::Matrix<double, 3, 15> H;
     const Eigen::Vector3d v_pred = predicted_wheel_velocity(x, m, &H);
     const double var_v = (H.block<1, 3>(0, 3) * Pv * H.block<1, 3>(0, 3).transpose())(0, 0);
-    scale_.update(m.v_W.x(), v_pred.x(), var_v);
+    scale_.update(m.v_W.x(), v_pred.x(), var_v, inflation);
   }
 }
 

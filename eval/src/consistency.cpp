@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -24,6 +25,7 @@ struct Row {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
   Eigen::Matrix<double, 6, 6> P = Eigen::Matrix<double, 6, 6>::Zero();  ///< [rot (body), pos (G)]
+  Eigen::Matrix3d info = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  ///< info_* in G
 };
 
 std::vector<Row> read_rows(const std::string& path) {
@@ -40,6 +42,15 @@ std::vector<Row> read_rows(const std::string& path) {
       cov_idx[i][j] = cov_idx[j][i] = csv.column(name, hint);
     }
   const std::size_t mode_idx = csv.column("mode", hint);
+  const char* xyz = "xyz";
+  std::size_t info_idx[3][3];
+  bool has_info = true;
+  for (int i = 0; i < 3 && has_info; ++i)
+    for (int j = i; j < 3 && has_info; ++j) {
+      const std::string name = std::string("info_") + xyz[i] + xyz[j];
+      has_info = csv.has(name);
+      if (has_info) info_idx[i][j] = info_idx[j][i] = csv.column(name);
+    }
   std::vector<Row> rows;
   std::vector<std::string> f;
   while (csv.next(f)) {
@@ -51,6 +62,9 @@ std::vector<Row> read_rows(const std::string& path) {
     r.q = Eigen::Quaterniond(v[7], v[4], v[5], v[6]).normalized();
     for (int i = 0; i < 6; ++i)
       for (int j = 0; j < 6; ++j) r.P(i, j) = csv.number(f, cov_idx[i][j]);
+    if (has_info)
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) r.info(i, j) = csv.number(f, info_idx[i][j]);
     r.mode = trim(f[mode_idx]);
     rows.push_back(r);
   }
@@ -114,6 +128,9 @@ double AxisConsistency::rms_normalized() const { return n ? std::sqrt(sum_sq_nor
 
 ConsistencyResult evaluate_consistency(const std::string& scans_path, const Trajectory& gt) {
   if (!gt.has_stamps()) throw EvalError("--scans needs a TUM ground truth (with times)");
+  std::vector<double> path_length(gt.size(), 0.0);  // cumulative ground-truth distance
+  for (std::size_t i = 1; i < gt.size(); ++i)
+    path_length[i] = path_length[i - 1] + (gt.poses[i].p_G_I - gt.poses[i - 1].p_G_I).norm();
   ConsistencyResult res;
   for (const Row& r : read_rows(scans_path)) {
     if (r.mode == "INIT") continue;
@@ -144,6 +161,10 @@ ConsistencyResult evaluate_consistency(const std::string& scans_path, const Traj
       s.error[static_cast<size_t>(3 + k)] = e(k);
       s.sigma[static_cast<size_t>(3 + k)] = std::sqrt(r.P(k, k));
     }
+    const auto it = std::lower_bound(gt.stamps.begin(), gt.stamps.end(), r.t);
+    s.distance = path_length[std::min<std::size_t>(static_cast<std::size_t>(it - gt.stamps.begin()), gt.size() - 1)];
+    const Eigen::Vector3d u = axes.row(0).transpose();
+    s.info_along = u.dot(r.info * u);
     s.nees_pose = e.dot(llt.solve(e));
     s.nees_position = e.tail<3>().dot(r.P.bottomRightCorner<3, 3>().ldlt().solve(e.tail<3>()));
     res.scans.push_back(s);
@@ -152,7 +173,41 @@ ConsistencyResult evaluate_consistency(const std::string& scans_path, const Traj
     throw EvalError(where(scans_path, 0, "no scan inside the ground truth's time span (or no valid covariance)"));
   }
   summarise(res);
+  res.drops = information_drops(res.scans);
   return res;
+}
+
+InformationDrops information_drops(const std::vector<ScanConsistency>& scans, double factor, std::size_t min_scans) {
+  InformationDrops d;
+  d.factor = factor;
+  std::vector<double> levels;
+  for (const auto& s : scans)
+    if (std::isfinite(s.info_along) && s.info_along > 0.0) levels.push_back(s.info_along);
+  if (!levels.empty()) {
+    std::sort(levels.begin(), levels.end());
+    d.reference = levels[static_cast<std::size_t>(0.9 * static_cast<double>(levels.size() - 1))];
+  }
+  // Runs of consecutive scans for which `in(s)` holds, at least `min_len` long.
+  auto runs = [&](auto in, std::size_t min_len) {
+    std::vector<ScanInterval> out;
+    std::size_t b = 0, n = 0;
+    for (std::size_t i = 0; i <= scans.size(); ++i) {
+      if (i < scans.size() && in(scans[i])) {
+        if (n++ == 0) b = i;
+        continue;
+      }
+      if (n >= min_len) out.push_back({scans[b].t, scans[i - 1].t, scans[b].distance, scans[i - 1].distance});
+      n = 0;
+    }
+    return out;
+  };
+  if (d.reference > 0.0) {
+    const double low = d.reference / factor;
+    d.low_info = runs([&](const ScanConsistency& s) { return std::isfinite(s.info_along) && s.info_along < low; },
+                      min_scans);
+  }
+  d.liw = runs([](const ScanConsistency& s) { return s.mode == "LIW"; }, 1);
+  return d;
 }
 
 ConsistencyResult pool(const std::vector<ConsistencyResult>& runs) {
@@ -181,6 +236,22 @@ std::string format_consistency(const ConsistencyResult& r) {
   std::snprintf(buf, sizeof buf, "NEES pose (6 dof): mean %.2f, median %.2f; position (3 dof): mean %.2f, median %.2f\n",
                 r.nees_pose_mean, r.nees_pose_median, r.nees_position_mean, r.nees_position_median);
   o << buf;
+  const InformationDrops& d = r.drops;
+  if (d.reference > 0.0 || !d.liw.empty()) {
+    std::snprintf(buf, sizeof buf, "LIW and the along-roadway LiDAR information (structured level %.4g /m^2, low: below 1/%g of it)\n",
+                  d.reference, d.factor);
+    o << buf;
+    auto list = [&](const char* name, const std::vector<ScanInterval>& v) {
+      o << "  " << name << ":" << (v.empty() ? " none" : "") << "\n";
+      for (const auto& i : v) {
+        std::snprintf(buf, sizeof buf, "    t %9.2f .. %9.2f s   s %8.1f .. %8.1f m\n", i.t_begin, i.t_end, i.s_begin,
+                      i.s_end);
+        o << buf;
+      }
+    };
+    list("LIW", d.liw);
+    list("low information", d.low_info);
+  }
   return o.str();
 }
 
@@ -197,7 +268,18 @@ std::string consistency_json(const ConsistencyResult& r) {
   o << "}, \"scans\": " << r.scans.size() << ", \"skipped\": " << r.skipped
     << ", \"nees_pose_mean\": " << json_number(r.nees_pose_mean) << ", \"nees_pose_median\": " << json_number(r.nees_pose_median)
     << ", \"nees_position_mean\": " << json_number(r.nees_position_mean)
-    << ", \"nees_position_median\": " << json_number(r.nees_position_median) << "}";
+    << ", \"nees_position_median\": " << json_number(r.nees_position_median)
+    << ", \"info_reference\": " << json_number(r.drops.reference);
+  auto intervals = [&](const char* name, const std::vector<ScanInterval>& v) {
+    o << ", \"" << name << "\": [";
+    for (std::size_t i = 0; i < v.size(); ++i)
+      o << (i ? ", " : "") << "{\"t_begin\": " << json_number(v[i].t_begin) << ", \"t_end\": " << json_number(v[i].t_end)
+        << ", \"s_begin\": " << json_number(v[i].s_begin) << ", \"s_end\": " << json_number(v[i].s_end) << "}";
+    o << "]";
+  };
+  intervals("liw", r.drops.liw);
+  intervals("low_info", r.drops.low_info);
+  o << "}";
   return o.str();
 }
 
@@ -206,7 +288,7 @@ void write_consistency_csv(const ConsistencyResult& r, const std::string& path) 
   if (!out) throw EvalError(where(path, 0, "cannot write the consistency CSV"));
   out << "t,mode";
   for (const char* a : kConsistencyAxes) out << ",e_" << a << ",sigma_" << a;
-  out << ",nees_pose,nees_position\n";
+  out << ",nees_pose,nees_position,distance,info_along\n";
   char buf[64];
   for (const ScanConsistency& s : r.scans) {
     std::snprintf(buf, sizeof buf, "%.6f", s.t);
@@ -215,7 +297,7 @@ void write_consistency_csv(const ConsistencyResult& r, const std::string& path) 
       std::snprintf(buf, sizeof buf, ",%.9g,%.9g", s.error[k], s.sigma[k]);
       out << buf;
     }
-    std::snprintf(buf, sizeof buf, ",%.9g,%.9g\n", s.nees_pose, s.nees_position);
+    std::snprintf(buf, sizeof buf, ",%.9g,%.9g,%.6f,%.9g\n", s.nees_pose, s.nees_position, s.distance, s.info_along);
     out << buf;
   }
   if (!out) throw EvalError(where(path, 0, "write failed"));

@@ -28,7 +28,8 @@ inline const Choices<WheelFusion>& wheel_fusions() {
 }
 inline const Choices<DegeneracyCovariance>& degeneracy_covariances() {
   static const Choices<DegeneracyCovariance> c = {{DegeneracyCovariance::kScan, "scan"},
-                                                  {DegeneracyCovariance::kPosterior, "posterior"}};
+                                                  {DegeneracyCovariance::kPosterior, "posterior"},
+                                                  {DegeneracyCovariance::kInformation, "information"}};
   return c;
 }
 inline const Choices<DegeneracyMatrix>& degeneracy_matrices() {
@@ -162,13 +163,15 @@ void visit_config(V& v, C& c) {
   v.section("degeneracy", "Degeneracy detection from the pose covariance, eq. (15)-(17).", [&] {
     v.choice("covariance", c.degeneracy.covariance, degeneracy_covariances(),
              "scan: the pose covariance relative to the map that the prior and this scan's LiDAR information give "
-             "(before LIW's projection); posterior: the filter's posterior pose covariance (the paper literally)");
+             "(before LIW's projection); posterior: the filter's posterior pose covariance (the paper literally); "
+             "information: the pose covariance of this scan's LiDAR information alone, A^-1 (before LIW's projection)");
     v.choice("matrix", c.degeneracy.matrix, degeneracy_matrices(), "BtB: M = B^T B as the paper; B: M = B");
     v.choice("normalization", c.degeneracy.normalization, normalizations(),
              "trace: sqrt(eig(M_xx)) / their sum (anisotropy in [1/3, 1]); sqrt: sqrt(eig(M_xx)); none: raw");
     v.choice("combine", c.degeneracy.combine, combines(),
              "translation: D_p only (the paper's experiment); or; and (eq. 17 literally)");
-    v.number("threshold_p", c.degeneracy.threshold_p, positive(), "D_p (the paper's 0.05 is for a variance scale)");
+    v.number("threshold_p", c.degeneracy.threshold_p, positive(),
+             "D_p, in the unit normalization gives (B + sqrt: the largest position std, m; trace: anisotropy)");
     v.number("threshold_r", c.degeneracy.threshold_r, positive(), "D_r");
     v.flag("project_lidar", c.degeneracy.project_lidar,
            "in LIW, drop the LiDAR's translation information along the degenerate direction (beyond the paper)");

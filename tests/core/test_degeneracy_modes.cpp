@@ -24,6 +24,7 @@ PoseCov cov_with_position_variance(const Eigen::Vector3d& dir, double var_along,
 
 DegeneracyConfig paper_scale() {
   DegeneracyConfig cfg;
+  cfg.matrix = DegeneracyMatrix::kBtB;
   cfg.normalization = EigenNormalization::kSqrt;
   cfg.combine = DegeneracyCombine::kOr;
   cfg.threshold_p = 0.05;
@@ -52,9 +53,17 @@ TEST(Degeneracy, NormalisationAndCombineOptions) {
   EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.01, 1e-12);  // 0.1^2
   cfg.normalization = EigenNormalization::kTrace;  // share of the largest standard-variance axis: 0.1 / (0.1 + 0.01 + 0.01)
   EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.1 / 0.12, 1e-9);
-  // The default (trace, D_p = 0.7, translation): anisotropy matters, not the absolute size.
-  EXPECT_TRUE(detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitY(), 5e-5, 1e-6), DegeneracyConfig{}).degenerate);
-  EXPECT_FALSE(detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitY(), 2e-6, 1e-6), DegeneracyConfig{}).degenerate);
+  // trace with D_p = 0.7: anisotropy matters, not the absolute size.
+  DegeneracyConfig aniso;
+  aniso.matrix = DegeneracyMatrix::kBtB;
+  aniso.normalization = EigenNormalization::kTrace;
+  aniso.threshold_p = 0.7;
+  EXPECT_TRUE(detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitY(), 5e-5, 1e-6), aniso).degenerate);
+  EXPECT_FALSE(detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitY(), 2e-6, 1e-6), aniso).degenerate);
+  // The default (B, sqrt, D_p = 0.010 m, translation): the largest position std, whatever the others are.
+  EXPECT_TRUE(detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitY(), 0.02 * 0.02, 1e-6), DegeneracyConfig{}).degenerate);
+  EXPECT_FALSE(detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitY(), 0.008 * 0.008, 1e-8), DegeneracyConfig{}).degenerate);
+  EXPECT_NEAR(detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitY(), 0.02 * 0.02, 1e-6), DegeneracyConfig{}).sigma_p_max(), 0.02, 1e-9);
   cfg.matrix = DegeneracyMatrix::kB;
   cfg.normalization = EigenNormalization::kNone;
   EXPECT_NEAR(detect_degeneracy(P, cfg).sigma_p_max(), 0.1, 1e-12);

@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -172,6 +173,51 @@ TEST(Consistency, BadInputNamesTheFileAndLine) {
                                                      "LIO")),
                "no scan inside");
   expect_error(dir.path("missing.csv"), "cannot open");
+}
+
+TEST(Consistency, InformationDropsAndLiwIntervalsAreFoundWhereTheyAre) {
+  // 100 scans at 1 m/s: structured (info 100) except scans 30..59 (info 2, below 100/10) and a 2-scan dip at 80;
+  // LIW over scans 33..61.
+  std::vector<ScanConsistency> scans(100);
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    scans[i].t = static_cast<double>(i);
+    scans[i].distance = static_cast<double>(i);
+    scans[i].info_along = (i >= 30 && i < 60) || i == 80 || i == 81 ? 2.0 : 100.0;
+    scans[i].mode = i >= 33 && i <= 61 ? "LIW" : "LIO";
+  }
+  const InformationDrops d = information_drops(scans, 10.0, 3);
+  EXPECT_DOUBLE_EQ(d.reference, 100.0);
+  ASSERT_EQ(d.low_info.size(), 1u);  // the 2-scan dip is shorter than min_scans
+  EXPECT_DOUBLE_EQ(d.low_info[0].t_begin, 30.0);
+  EXPECT_DOUBLE_EQ(d.low_info[0].t_end, 59.0);
+  ASSERT_EQ(d.liw.size(), 1u);
+  EXPECT_DOUBLE_EQ(d.liw[0].s_begin, 33.0);
+  EXPECT_DOUBLE_EQ(d.liw[0].s_end, 61.0);
+  // Without info_* columns there is no level and no low-information run, but LIW is still listed.
+  for (auto& s : scans) s.info_along = std::numeric_limits<double>::quiet_NaN();
+  const InformationDrops none = information_drops(scans);
+  EXPECT_EQ(none.reference, 0.0);
+  EXPECT_TRUE(none.low_info.empty());
+  EXPECT_EQ(none.liw.size(), 1u);
+}
+
+TEST(Consistency, InfoColumnsAreProjectedOnTheRoadway) {
+  TempDir dir;
+  const Trajectory gt = circle_gt();
+  const Mat6 P = Mat6::Identity() * 1e-4;
+  const std::size_t k = static_cast<std::size_t>(std::lround(5.0 * M_PI / 0.1));  // heading pi/2: along = G's y
+  std::string s = header();
+  s.pop_back();
+  s += ",info_xx,info_xy,info_xz,info_yy,info_yz,info_zz\n";
+  std::string r = row(gt.stamps[k], gt.poses[k].p_G_I, gt.poses[k].R_G_I, P, "LIO");
+  r.pop_back();
+  r += ",900,3,0,4,0,900\n";
+  const auto res = evaluate_consistency(dir.write("info.csv", s + r), gt);
+  ASSERT_EQ(res.scans.size(), 1u);
+  const double yaw = 0.1 * gt.stamps[k];
+  const double c = std::cos(yaw), sn = std::sin(yaw);
+  EXPECT_NEAR(res.scans[0].info_along, 900.0 * c * c + 2.0 * 3.0 * c * sn + 4.0 * sn * sn, 1e-6);
+  EXPECT_NEAR(res.scans[0].distance, 10.0 * yaw, 0.01);  // arc length of the circle of radius 10
 }
 
 }  // namespace

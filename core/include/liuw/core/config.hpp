@@ -26,7 +26,7 @@ enum class DegeneracyMatrix { kBtB, kB };
 /// How the eigenvalues of eq. (16) are normalised.
 enum class EigenNormalization { kTrace, kSqrt, kNone };
 /// Which pose covariance eq. (15)-(17) decompose.
-enum class DegeneracyCovariance { kScan, kPosterior };
+enum class DegeneracyCovariance { kScan, kPosterior, kInformation };
 /// How eq. (17)'s two conditions combine.
 enum class DegeneracyCombine { kTranslation, kOr, kAnd };
 
@@ -147,12 +147,15 @@ struct WheelConfig {
 
 /// Degeneracy detection from the pose covariance, eq. (15)-(17).  [degeneracy]
 struct DegeneracyConfig {
-  DegeneracyCovariance covariance = DegeneracyCovariance::kScan;     ///< [covariance] scan | posterior
-  DegeneracyMatrix matrix = DegeneracyMatrix::kBtB;                  ///< [matrix] BtB | B
-  EigenNormalization normalization = EigenNormalization::kTrace;   ///< [normalization] trace | sqrt | none
+  /// [covariance] scan | posterior | information. information (default): the scan's own LiDAR information, so
+  /// that neither LIW's projection nor the wheel-held prior feeds back into the measure (docs/config.md).
+  DegeneracyCovariance covariance = DegeneracyCovariance::kInformation;
+  DegeneracyMatrix matrix = DegeneracyMatrix::kB;                    ///< [matrix] BtB | B
+  EigenNormalization normalization = EigenNormalization::kSqrt;    ///< [normalization] trace | sqrt | none
   DegeneracyCombine combine = DegeneracyCombine::kTranslation;      ///< [combine] translation | or | and
-  double threshold_p = 0.7;            ///< [threshold_p] D_p (the paper's 0.05 is for its "sqrt"-like scale)
-  double threshold_r = 0.9;            ///< [threshold_r] D_r
+  double threshold_p = 0.010;          ///< [threshold_p] D_p: with B and sqrt, the largest position std [m] the
+                                       ///< scan's LiDAR alone leaves (0.010: fewer than ~9 planes' worth along an axis)
+  double threshold_r = 0.01;           ///< [threshold_r] D_r (B + sqrt: the largest rotation std, rad)
   bool project_lidar = true;           ///< [project_lidar] in LIW, drop the LiDAR's translation information along
                                        ///< the degenerate direction (beyond the paper; false = the paper's LIW)
 };

@@ -21,6 +21,9 @@ struct EpochResult {
   Eigen::Vector3d v_G_I = Eigen::Vector3d::Zero();
   /// Pose covariance [rotation (body, right perturbation), position (G)], the 6x6 block of P.
   Eigen::Matrix<double, 6, 6> pose_cov = Eigen::Matrix<double, 6, 6>::Zero();
+  /// The scan's LiDAR translation information in G before LIW's projection [1/m^2] (zero without a registered
+  /// scan): its value along the roadway is what degeneracy detection should follow.
+  Eigen::Matrix3d lidar_info_p_G = Eigen::Matrix3d::Zero();
   double sigma_p_max = 0.0, sigma_r_max = 0.0;   ///< eq. (16) normalised max eigenvalues
   Eigen::Vector3d degenerate_dir_p = Eigen::Vector3d::Zero();  ///< eigenvector of sigma_p_max
   bool degenerate = false;

@@ -33,6 +33,12 @@ class LidarUpdater {
   /// The pose covariance relative to the map, [dtheta (body), dp (G)], that the prior and the last linearisation's
   /// LiDAR information (before LIW's projection) give: degeneracy's "scan" covariance (eq. 15-17).
   Eigen::Matrix<double, 6, 6> scan_covariance(const FilterState& prior) const;
+  /// The scan's translation information (before LIW's projection) in G [1/m^2]: R_G_M A_pp R_G_M^T of the last
+  /// linearisation; zero when the scan was not registered (the first scan, too few matches).
+  Eigen::Matrix3d position_information_G(const State& x) const;
+  /// The pose covariance [dtheta (body), dp_G] of this scan's LiDAR information alone, (A + eps I)^-1 with eps a
+  /// prior of 1 km / 1000 rad (so that a scan without information reads as that): degeneracy's "information".
+  Eigen::Matrix<double, 6, 6> information_covariance(const State& x) const;
   /// Puts the scan into G with the posterior pose and inserts it into the map when it was registered (at least
   /// lidar.min_matches planes) or is the first scan; every 10th scan drops voxels beyond map.local_radius.
   void insert(const State& x, size_t matched);

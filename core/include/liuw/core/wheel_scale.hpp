@@ -13,8 +13,9 @@ class WheelScaleEstimator {
   explicit WheelScaleEstimator(const WheelConfig& config);
   /// Random walk of s over dt seconds.
   void predict(double dt);
-  /// One observation: measured forward speed z, filter's forward speed v with variance var_v.
-  void update(double z, double v, double var_v);
+  /// One observation: measured forward speed z, filter's forward speed v with variance var_v; the noise variance is
+  /// multiplied by `inflation` (>= 1) for samples whose errors are correlated in time.
+  void update(double z, double v, double var_v, double inflation = 1.0);
   double scale() const { return s_; }
   double variance() const { return var_; }
   int updates() const { return updates_; }

@@ -25,6 +25,25 @@ struct ScanConsistency {
   std::array<double, 6> error{};  ///< [m] for along/lateral/vertical, [rad] for roll/pitch/yaw
   std::array<double, 6> sigma{};
   double nees_pose = 0.0, nees_position = 0.0;
+  double distance = 0.0;     ///< ground-truth path length from the ground truth's start to t [m]
+  /// The scan's LiDAR translation information along the roadway, u^T I u (scans.csv info_* columns) [1/m^2];
+  /// NaN when the file has no info_* columns.
+  double info_along = 0.0;
+};
+
+/// A run of consecutive scans [begin, end] (times and ground-truth distances of its first and last scan).
+struct ScanInterval {
+  double t_begin = 0.0, t_end = 0.0;
+  double s_begin = 0.0, s_end = 0.0;
+};
+
+/// Where LIW is entered and left, beside where the scans' along-roadway LiDAR information falls below its
+/// structured-roadway level by `factor` (the level: the 90th percentile over the run's registered scans).
+struct InformationDrops {
+  double reference = 0.0;             ///< the structured-roadway level [1/m^2]
+  double factor = 10.0;
+  std::vector<ScanInterval> low_info; ///< runs of at least min_scans scans below reference / factor
+  std::vector<ScanInterval> liw;      ///< runs of LIW mode
 };
 
 struct AxisConsistency {
@@ -41,6 +60,7 @@ struct ConsistencyResult {
   std::vector<ScanConsistency> scans;
   double nees_pose_mean = 0.0, nees_pose_median = 0.0;
   double nees_position_mean = 0.0, nees_position_median = 0.0;
+  InformationDrops drops;   ///< empty for a pooled result or without info_* columns
   std::size_t skipped = 0;  ///< scans outside the ground truth's span, or with a covariance that is not positive definite
 };
 
@@ -48,6 +68,11 @@ struct ConsistencyResult {
 /// position, slerp rotation). Rows with mode INIT are skipped. Throws EvalError naming file and line on bad input,
 /// and when no scan can be evaluated.
 ConsistencyResult evaluate_consistency(const std::string& scans_path, const Trajectory& gt);
+
+/// The low-information and LIW intervals of one run's scans (in time order); `min_scans` consecutive scans make a
+/// low-information run, shorter dips are ignored.
+InformationDrops information_drops(const std::vector<ScanConsistency>& scans, double factor = 10.0,
+                                   std::size_t min_scans = 3);
 
 /// The pooled result of several runs (e.g. several seeds): scans and per-axis counts added.
 ConsistencyResult pool(const std::vector<ConsistencyResult>& runs);

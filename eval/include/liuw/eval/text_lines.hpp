@@ -29,6 +29,7 @@ class CsvReader {
   CsvReader(const std::string& path, const std::string& what);
   /// The index of column `name`, or an EvalError naming the file and `hint` (what kind of file has it).
   std::size_t column(const std::string& name, const std::string& hint = "") const;
+  bool has(const std::string& name) const { return index_.count(name) != 0; }
   /// The next non-empty row into `fields`; false at the end. A row shorter than the header is an EvalError.
   bool next(std::vector<std::string>& fields);
   /// Field `col` of the current row as a finite number (EvalError naming file:line and the column).
