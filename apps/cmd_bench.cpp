@@ -36,7 +36,7 @@
 #include "run_common.hpp"
 #include "liuw/core/pipeline.hpp"
 #include "liuw/eval/json_text.hpp"
-#include "liuw/io/bag_reader.hpp"
+#include "liuw/io/source.hpp"
 #include "liuw/io/config_yaml.hpp"
 
 namespace liuw::apps {
@@ -123,9 +123,9 @@ int single_run(const BenchOptions& o, const std::string& cfg_path) {
   const auto wall0 = Clock::now();
   Config cfg;
   if (!load_run_config(cfg_path, "bench", [&o](Config& c) { c.pipeline.threads = o.single_run; }, cfg)) return 1;
-  std::unique_ptr<io::BagReader> reader;
+  std::unique_ptr<io::Source> reader;
   try {
-    reader = std::make_unique<io::BagReader>(o.bag, cfg.topics, cfg.lidar);
+    reader = io::open_source(o.bag, cfg.topics, cfg.lidar);
   } catch (const std::exception& e) {
     std::cerr << "liuw bench: error: " << e.what() << "\n";
     return 1;
@@ -405,7 +405,7 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<BenchOptions>();
   auto* cmd = app.add_subcommand(
       "bench", "Time the odometry on a bag per thread count (ms per scan, memory, real-time factor); writes no trajectory");
-  cmd->add_option("bag", opt->bag, "Input bag (ROS1)")->required();
+  cmd->add_option("bag", opt->bag, "Input bag: ROS1 .bag, .mcap, rosbag2 folder or .db3")->required();
   cmd->add_option("--config,-c", opt->config, "YAML config (default: config.yaml next to the bag)");
   cmd->add_option("--threads,-j", opt->threads, "Comma-separated thread counts, one fresh run each (0 = all cores)")
       ->delimiter(',')

@@ -1,4 +1,4 @@
-// `liuw run BAG --config CFG --out DIR`: the odometry offline on a ROS1 bag, as fast as the CPU allows.
+// `liuw run BAG --config CFG --out DIR`: the odometry offline on a bag (ROS1, MCAP, rosbag2), as fast as the CPU allows.
 // Writes DIR/trajectory.tum, DIR/scans.csv, DIR/map.pcd and DIR/run_info.json; every trajectory and CSV row is
 // flushed as it is computed, so a run that fails part-way keeps what it had computed.
 #include <unistd.h>
@@ -19,7 +19,7 @@
 #include "run_common.hpp"
 #include "liuw/core/pipeline.hpp"
 #include "liuw/eval/json_text.hpp"
-#include "liuw/io/bag_reader.hpp"
+#include "liuw/io/source.hpp"
 #include "liuw/io/config_yaml.hpp"
 #include "liuw/io/pointcloud2.hpp"
 #include "liuw/io/writers.hpp"
@@ -106,9 +106,9 @@ int run(const RunOptions& o) {
     std::cerr << "liuw run: error: cannot create output folder '" << o.out << "': " << ec.message() << "\n";
     return 1;
   }
-  std::unique_ptr<io::BagReader> reader;
+  std::unique_ptr<io::Source> reader;
   try {
-    reader = std::make_unique<io::BagReader>(o.bag, cfg.topics, cfg.lidar);
+    reader = io::open_source(o.bag, cfg.topics, cfg.lidar);
   } catch (const std::exception& e) {
     std::cerr << "liuw run: error: " << e.what() << "\n";
     return 1;
@@ -223,8 +223,8 @@ int run(const RunOptions& o) {
 
 void add_run_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<RunOptions>();
-  auto* cmd = app.add_subcommand("run", "Run the odometry offline on a ROS1 bag");
-  cmd->add_option("bag", opt->bag, "Input bag (ROS1)")->required();
+  auto* cmd = app.add_subcommand("run", "Run the odometry offline on a bag (ROS1, ROS 2 / rosbag2, MCAP)");
+  cmd->add_option("bag", opt->bag, "Input bag: ROS1 .bag, .mcap, rosbag2 folder or .db3")->required();
   cmd->add_option("--config,-c", opt->config, "YAML config (default: config.yaml next to the bag)");
   cmd->add_option("--out,-o", opt->out, "Output folder")->required();
   cmd->add_flag("--no-uwb", opt->no_uwb, "Ablation: do not use UWB");

@@ -1,4 +1,5 @@
-// `liuw sim [SCENARIO] --out DIR`: simulates a shipped scenario or a scenario file into a ROS1 bag with ground truth.
+// `liuw sim [SCENARIO] --out DIR [--format ros1|mcap|db3] [--compression zstd|lz4|none] [--lidar-msg pointcloud2|livox]`:
+// simulates a shipped scenario or a scenario file into a bag (ROS1, MCAP or rosbag2 sqlite3) with ground truth.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -6,6 +7,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "liuw/io/source.hpp"
 #include "liuw/sim/scenario.hpp"
 #include "liuw/sim/simulator.hpp"
 
@@ -21,6 +23,9 @@ struct SimArgs {
   int threads = 2;
   bool list = false;
   bool quiet = false;
+  std::string format;  ///< "" = ros1, or mcap in a build without ROS1
+  std::string compression = "zstd";
+  std::string lidar_msg = "pointcloud2";
 };
 
 std::string exe_path() {
@@ -45,8 +50,19 @@ int run_sim(const SimArgs& a) {
   sim::SimOptions opt;
   opt.out_dir = a.out;
   opt.threads = a.threads;
+  const std::string format = !a.format.empty() ? a.format : io::ros1_supported() ? "ros1" : "mcap";
+  opt.format = io::parse_bag_format(format);
+  opt.compression = io::parse_mcap_compression(a.compression);
+  opt.livox = a.lidar_msg == "livox";
+  if (opt.format == io::BagFormat::kRos1 && !io::ros1_supported()) {
+    std::cerr << "liuw sim: error: --format ros1 needs a liuw built with ROS1 (this one has -DLIUW_BUILD_ROS=OFF); "
+                 "use --format mcap or db3\n";
+    return 2;
+  }
   if (!a.quiet) {
-    std::cerr << "liuw sim: scenario " << sc.name << " (" << path << "), seed " << sc.seed << "\n";
+    std::cerr << "liuw sim: scenario " << sc.name << " (" << path << "), seed " << sc.seed << ", " << format
+              << (opt.format == io::BagFormat::kMcap ? " (" + a.compression + " chunks)" : std::string())
+              << (opt.livox ? ", Livox CustomMsg" : "") << "\n";
     opt.on_progress = [](double f) {
       std::fprintf(stderr, "\r  %5.1f %%", 100.0 * f);
       std::fflush(stderr);
@@ -55,13 +71,18 @@ int run_sim(const SimArgs& a) {
   const sim::SimResult r = sim::simulate(sc, opt);
   if (!a.quiet) std::fprintf(stderr, "\r  100.0 %%\n");
   std::error_code ec;
-  const auto bytes = std::filesystem::file_size(r.bag_path, ec);
+  uintmax_t bytes = 0;
+  if (std::filesystem::is_directory(r.bag_path, ec)) {
+    for (const auto& e : std::filesystem::directory_iterator(r.bag_path, ec)) bytes += e.file_size(ec);
+  } else {
+    bytes = std::filesystem::file_size(r.bag_path, ec);
+  }
   std::printf("liuw sim: %s: %.1f s of data, %.1f m driven, %zu scans (%zu points), %zu IMU, %zu odom, "
               "%zu UWB ranges, %zu UWB positions\n",
               r.bag_path.c_str(), r.data_duration, r.travel, r.scans, r.points, r.imu, r.wheel, r.uwb_ranges,
               r.uwb_positions);
-  std::printf("liuw sim: bag %.2f GB; generated in %.1f s (%d LiDAR threads)\n",
-              ec ? 0.0 : static_cast<double>(bytes) / 1e9, r.wall_seconds, a.threads);
+  std::printf("liuw sim: bag %.2f GB; generated in %.1f s (%d LiDAR threads)\n", static_cast<double>(bytes) / 1e9,
+              r.wall_seconds, a.threads);
   return 0;
 }
 
@@ -69,9 +90,22 @@ int run_sim(const SimArgs& a) {
 
 void add_sim_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<SimArgs>();
-  auto* cmd = app.add_subcommand("sim", "Simulate a coal-mine tunnel drive into a ROS1 bag with ground truth");
+  auto* cmd = app.add_subcommand("sim", "Simulate a coal-mine tunnel drive into a bag (ROS1, MCAP or rosbag2) with ground truth");
   cmd->add_option("scenario", args->scenario, "shipped scenario name or scenario YAML file (default: default)");
-  cmd->add_option("--out,-o", args->out, "output folder (data.bag, groundtruth.tum, control_points.csv, config.yaml)");
+  cmd->add_option("--out,-o", args->out,
+                  "output folder (data.bag / data.mcap / data/, groundtruth.tum, control_points.csv, config.yaml)");
+  cmd->add_option("--format", args->format,
+                  "bag container: ros1 (data.bag; the default with ROS1), mcap (data.mcap; ROS 2 messages, CDR) or "
+                  "db3 (rosbag2 folder data/ with metadata.yaml and data_0.db3)")
+      ->check(CLI::IsMember({"ros1", "mcap", "db3"}));
+  cmd->add_option("--compression", args->compression, "MCAP chunk compression")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}))
+      ->capture_default_str();
+  cmd->add_option("--lidar-msg", args->lidar_msg,
+                  "LiDAR message: pointcloud2 (the scenario's driver layout) or livox (Livox CustomMsg on /livox/lidar: "
+                  "livox_ros_driver in ROS1, livox_ros_driver2 in ROS 2)")
+      ->check(CLI::IsMember({"pointcloud2", "livox"}))
+      ->capture_default_str();
   cmd->add_option("--seed", args->seed, "override the scenario's random seed");
   cmd->add_option("--duration", args->duration, "cut the data after S seconds")->check(CLI::PositiveNumber);
   cmd->add_option("--threads", args->threads, "LiDAR worker threads (results do not depend on it)")

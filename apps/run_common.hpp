@@ -9,7 +9,7 @@
 
 #include "liuw/core/config.hpp"
 #include "liuw/core/pipeline.hpp"
-#include "liuw/io/bag_reader.hpp"
+#include "liuw/io/source.hpp"
 
 namespace liuw::apps {
 

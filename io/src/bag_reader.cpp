@@ -1,40 +1,26 @@
 // ROS1 bag -> plain structs, in bag-time order, through rosbag::View (librosbag-storage, no ROS master).
+// Standard messages are instantiated by librosbag (ros_convert.cpp); Livox CustomMsg, which has no C++ type here,
+// is decoded from its bytes with the definition stored in the bag's connection header (livox.cpp).
 #include "liuw/io/bag_reader.hpp"
 
-#include <rosbag/bag.h>
 #include <rosbag/view.h>
 
-#include <cstdio>
-#include <filesystem>
 #include <map>
 #include <memory>
-#include <set>
 #include <vector>
 
-#include "bag_salvage.hpp"
+#include "container.hpp"
+#include "convert_common.hpp"
+#include "livox.hpp"
 #include "liuw/io/ros_convert.hpp"
+#include "ros1_bag.hpp"
+#include "topic_roles.hpp"
+#include "warning_limiter.hpp"
 
 namespace liuw::io {
 namespace {
 
-enum class Kind { kImu, kLidar, kWheelOdometry, kWheelTwist, kUwbRange, kUwbPosition };
-
-struct TopicSpec {
-  const char* role;  ///< the config key, for messages
-  std::string topic;
-  std::vector<std::string> types;
-  bool required;
-};
-
-Kind kind_of(const std::string& type) {
-  static const std::map<std::string, Kind> kinds = {{"sensor_msgs/Imu", Kind::kImu},
-                                                    {"sensor_msgs/PointCloud2", Kind::kLidar},
-                                                    {"nav_msgs/Odometry", Kind::kWheelOdometry},
-                                                    {"geometry_msgs/TwistStamped", Kind::kWheelTwist},
-                                                    {"sensor_msgs/Range", Kind::kUwbRange},
-                                                    {"geometry_msgs/PointStamped", Kind::kUwbPosition}};
-  return kinds.at(type);
-}
+using detail::Kind;
 
 /// A message of an indexed bag, read through rosbag.
 struct InstanceSource {
@@ -44,6 +30,13 @@ struct InstanceSource {
     boost::shared_ptr<Msg> msg = m.instantiate<Msg>();
     if (!msg) throw DecodeError("message is not a " + std::string(ros::message_traits::DataType<Msg>::value()));
     return msg;
+  }
+  /// The serialised bytes (for types decoded by liuw itself).
+  const std::vector<uint8_t>& bytes(std::vector<uint8_t>& buffer) const {
+    buffer.resize(m.size());
+    ros::serialization::OStream out(buffer.data(), static_cast<uint32_t>(buffer.size()));
+    m.write(out);
+    return buffer;
   }
 };
 
@@ -57,109 +50,49 @@ struct BytesSource {
     ros::serialization::deserialize(stream, *msg);
     return msg;
   }
+  const std::vector<uint8_t>& bytes(std::vector<uint8_t>& buffer) const {
+    buffer.assign(m.data, m.data + m.size);
+    return buffer;
+  }
 };
-
-std::string fmt_time(double t) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6f", t);
-  return buf;
-}
 
 }  // namespace
 
 struct BagReader::Impl {
-  std::string path;
+  explicit Impl(const std::string& p) : bag(p) {}
+  detail::Ros1Bag bag;
   LidarConfig lidar;
-  rosbag::Bag bag;
-  std::unique_ptr<detail::BagSalvage> salvage;  ///< set when the bag has no index (cut short)
-  std::map<std::string, Kind> topics;           ///< topic -> how to decode it
+  DecodeOptions decode;
+  std::map<std::string, Kind> topics;  ///< topic -> how to decode it
+  std::map<std::string, std::unique_ptr<detail::LivoxDecoder>> livox;
   std::vector<std::string> pending_warnings;
-  double t_begin = 0.0, t_end = 0.0;
+  std::vector<uint8_t> buffer;
+  LidarScan livox_scan;
 
-  [[noreturn]] void fail(const std::string& why) const { throw BagError(path + ": " + why); }
-
-  void open() {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) fail("no such file");
-    if (std::filesystem::is_directory(path, ec)) fail("is a directory, not a bag file");
-    if (std::filesystem::file_size(path, ec) == 0 && !ec) fail("empty file (0 bytes), not a bag");
-    std::string what;
-    try {
-      bag.open(path, rosbag::bagmode::Read);
-      return;
-    } catch (const std::exception& e) {
-      what = e.what();
-    }
-    if (what.find("version line") != std::string::npos) fail("not a ROS1 bag (" + what + ")");
-    // No usable index: a bag cut short. Read its complete chunks, then report the truncation in read().
-    salvage = std::make_unique<detail::BagSalvage>(path);
-    if (salvage->topic_types().empty()) {
-      fail("not a readable ROS1 bag: truncated or corrupt (" + what + "; no complete chunk: " + salvage->stop_reason() +
-           ")");
-    }
-    pending_warnings.push_back(path + ": the bag has no index (truncated or not closed properly); reading its " +
-                               std::to_string(salvage->topic_types().size()) + " topics from the complete chunks");
-  }
-
-  size_t message_count(const std::string& topic) {
-    if (salvage) return salvage->count(topic);
-    rosbag::View count(bag, rosbag::TopicQuery(topic));
-    return count.size();
-  }
-
-  void check_topic(const TopicSpec& spec, const std::map<std::string, std::set<std::string>>& in_bag) {
-    if (spec.topic.empty()) return;  // sensor disabled in the config
-    const auto it = in_bag.find(spec.topic);
-    if (it == in_bag.end()) {
-      std::string list;
-      for (const auto& kv : in_bag) list += (list.empty() ? "" : ", ") + kv.first;
-      const std::string why = "topic '" + spec.topic + "' (topics." + spec.role +
-                              ") is not in the bag (topics: " + (list.empty() ? "none" : list) + ")";
-      if (spec.required) fail(why);
-      pending_warnings.push_back(path + ": " + why + "; that sensor is not used");
-      return;
-    }
-    for (const std::string& type : it->second) {
-      bool ok = false;
-      for (const auto& accepted : spec.types) ok = ok || type == accepted;
-      if (!ok) {
-        std::string expected;
-        for (const auto& accepted : spec.types) expected += (expected.empty() ? "" : " or ") + accepted;
-        fail("topic '" + spec.topic + "' (topics." + spec.role + ") has type " + type + ", expected " + expected);
-      }
-    }
-    if (it->second.size() != 1) fail("topic '" + spec.topic + "' has several message types");
-    if (spec.required && message_count(spec.topic) == 0) {
-      fail("topic '" + spec.topic + "' (topics." + spec.role + ") has no messages");
-    }
-    topics[spec.topic] = kind_of(*it->second.begin());
-  }
+  const std::string& path() const { return bag.path; }
+  [[noreturn]] void fail(const std::string& why) const { throw BagError(path() + ": " + why); }
 
   void check_topics(const TopicsConfig& t) {
-    std::map<std::string, std::set<std::string>> in_bag;
-    if (salvage) {
-      for (const auto& kv : salvage->topic_types()) in_bag[kv.first].insert(kv.second);
-      t_begin = salvage->t_begin();
-      t_end = salvage->t_end();
-    } else {
-      rosbag::View all(bag);
-      for (const rosbag::ConnectionInfo* c : all.getConnections()) in_bag[c->topic].insert(c->datatype);
-      if (all.size() > 0) {
-        t_begin = all.getBeginTime().toSec();
-        t_end = all.getEndTime().toSec();
+    for (const std::string& n : bag.info.notes) pending_warnings.push_back(path() + ": " + n);
+    detail::TopicSelection sel = detail::select_topics(path(), bag.info.topics, t);
+    topics = std::move(sel.kinds);
+    for (auto& w : sel.warnings) pending_warnings.push_back(std::move(w));
+    for (const auto& kv : topics) {
+      if (kv.second != Kind::kLivox) continue;
+      for (const TopicInfo& ti : bag.info.topics) {
+        if (ti.name != kv.first) continue;
+        try {
+          livox[kv.first] = std::make_unique<detail::LivoxDecoder>(ti.type, ti.definition, detail::Wire::kRos1);
+        } catch (const DecodeError& e) {
+          fail("topic '" + kv.first + "' (" + ti.type + "): " + e.what());
+        }
       }
     }
-    const TopicSpec specs[] = {{"imu", t.imu, {"sensor_msgs/Imu"}, true},
-                               {"lidar", t.lidar, {"sensor_msgs/PointCloud2"}, true},
-                               {"wheel", t.wheel, {"nav_msgs/Odometry", "geometry_msgs/TwistStamped"}, false},
-                               {"uwb_range", t.uwb_range, {"sensor_msgs/Range"}, false},
-                               {"uwb_position", t.uwb_position, {"geometry_msgs/PointStamped"}, false}};
-    for (const TopicSpec& spec : specs) check_topic(spec, in_bag);
   }
 
   /// Decodes one message and hands it to the visitor; DecodeError when the message is unusable.
   template <class Source>
-  void deliver(const Source& m, Kind kind, const BagVisitor& v, BagSummary& sum) const {
+  void deliver(const Source& m, const std::string& topic, Kind kind, const BagVisitor& v, BagSummary& sum) {
     switch (kind) {
       case Kind::kImu: {
         const ImuSample s = to_imu(*m.template get<sensor_msgs::Imu>());
@@ -167,8 +100,16 @@ struct BagReader::Impl {
         if (v.on_imu) v.on_imu(s);
         break;
       }
-      case Kind::kLidar: {
+      case Kind::kCloud: {
         LidarScan scan = to_scan(*m.template get<sensor_msgs::PointCloud2>(), lidar);
+        ++sum.scans;
+        if (v.on_scan) v.on_scan(std::move(scan));
+        break;
+      }
+      case Kind::kLivox: {
+        const std::vector<uint8_t>& b = m.bytes(buffer);
+        LidarScan scan;
+        livox.at(topic)->decode(b.data(), b.size(), decode, scan);
         ++sum.scans;
         if (v.on_scan) v.on_scan(std::move(scan));
         break;
@@ -197,71 +138,70 @@ struct BagReader::Impl {
   }
 };
 
-BagReader::BagReader(const std::string& path, const TopicsConfig& topics, const LidarConfig& lidar) : impl_(new Impl) {
+BagReader::BagReader(const std::string& path, const TopicsConfig& topics, const LidarConfig& lidar)
+    : impl_(new Impl(path)) {
   std::unique_ptr<Impl> guard(impl_);
-  impl_->path = path;
   impl_->lidar = lidar;
-  impl_->open();
-  try {
-    impl_->check_topics(topics);
-  } catch (const rosbag::BagException& e) {
-    impl_->fail(std::string("corrupt bag (") + e.what() + ")");
-  }
+  impl_->decode = detail::decode_options_of(lidar);
+  impl_->check_topics(topics);
   guard.release();
 }
 
 BagReader::~BagReader() { delete impl_; }
 
-double BagReader::duration() const { return impl_->t_end - impl_->t_begin; }
+double BagReader::duration() const { return impl_->bag.info.t_end - impl_->bag.info.t_begin; }
+
+const SourceInfo& BagReader::info() const { return impl_->bag.info; }
 
 BagSummary BagReader::read(const BagVisitor& visitor) {
   Impl& im = *impl_;
-  auto warn = [this](const std::string& w) {
-    if (on_warning) on_warning(w);
-  };
-  for (const auto& w : im.pending_warnings) warn(w);
+  detail::WarningLimiter warn(on_warning);
+  for (const auto& w : im.pending_warnings) warn.always(w);
   BagSummary sum;
-  sum.t_begin = im.t_begin;
-  sum.t_end = im.t_end;
-  const double span = im.t_end - im.t_begin;
+  sum.t_begin = im.bag.info.t_begin;
+  sum.t_end = im.bag.info.t_end;
+  const double span = sum.t_end - sum.t_begin;
   double next_progress = 0.0;
-  double t_last = im.t_begin;
+  double t_last = sum.t_begin;
   // One message: decode and deliver, or skip it with a warning.
   auto step = [&](const auto& source, const std::string& topic, double t) {
     t_last = t;
     const auto it = im.topics.find(topic);
     if (it == im.topics.end()) return;
     try {
-      im.deliver(source, it->second, visitor, sum);
+      im.deliver(source, topic, it->second, visitor, sum);
     } catch (const DecodeError& e) {
       ++sum.skipped;
-      warn(im.path + ": " + topic + " at t=" + fmt_time(t) + ": skipped: " + e.what());
+      warn.skipped(topic, im.path() + ": " + topic + " at t=" + detail::fmt_time(t) + ": skipped: ", e.what());
     } catch (const ros::serialization::StreamOverrunException& e) {
       ++sum.skipped;
-      warn(im.path + ": " + topic + " at t=" + fmt_time(t) + ": skipped, malformed: " + e.what());
+      warn.skipped(topic, im.path() + ": " + topic + " at t=" + detail::fmt_time(t) + ": skipped, malformed: ", e.what());
     }
-    const double fraction = span > 0.0 ? (t - im.t_begin) / span : 1.0;
+    const double fraction = span > 0.0 ? (t - sum.t_begin) / span : 1.0;
     if (visitor.on_progress && fraction >= next_progress) {
       visitor.on_progress(fraction);
       next_progress = fraction + 0.01;
     }
   };
-  if (im.salvage) {
-    im.salvage->for_each([&](const detail::SalvagedMessage& m) { step(BytesSource{m}, *m.topic, m.t); });
-    const std::string reason = im.salvage->stop_reason().empty() ? "" : "; " + im.salvage->stop_reason();
-    throw BagError(im.path + ": truncated bag (no index): read " +
+  if (im.bag.salvage) {
+    im.bag.salvage->for_each([&](const detail::SalvagedMessage& m) { step(BytesSource{m}, *m.topic, m.t); });
+    warn.finish();
+    const std::string reason = im.bag.salvage->stop_reason().empty() ? "" : "; " + im.bag.salvage->stop_reason();
+    throw BagError(im.path() + ": truncated bag (no index): read " +
                    std::to_string(sum.imu + sum.scans + sum.wheel + sum.uwb_ranges + sum.uwb_positions + sum.skipped) +
-                   " messages up to t=" + fmt_time(t_last) + reason);
+                   " messages up to t=" + detail::fmt_time(t_last) + reason);
   }
   std::vector<std::string> names;
   for (const auto& kv : im.topics) names.push_back(kv.first);
   try {
-    rosbag::View view(im.bag, rosbag::TopicQuery(names));
+    rosbag::View view(im.bag.bag, rosbag::TopicQuery(names));
     for (const rosbag::MessageInstance& m : view) step(InstanceSource{m}, m.getTopic(), m.getTime().toSec());
   } catch (const ros::Exception& e) {  // rosbag::BagException and serialisation errors of the container
-    throw BagError(im.path + ": read failed after t=" + fmt_time(t_last) + " (truncated or corrupt bag: " + e.what() +
-                   ")");
+    warn.finish();
+    throw BagError(im.path() + ": read failed after t=" + detail::fmt_time(t_last) + " (truncated or corrupt bag: " +
+                   e.what() + ")");
   }
+  warn.finish();
   if (visitor.on_progress) visitor.on_progress(1.0);
   return sum;
 }

@@ -6,7 +6,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "liuw/io/bag_reader.hpp"
+#include "liuw/io/source.hpp"  // BagError
 
 namespace liuw::io::detail {
 namespace {
@@ -102,7 +102,7 @@ void visit_chunk(const std::vector<uint8_t>& buf, std::map<uint32_t, std::string
       Fields def;
       parse_fields(r.data, r.size, def);
       conns[conn] = topic->second;
-      on_connection(topic->second, def["type"]);
+      on_connection(topic->second, def["type"], def["message_definition"]);
     } else if (op == kOpMessage && time_of(r.header, t)) {
       const auto it = conns.find(conn);
       if (it != conns.end()) on_message(it->second, t, r.data, r.size);
@@ -165,7 +165,11 @@ void BagSalvage::scan() {
       in.read(reinterpret_cast<char*>(buf.data()), dlen);
       chunks_.push_back({data_pos, dlen});
       visit_chunk(
-          buf, conn_topic_, [this](const std::string& topic, const std::string& type) { types_[topic] = type; },
+          buf, conn_topic_,
+          [this](const std::string& topic, const std::string& type, const std::string& definition) {
+            types_[topic] = type;
+            definitions_[topic] = definition;
+          },
           [&](const std::string& topic, double t, const uint8_t*, uint32_t) {
             ++counts_[topic];
             t_begin_ = first_message ? t : std::min(t_begin_, t);
@@ -188,7 +192,7 @@ void BagSalvage::for_each(const std::function<void(const SalvagedMessage&)>& fn)
     if (!in.read(reinterpret_cast<char*>(buf.data()), c.size)) return;
     messages.clear();
     visit_chunk(
-        buf, conns, [](const std::string&, const std::string&) {},
+        buf, conns, [](const std::string&, const std::string&, const std::string&) {},
         [&](const std::string& topic, double t, const uint8_t* data, uint32_t size) {
           messages.push_back({&types_.find(topic)->first, t, data, size});
         });
@@ -196,6 +200,33 @@ void BagSalvage::for_each(const std::function<void(const SalvagedMessage&)>& fn)
                      [](const SalvagedMessage& a, const SalvagedMessage& b) { return a.t < b.t; });
     for (const SalvagedMessage& m : messages) fn(m);
   }
+}
+
+std::map<std::string, size_t> ros1_chunk_compressions(const std::string& path) {
+  std::map<std::string, size_t> out;
+  std::ifstream in(path, std::ios::binary);
+  char version[13];
+  if (!in.read(version, 13) || std::memcmp(version, "#ROSBAG V2.0\n", 13) != 0) return out;
+  in.seekg(0, std::ios::end);
+  const uint64_t file_size = static_cast<uint64_t>(in.tellg());
+  in.seekg(13);
+  std::vector<uint8_t> header;
+  while (true) {
+    const uint64_t pos = static_cast<uint64_t>(in.tellg());
+    uint32_t hlen = 0, dlen = 0;
+    if (pos >= file_size || !read_u32(in, hlen) || hlen > kMaxHeader || hlen > file_size - pos - 4) break;
+    header.resize(hlen);
+    Fields f;
+    if (!in.read(reinterpret_cast<char*>(header.data()), hlen) || !parse_fields(header.data(), hlen, f) ||
+        !read_u32(in, dlen)) {
+      break;
+    }
+    if (op_of(f) == kOpChunk) ++out[f["compression"]];
+    const uint64_t next = static_cast<uint64_t>(in.tellg()) + dlen;
+    if (next > file_size) break;
+    in.seekg(static_cast<std::streamoff>(next));
+  }
+  return out;
 }
 
 }  // namespace liuw::io::detail

@@ -25,6 +25,8 @@ class BagSalvage {
 
   /// Topic -> datatype, and message counts, of the readable part.
   const std::map<std::string, std::string>& topic_types() const { return types_; }
+  /// Topic -> message definition from its connection record ("" when the record has none).
+  const std::map<std::string, std::string>& topic_definitions() const { return definitions_; }
   size_t count(const std::string& topic) const;
   double t_begin() const { return t_begin_; }
   double t_end() const { return t_end_; }
@@ -46,9 +48,14 @@ class BagSalvage {
   std::vector<Chunk> chunks_;
   std::map<uint32_t, std::string> conn_topic_;
   std::map<std::string, std::string> types_;
+  std::map<std::string, std::string> definitions_;
   std::map<std::string, size_t> counts_;
   double t_begin_ = 0.0, t_end_ = 0.0;
   std::string stop_reason_;
 };
+
+/// Compression -> count of the chunk records of a ROS1 bag ("none", "lz4", "bz2"), read from the record headers
+/// only (the chunk data is skipped); stops quietly at the first malformed record.
+std::map<std::string, size_t> ros1_chunk_compressions(const std::string& path);
 
 }  // namespace liuw::io::detail

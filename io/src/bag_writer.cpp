@@ -1,4 +1,6 @@
-// BagWriter: our plain structs -> the real drivers' ROS1 messages -> rosbag::Bag (uncompressed).
+// BagWriter: our plain structs -> the real drivers' ROS1 messages -> rosbag::Bag (uncompressed). Livox CustomMsg
+// has no C++ type here: its bytes come from msg_encode.cpp and go in as a message of run-time type (as
+// topic_tools::ShapeShifter does), with the drivers' type name, MD5 sum and definition.
 #include "liuw/io/bag_writer.hpp"
 
 #include <geometry_msgs/PointStamped.h>
@@ -12,18 +14,60 @@
 #include <cmath>
 #include <cstring>
 
+#include "message_sink.hpp"
+#include "msg_encode.hpp"
+
+namespace liuw::io {
+namespace {
+
+/// A serialised message of a type known only at run time.
+struct RawRosMessage {
+  std::string type, md5, definition;
+  const std::vector<uint8_t>* bytes = nullptr;
+};
+
+}  // namespace
+}  // namespace liuw::io
+
+namespace ros {
+namespace message_traits {
+template <>
+struct IsMessage<liuw::io::RawRosMessage> : TrueType {};
+template <>
+struct MD5Sum<liuw::io::RawRosMessage> {
+  static const char* value(const liuw::io::RawRosMessage& m) { return m.md5.c_str(); }
+  static const char* value() { return "*"; }
+};
+template <>
+struct DataType<liuw::io::RawRosMessage> {
+  static const char* value(const liuw::io::RawRosMessage& m) { return m.type.c_str(); }
+  static const char* value() { return "*"; }
+};
+template <>
+struct Definition<liuw::io::RawRosMessage> {
+  static const char* value(const liuw::io::RawRosMessage& m) { return m.definition.c_str(); }
+};
+}  // namespace message_traits
+namespace serialization {
+template <>
+struct Serializer<liuw::io::RawRosMessage> {
+  template <typename Stream>
+  static void write(Stream& stream, const liuw::io::RawRosMessage& m) {
+    std::memcpy(stream.advance(static_cast<uint32_t>(m.bytes->size())), m.bytes->data(), m.bytes->size());
+  }
+  static uint32_t serializedLength(const liuw::io::RawRosMessage& m) { return static_cast<uint32_t>(m.bytes->size()); }
+};
+}  // namespace serialization
+}  // namespace ros
+
 namespace liuw::io {
 
 namespace {
 
 ros::Time to_ros_time(double t) {
-  if (!(t >= 0.0) || !std::isfinite(t)) {
-    throw BagWriteError("bag_writer: invalid message time " + std::to_string(t));
-  }
-  // Round to the nanosecond (ros::Time(double) truncates, which makes round trips off by 1 ns).
-  const auto ns = static_cast<uint64_t>(std::llround(t * 1e9));
+  // Rounded to the nanosecond (ros::Time(double) truncates, which makes round trips off by 1 ns).
   ros::Time stamp;
-  stamp.fromNSec(ns);
+  stamp.fromNSec(detail::stamp_ns(t));
   return stamp;
 }
 
@@ -52,6 +96,8 @@ struct BagWriter::Impl {
   bool open = false;
   uint32_t seq_scan = 0, seq_imu = 0, seq_odom = 0, seq_range = 0, seq_pos = 0;
   sensor_msgs::PointCloud2 cloud;  // reused: its data buffer keeps its capacity
+  detail::WireWriter livox{detail::Wire::kRos1};
+  RawRosMessage raw;
 
   template <typename M>
   void write(const std::string& topic, const ros::Time& stamp, const M& msg) {
@@ -97,6 +143,18 @@ void BagWriter::close() {
 
 void BagWriter::write_scan(const LidarScan& scan) {
   using sensor_msgs::PointField;
+  if (impl_->layout == CloudLayout::kLivox) {
+    detail::encode_cloud(impl_->livox, scan, CloudLayout::kLivox, impl_->seq_scan++, impl_->topics.lidar_frame);
+    RawRosMessage& m = impl_->raw;
+    if (m.type.empty()) {
+      m.type = detail::cloud_type(CloudLayout::kLivox, detail::Wire::kRos1);
+      m.md5 = detail::livox_ros1_md5();
+      m.definition = detail::definition_of(m.type, detail::Wire::kRos1);
+    }
+    m.bytes = &impl_->livox.bytes();
+    impl_->write(impl_->topics.lidar, to_ros_time(scan.t_start), m);
+    return;
+  }
   auto& c = impl_->cloud;
   const bool rs = impl_->layout == CloudLayout::kRobosense;
   c.header.seq = impl_->seq_scan++;
@@ -181,5 +239,11 @@ void BagWriter::write_uwb_position(const UwbPosition& position) {
   m.point.z = position.p_G_U.z();
   impl_->write(impl_->topics.uwb_position, m.header.stamp, m);
 }
+
+namespace detail {
+std::unique_ptr<SensorWriter> open_ros1_writer(const std::string& path, const WriterOptions& options) {
+  return std::make_unique<BagWriter>(path, options.topics, options.layout, options.limits);
+}
+}  // namespace detail
 
 }  // namespace liuw::io

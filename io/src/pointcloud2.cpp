@@ -6,11 +6,14 @@
 //   time         relative to header.stamp [s] (Velodyne)
 //   t            relative to header.stamp [ns] (Ouster)
 //   offset_time  relative to header.stamp [ns] (Livox)
+//   time_sec + time_nsec  absolute, split into two integer fields [s] and [ns] (Luminar)
 // Relative layouts: t_start = header.stamp (or earlier, if a driver stamps the sweep end and writes negative
 // offsets, so that every dt >= 0). Absolute layouts: t_start = earliest point time.
 // Without a time field and with uniform_time_if_missing, the sweep is assumed to start at header.stamp at the
 // first point's azimuth and to turn clockwise seen from above (as Velodyne, RoboSense, Hesai and Ouster spin):
 // dt = scan_period * wrap(azimuth_first - azimuth) / (2 pi), azimuth = atan2(y, x).
+// A time field that is present but holds one value for every point of a cloud of 10 or more points (drivers that
+// fill zeros) is an error naming the field, or with uniform_time_if_missing the uniform sweep above.
 // Big-endian clouds are byte-swapped. Points with a non-finite x, y, z or time are dropped.
 #include "liuw/io/pointcloud2.hpp"
 
@@ -18,6 +21,8 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+
+#include "wire.hpp"
 
 namespace liuw::io {
 namespace {
@@ -46,22 +51,8 @@ uint32_t datatype_size(uint8_t type) {
   }
 }
 
-bool host_is_big_endian() {
-  const uint16_t one = 1;
-  uint8_t first = 0;
-  std::memcpy(&first, &one, 1);
-  return first == 0;
-}
-
-template <class T>
-T load(const uint8_t* p, bool swap) {
-  uint8_t bytes[sizeof(T)];
-  std::memcpy(bytes, p, sizeof(T));
-  if (swap) std::reverse(bytes, bytes + sizeof(T));
-  T v;
-  std::memcpy(&v, bytes, sizeof(T));
-  return v;
-}
+using detail::host_big_endian;
+using detail::load;
 
 double read_value(const uint8_t* p, uint8_t type, bool swap) {
   switch (type) {
@@ -92,10 +83,13 @@ struct Field {
   std::string name;
 };
 
-enum class TimeKind { kNone, kAbsoluteSeconds, kRelativeSeconds, kRelativeNanoseconds };
+enum class TimeKind { kNone, kAbsoluteSeconds, kRelativeSeconds, kRelativeNanoseconds, kSplitSeconds };
+
+constexpr size_t kMinPointsForConstantCheck = 10;
 
 struct Layout {
   Field x, y, z, intensity, ring, time;
+  Field time_nsec;  ///< kSplitSeconds: the nanoseconds field (time holds the seconds)
   TimeKind time_kind = TimeKind::kNone;
   bool swap = false;
   bool xyz_float32 = false;  ///< fast path: x, y, z float32 in host byte order
@@ -129,7 +123,7 @@ Layout resolve_layout(const PointCloud2View& cloud, const DecodeOptions& options
     if (!f->present) throw DecodeError("PointCloud2: no x, y and z fields (need all three)");
   }
   l.intensity = find_field(cloud, {"intensity"});
-  l.ring = find_field(cloud, {"ring", "line"});
+  l.ring = find_field(cloud, {"ring", "line", "laser_id"});
   const struct {
     const char* name;
     TimeKind kind;
@@ -144,12 +138,20 @@ Layout resolve_layout(const PointCloud2View& cloud, const DecodeOptions& options
       break;
     }
   }
+  if (!l.time.present) {
+    const Field sec = find_field(cloud, {"time_sec"}), nsec = find_field(cloud, {"time_nsec"});
+    if (sec.present && nsec.present) {
+      l.time = sec;
+      l.time_nsec = nsec;
+      l.time_kind = TimeKind::kSplitSeconds;
+    }
+  }
   if (!l.time.present && !options.uniform_time_if_missing) {
     throw DecodeError(
-        "PointCloud2: no per-point time field (timestamp, time, t or offset_time); "
+        "PointCloud2: no per-point time field (timestamp, time, t, offset_time or time_sec + time_nsec); "
         "set lidar.time_policy: uniform to assume a uniform sweep");
   }
-  l.swap = cloud.is_bigendian != host_is_big_endian();
+  l.swap = cloud.is_bigendian != host_big_endian();
   l.xyz_float32 = !l.swap && l.x.type == kFloat32 && l.y.type == kFloat32 && l.z.type == kFloat32;
   return l;
 }
@@ -213,26 +215,45 @@ struct DecodeState {
   double t_ref = 0.0;  ///< absolute time that dt values are relative to while decoding
   double scale = 1.0;  ///< time field value -> seconds
   double azimuth0 = 0.0;
+  double sec_ref = 0.0, nsec_ref = 0.0;  ///< kSplitSeconds: the first point's two fields
   float min_dt = std::numeric_limits<float>::infinity();
   float max_dt = -std::numeric_limits<float>::infinity();
 };
+
+/// A point's time relative to the sweep reference [s]; the first point sets the reference. NaN when not finite.
+double point_time(const uint8_t* p, const PointCloud2View& cloud, const Layout& l, DecodeState& s) {
+  if (l.time_kind == TimeKind::kSplitSeconds) {
+    const double sec = read_value(p + l.time.offset, l.time.type, l.swap);
+    const double nsec = read_value(p + l.time_nsec.offset, l.time_nsec.type, l.swap);
+    if (!std::isfinite(sec) || !std::isfinite(nsec)) return std::numeric_limits<double>::quiet_NaN();
+    if (!s.have_ref) {
+      s.sec_ref = sec, s.nsec_ref = nsec;
+      s.t_ref = sec + 1e-9 * nsec;
+      s.have_ref = true;
+    }
+    return (sec - s.sec_ref) + 1e-9 * (nsec - s.nsec_ref);  // exact integer differences, then one rounding
+  }
+  const double value = read_value(p + l.time.offset, l.time.type, l.swap);
+  if (!std::isfinite(value)) return value;
+  if (!s.have_ref) {
+    s.scale = time_scale(l, value);
+    s.t_ref = l.time_kind == TimeKind::kAbsoluteSeconds ? value * s.scale : cloud.stamp;
+    s.have_ref = true;
+  }
+  return l.time_kind == TimeKind::kAbsoluteSeconds ? value * s.scale - s.t_ref : value * s.scale;
+}
 
 bool decode_point(const uint8_t* p, const PointCloud2View& cloud, const Layout& l, const DecodeOptions& options,
                   DecodeState& s, LidarPoint& out) {
   if (!read_xyz(p, l, out.p_L)) return false;
   if (l.time.present) {
-    const double value = read_value(p + l.time.offset, l.time.type, l.swap);
-    if (!std::isfinite(value)) return false;
-    if (!s.have_ref) {
-      s.scale = time_scale(l, value);
-      s.t_ref = l.time_kind == TimeKind::kAbsoluteSeconds ? value * s.scale : cloud.stamp;
-      s.have_ref = true;
-      if (!(std::abs(s.t_ref) < kMaxTime)) {
-        throw DecodeError("PointCloud2 field '" + l.time.name + "': time " + std::to_string(s.t_ref) +
-                          " s is out of range");
-      }
+    const bool first = !s.have_ref;
+    const double t = point_time(p, cloud, l, s);
+    if (!std::isfinite(t)) return false;
+    if (first && !(std::abs(s.t_ref) < kMaxTime)) {
+      throw DecodeError("PointCloud2 field '" + l.time.name + "': time " + std::to_string(s.t_ref) +
+                        " s is out of range");
     }
-    const double t = l.time_kind == TimeKind::kAbsoluteSeconds ? value * s.scale - s.t_ref : value * s.scale;
     if (!(std::abs(t) <= kMaxSweep)) {
       throw DecodeError("PointCloud2 field '" + l.time.name + "': a point time lies " + std::to_string(t) +
                         " s from the sweep reference (more than " + std::to_string(kMaxSweep) +
@@ -296,10 +317,34 @@ void decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& optio
     throw;
   }
   if (scan.points.empty()) return;
-
+  if (layout.time.present && scan.points.size() >= kMinPointsForConstantCheck && state.min_dt == state.max_dt) {
+    const std::string name = layout.time_kind == TimeKind::kSplitSeconds
+                                 ? layout.time.name + "' and '" + layout.time_nsec.name
+                                 : layout.time.name;
+    if (!options.uniform_time_if_missing) {
+      scan.points.clear();
+      throw DecodeError("PointCloud2 field '" + name + "': every point has the same time (the driver does not fill "
+                        "it); set lidar.time_policy: uniform to assume a uniform sweep");
+    }
+    if (!(std::isfinite(options.scan_period) && options.scan_period > 0.0)) {
+      scan.points.clear();
+      throw DecodeError("PointCloud2: uniform sweep time needs scan_period > 0");
+    }
+    // The uniform sweep from the header stamp, as for a cloud without a time field.
+    const double azimuth0 = std::atan2(static_cast<double>(scan.points.front().p_L.y()),
+                                       static_cast<double>(scan.points.front().p_L.x()));
+    float max_dt = 0.0f;
+    for (LidarPoint& p : scan.points) {
+      p.dt = uniform_dt(p.p_L, azimuth0, options.scan_period);
+      max_dt = std::max(max_dt, p.dt);
+    }
+    scan.t_start = cloud.stamp;
+    scan.t_end = cloud.stamp + static_cast<double>(max_dt);
+    return;
+  }
   // Shift so that the earliest point has dt = 0 (absolute layouts), or keep header.stamp as t_start when no
   // relative offset is negative.
-  const bool absolute = layout.time_kind == TimeKind::kAbsoluteSeconds;
+  const bool absolute = layout.time_kind == TimeKind::kAbsoluteSeconds || layout.time_kind == TimeKind::kSplitSeconds;
   const float shift = absolute ? state.min_dt : std::min(state.min_dt, 0.0f);
   if (static_cast<double>(state.max_dt - shift) > kMaxSweep) {
     scan.points.clear();
@@ -312,6 +357,49 @@ void decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& optio
   }
   scan.t_start = state.t_ref + static_cast<double>(shift);
   scan.t_end = scan.t_start + static_cast<double>(state.max_dt - shift);
+}
+
+TimeFieldInfo describe_time_field(const PointCloud2View& cloud) {
+  TimeFieldInfo info;
+  const Layout l = resolve_layout(cloud, DecodeOptions{true, 0.1});
+  if (!l.time.present) return info;
+  info.present = true;
+  info.name = l.time.name;
+  info.datatype = datatype_name(l.time.type);
+  switch (l.time_kind) {
+    case TimeKind::kAbsoluteSeconds: {
+      info.reference = "absolute";
+      info.unit = "s";
+      if (uint64_t{cloud.width} * cloud.height > 0 && cloud.data != nullptr &&
+          cloud.data_size >= uint64_t{l.time.offset} + datatype_size(l.time.type)) {
+        const double v = read_value(cloud.data + l.time.offset, l.time.type, l.swap);
+        if (std::abs(v) > 1e14) info.unit = "ns";
+      }
+      break;
+    }
+    case TimeKind::kRelativeSeconds:
+      info.reference = "relative to header.stamp";
+      info.unit = "s";
+      break;
+    case TimeKind::kRelativeNanoseconds:
+      info.reference = "relative to header.stamp";
+      info.unit = "ns";
+      break;
+    case TimeKind::kSplitSeconds:
+      info.name += " + " + l.time_nsec.name;
+      info.datatype += std::string(" + ") + datatype_name(l.time_nsec.type);
+      info.reference = "absolute";
+      info.unit = "s + ns";
+      break;
+    default:
+      break;
+  }
+  return info;
+}
+
+const char* datatype_name(uint8_t datatype) {
+  static const char* names[] = {"?", "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+  return datatype >= 1 && datatype <= 8 ? names[datatype] : "unknown";
 }
 
 }  // namespace liuw::io

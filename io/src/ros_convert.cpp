@@ -3,14 +3,14 @@
 #include "liuw/io/ros_convert.hpp"
 
 #include <cmath>
-#include <cstdlib>
+
+#include "convert_common.hpp"
 
 namespace liuw::io {
 namespace {
 
-void check_finite(double v, const char* type, const std::string& field) {
-  if (!std::isfinite(v)) throw DecodeError(std::string(type) + " field '" + field + "' is not finite");
-}
+using detail::check_finite;
+using detail::parse_anchor_id;
 
 template <class Vec>
 Eigen::Vector3d vec3(const Vec& v, const char* type, const std::string& field) {
@@ -27,18 +27,6 @@ WheelSample wheel_from_twist(double t, const geometry_msgs::Twist& twist, const 
   check_finite(twist.angular.z, type, field + ".angular.z");
   w.yaw_rate = twist.angular.z;
   return w;
-}
-
-/// "anchor_<id>" or "<id>", id a non-negative decimal integer.
-int parse_anchor_id(const std::string& frame_id) {
-  const std::string prefix = "anchor_";
-  const std::string digits = frame_id.rfind(prefix, 0) == 0 ? frame_id.substr(prefix.size()) : frame_id;
-  const bool all_digits =
-      !digits.empty() && digits.size() <= 9 && digits.find_first_not_of("0123456789") == std::string::npos;
-  if (!all_digits) {
-    throw DecodeError("sensor_msgs/Range header.frame_id '" + frame_id + "' is not \"anchor_<id>\" or \"<id>\"");
-  }
-  return std::atoi(digits.c_str());
 }
 
 }  // namespace
@@ -93,10 +81,7 @@ PointCloud2View view_of(const sensor_msgs::PointCloud2& msg) {
 }
 
 LidarScan to_scan(const sensor_msgs::PointCloud2& msg, const LidarConfig& config) {
-  DecodeOptions options;
-  options.uniform_time_if_missing = config.time_policy == "uniform";
-  options.scan_period = config.scan_period;
-  return decode_pointcloud2(view_of(msg), options);
+  return decode_pointcloud2(view_of(msg), detail::decode_options_of(config));
 }
 
 }  // namespace liuw::io

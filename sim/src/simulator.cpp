@@ -13,7 +13,7 @@
 #include <mutex>
 #include <thread>
 
-#include "liuw/io/bag_writer.hpp"
+#include "liuw/io/sensor_writer.hpp"
 #include "liuw/io/config_yaml.hpp"
 #include "liuw/sim/imu_model.hpp"
 #include "liuw/sim/lidar_model.hpp"
@@ -70,7 +70,7 @@ struct SmallStreams {
   size_t i = 0, w = 0, r = 0, p = 0;
 
   /// Writes every message with time <= t (all of them for t = +inf).
-  void write_until(double t, io::BagWriter& bag) {
+  void write_until(double t, io::SensorWriter& bag) {
     const double inf = std::numeric_limits<double>::infinity();
     while (true) {
       const double ti = i < imu.size() ? imu[i].t : inf, tw = w < wheel.size() ? wheel[w].t : inf;
@@ -129,6 +129,27 @@ Config make_config(const Scenario& sc) {
   return c;
 }
 
+namespace {
+
+/// Topic and frame names of the bag: the drivers' own for the scenario's layout or for Livox.
+io::BagTopics bag_topics(const Scenario& sc, const SimOptions& opt) {
+  io::BagTopics topics;
+  if (opt.livox) {
+    topics.lidar = "/livox/lidar", topics.lidar_frame = "livox_frame";
+  } else if (sc.lidar.layout == "velodyne") {
+    topics.lidar = "/velodyne_points", topics.lidar_frame = "velodyne";
+  }
+  return topics;
+}
+
+}  // namespace
+
+Config make_config(const Scenario& sc, const SimOptions& opt) {
+  Config c = make_config(sc);
+  c.topics.lidar = bag_topics(sc, opt).lidar;
+  return c;
+}
+
 SimResult simulate(const Scenario& sc, const SimOptions& opt) {
   const auto wall0 = std::chrono::steady_clock::now();
   const Trajectory traj(sc);
@@ -158,15 +179,19 @@ SimResult simulate(const Scenario& sc, const SimOptions& opt) {
   res.uwb_ranges = small.uwb.ranges.size(), res.uwb_positions = small.uwb.positions.size();
   write_groundtruth(sc, traj, T, dir / "groundtruth.tum");
   write_control_points(sc, traj, res.travel, dir / "control_points.csv");
-  if (opt.write_config) io::save_config(make_config(sc), (dir / "config.yaml").string());
+  if (opt.write_config) io::save_config(make_config(sc, opt), (dir / "config.yaml").string());
 
-  io::BagTopics topics;
-  if (sc.lidar.layout == "velodyne") topics.lidar = "/velodyne_points", topics.lidar_frame = "velodyne";
-  io::RangeLimits limits;
-  limits.max_range = static_cast<float>(sc.uwb.sphere_radius + 10.0);
-  res.bag_path = (dir / "data.bag").string();
-  io::BagWriter bag(res.bag_path, topics,
-                    sc.lidar.layout == "velodyne" ? io::CloudLayout::kVelodyne : io::CloudLayout::kRobosense, limits);
+  io::WriterOptions wo;
+  wo.format = opt.format;
+  wo.compression = opt.compression;
+  wo.topics = bag_topics(sc, opt);
+  wo.layout = opt.livox                         ? io::CloudLayout::kLivox
+              : sc.lidar.layout == "velodyne" ? io::CloudLayout::kVelodyne
+                                              : io::CloudLayout::kRobosense;
+  wo.limits.max_range = static_cast<float>(sc.uwb.sphere_radius + 10.0);
+  res.bag_path = (dir / io::default_bag_name(opt.format)).string();
+  const std::unique_ptr<io::SensorWriter> writer = io::open_writer(res.bag_path, wo);
+  io::SensorWriter& bag = *writer;
 
   // LiDAR sweeps: workers generate ahead (bounded), this thread writes them in order between the small messages.
   const size_t n_scans = lidar.num_scans(T);

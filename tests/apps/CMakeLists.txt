@@ -1,3 +1,5 @@
 # End-to-end: `liuw sim` -> `liuw run` -> `liuw eval` on the short scenario, against the simulator's ground truth.
-liuw_add_test(test_apps_run SOURCES test_run.cpp LIBS liuw_io LABEL e2e)
-add_dependencies(test_apps_run liuw)
+if(LIUW_WITH_ROS1)
+  liuw_add_test(test_apps_run SOURCES test_run.cpp LIBS liuw_io LABEL e2e)
+  add_dependencies(test_apps_run liuw)
+endif()

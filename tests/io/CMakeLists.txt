@@ -1,7 +1,9 @@
 # tests of io/
 liuw_add_test(test_io_config SOURCES test_config_yaml.cpp LIBS liuw_io yaml-cpp)
 liuw_add_test(test_io_pointcloud2 SOURCES test_pointcloud2.cpp LIBS liuw_io)
-liuw_add_test(test_io_bag_reader SOURCES test_bag_reader.cpp LIBS liuw_io)
+if(LIUW_WITH_ROS1)
+  liuw_add_test(test_io_bag_reader SOURCES test_bag_reader.cpp LIBS liuw_io)
+endif()
 liuw_add_test(test_io_writers SOURCES test_writers.cpp LIBS liuw_io)
 # The kept fuzz inputs (tests/io/corpus/) replayed through the fuzz harnesses with the normal compiler.
 liuw_add_test(test_io_corpus SOURCES test_corpus.cpp ${PROJECT_SOURCE_DIR}/fuzz/harness_pointcloud2.cpp

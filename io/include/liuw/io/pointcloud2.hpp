@@ -1,7 +1,9 @@
 // sensor_msgs/PointCloud2 decoding by field name and datatype (never fixed offsets), ROS-free so that the
 // fuzzer and the tests can drive it. Supported layouts: RoboSense XYZIRT (timestamp float64 absolute),
 // Velodyne (time float32 relative), Ouster (t uint32 ns relative), Hesai (timestamp float64 absolute),
-// Livox as PointCloud2 (timestamp float64 absolute or offset_time uint32 ns relative).
+// Livox as PointCloud2 (timestamp float64 absolute or offset_time uint32 ns relative), Luminar (time_sec uint32 +
+// time_nsec uint32, absolute). A time field holding one value for the whole cloud is an error under
+// time_policy: require (it names the field and suggests time_policy: uniform).
 #pragma once
 
 #include <cstdint>
@@ -48,5 +50,18 @@ LidarScan decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& 
 /// The same into `scan`, reusing its point buffer (no allocation once it is large enough). On a DecodeError
 /// `scan` holds no points.
 void decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& options, LidarScan& scan);
+
+/// What the decoder takes as the per-point time of a cloud's layout (for `liuw inspect`).
+struct TimeFieldInfo {
+  bool present = false;
+  std::string name;       ///< "t", "timestamp", "time_sec + time_nsec", ...
+  std::string datatype;   ///< "uint32", "float64", ...
+  std::string reference;  ///< "absolute" or "relative to header.stamp"
+  std::string unit;       ///< "s", "ns" or "s + ns"
+};
+/// Throws DecodeError for a layout without x, y, z or with a bad field; a cloud without time field gives present = false.
+TimeFieldInfo describe_time_field(const PointCloud2View& cloud);
+/// "float32" for sensor_msgs/PointField::FLOAT32 (7), ...; "unknown" for other codes.
+const char* datatype_name(uint8_t datatype);
 
 }  // namespace liuw::io

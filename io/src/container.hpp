@@ -1,0 +1,78 @@
+// A bag container read message by message, without decoding: the common ground of the ROS1, MCAP and rosbag2
+// readers, used by the decoding source (decoding_source.cpp) and by `liuw inspect` (inspect.cpp).
+// Internal to io/.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "liuw/io/source.hpp"
+#include "wire.hpp"
+
+namespace liuw::io::detail {
+
+/// One serialised message; `data` is valid only during the callback.
+struct RawMessage {
+  const TopicInfo* topic = nullptr;
+  double t = 0.0;  ///< bag (receive / log) time [s]
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+  Wire wire = Wire::kCdr;
+  /// Where the message lies, for messages naming the record: container specific (see Container::describe).
+  uint64_t where_a = 0, where_b = 0;
+  int file = 0;  ///< index of the file of a split rosbag2 bag
+};
+
+class Container {
+ public:
+  virtual ~Container() = default;
+  const SourceInfo& info() const { return info_; }
+  /// Calls `fn` for every message on `topics` (every topic when empty) in bag-time order. A truncated or corrupt
+  /// container ends with a BagError naming the file and record, after every message before it was delivered.
+  virtual void read(const std::vector<std::string>& topics, const std::function<void(const RawMessage&)>& fn) = 0;
+  /// "record at byte 1234", "message 5 of the chunk at byte 1234", "messages row 17 of a_0.db3", ...
+  virtual std::string describe(const RawMessage& m) const = 0;
+
+  /// Problems found while reading (a chunk that fails its CRC, ...), each once; also kept in info().notes.
+  std::function<void(const std::string&)> on_warning;
+
+ protected:
+  /// Records a problem once (at most 50 are kept) and passes it to on_warning prefixed with the path.
+  void note(const std::string& text) {
+    for (const std::string& n : info_.notes) {
+      if (n == text) return;
+    }
+    if (info_.notes.size() >= 50) return;
+    info_.notes.push_back(text);
+    if (on_warning) on_warning(info_.path + ": " + text);
+  }
+
+  SourceInfo info_;
+};
+
+/// "#ROSBAG" / MCAP magic / rosbag2 folder or .db3: the container reader for `path`; BagError when it is none
+/// of them (or a ROS1 bag in a build without ROS1).
+std::unique_ptr<Container> open_container(const std::string& path);
+
+std::unique_ptr<Container> open_mcap(const std::string& path);
+std::unique_ptr<Container> open_rosbag2(const std::string& path);
+/// ROS1 bags: in builds with ROS1 (ros1_container.cpp) through librosbag-storage; in builds without
+/// (ros1_stub.cpp) a BagError saying what is missing.
+std::unique_ptr<Container> open_ros1(const std::string& path);
+std::unique_ptr<Source> open_ros1_source(const std::string& path, const TopicsConfig& topics, const LidarConfig& lidar);
+bool ros1_built_in();
+
+/// A container decoded for the topics of a config (decoding_source.cpp).
+std::unique_ptr<Source> make_decoding_source(std::unique_ptr<Container> container, const TopicsConfig& topics,
+                                             const LidarConfig& lidar);
+
+/// The largest uncompressed chunk the MCAP reader accepts (1 GiB; the fuzzer lowers it).
+void set_mcap_chunk_limit(uint64_t bytes);
+
+/// "%.6f" of a time, as messages print it.
+std::string fmt_time(double t);
+
+}  // namespace liuw::io::detail
