@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   liuw::apps::add_eval_command(app, exit_code);
   liuw::apps::add_report_command(app, exit_code);
   liuw::apps::add_bench_command(app, exit_code);
+  liuw::apps::add_inspect_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -152,8 +152,7 @@ void LivoxDecoder::decode(const uint8_t* data, size_t size, const DecodeOptions&
       (f.name == "point_num" ? fi.point_num : fi.lidar_id) = static_cast<uint32_t>(v);
     } else if (&f == schema_.root().field("points")) {
       const size_t first_align = schema_.first_alignment(point_type_, wire_);
-      const ElementLayout probe = schema_.element_layout(point_type_, wire_, 0);
-      const uint32_t n = r.read_count("points", std::max<size_t>(1, probe.size));
+      const uint32_t n = r.read_count("points", schema_.min_size(point_type_));
       scan.points.reserve(n);
       offsets.reserve(n);
       const bool swap = r.swapped();

@@ -130,7 +130,9 @@ std::string type_name(const std::string& ros1_name, Wire wire) {
   return ros1_name.substr(0, s) + "/msg" + ros1_name.substr(s);
 }
 
-const std::string& definition_of(const std::string& ros1_name, Wire wire) {
+const std::string& definition_of(const std::string& type, Wire wire) {
+  const size_t m = type.find("/msg/");
+  const std::string ros1_name = m == std::string::npos ? type : type.substr(0, m) + type.substr(m + 4);
   static std::mutex mu;
   static std::map<std::pair<std::string, Wire>, std::string> cache;  // node-based: references stay valid
   std::lock_guard<std::mutex> lock(mu);

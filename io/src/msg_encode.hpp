@@ -18,8 +18,8 @@ uint64_t stamp_ns(double t);
 
 /// Message type names as ROS 2 spells them ("sensor_msgs/msg/Imu"), or ROS1 ("sensor_msgs/Imu") for Wire::kRos1.
 std::string type_name(const std::string& ros1_name, Wire wire);
-/// The ros2msg (or ROS1 .msg) text of a type liuw writes, with every nested type after it.
-const std::string& definition_of(const std::string& ros1_name, Wire wire);
+/// The ros2msg (or ROS1 .msg) text of a type liuw writes (either spelling of its name), nested types after it.
+const std::string& definition_of(const std::string& type, Wire wire);
 /// The ROS1 MD5 sum of livox_ros_driver/CustomMsg (the drivers' value; rosbag and rostopic check it).
 const char* livox_ros1_md5();
 

@@ -315,6 +315,13 @@ void MsgSchema::skip(WireReader& r, const MsgField& f) const { skip_field(*this,
 
 void MsgSchema::skip_type(WireReader& r, int type) const { skip_nested(*this, r, type, 0); }
 
+size_t MsgSchema::min_size(int type_index) const {
+  MsgField f;
+  f.prim = Prim::kNested;
+  f.nested = type_index;
+  return min_element_bytes(*this, f);
+}
+
 bool MsgSchema::read_number(WireReader& r, const MsgField& f, double& out) {
   if (f.array != MsgField::Array::kScalar) return false;
   const char* n = f.name.c_str();

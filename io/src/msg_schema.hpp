@@ -73,6 +73,8 @@ class MsgSchema {
   /// Layout of a sequence element of `type` starting at reader position `start` (alignment depends on it in CDR);
   /// `constant` is false when the type holds strings, sequences or nested types.
   ElementLayout element_layout(int type, Wire wire, size_t start_from_origin) const;
+  /// The fewest bytes an element of `type` can take (no padding; strings and sequences empty), at least 1.
+  size_t min_size(int type) const;
   /// The alignment of the first primitive of `type` (1 for ROS1).
   size_t first_alignment(int type, Wire wire) const;
 

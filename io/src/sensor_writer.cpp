@@ -50,12 +50,8 @@ class Ros2Writer : public SensorWriter {
  private:
   void put(int role, const std::string& topic, const std::string& type, double t) {
     if (closed_) throw BagWriteError("bag writer: write after close");
-    if (ids_[role] == 0) ids_[role] = sink_->add_topic(topic, type, definition_of(ros1_type_name(type), Wire::kCdr));
+    if (ids_[role] == 0) ids_[role] = sink_->add_topic(topic, type, definition_of(type, Wire::kCdr));
     sink_->write(ids_[role], stamp_ns(t), w_.bytes().data(), w_.size());
-  }
-  static std::string ros1_type_name(const std::string& type) {
-    const size_t a = type.find("/msg/");
-    return a == std::string::npos ? type : type.substr(0, a) + type.substr(a + 4);
   }
 
   std::unique_ptr<MessageSink> sink_;

@@ -108,7 +108,7 @@ TopicSelection select_topics(const std::string& path, const std::vector<TopicInf
         list += (list.empty() ? "" : ", ") + kv.first;
         for (const TopicInfo* ti : kv.second) {
           const std::string note = unsupported_type_note(ti->type);
-          if (!note.empty() && role.required) hints += "; " + kv.first + " has type " + ti->type + ": " + note;
+          if (!note.empty() && std::string(role.key) == "lidar") hints += "; " + kv.first + " has type " + ti->type + ": " + note;
         }
       }
       const std::string why = "topic '" + topic + "' (topics." + role.key + ") is not in the bag (topics: " +

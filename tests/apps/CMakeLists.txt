@@ -3,3 +3,7 @@ if(LIUW_WITH_ROS1)
   liuw_add_test(test_apps_run SOURCES test_run.cpp LIBS liuw_io LABEL e2e)
   add_dependencies(test_apps_run liuw)
 endif()
+# Every container `liuw sim` writes, through `liuw run` and `liuw inspect` (also in builds without ROS1).
+liuw_add_test(test_apps_formats SOURCES test_formats.cpp LIBS liuw_io LABEL e2e)
+target_include_directories(test_apps_formats PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
+add_dependencies(test_apps_formats liuw)

@@ -313,6 +313,58 @@ TEST(PointCloud2, LayoutErrorsNameTheField) {
   }
 }
 
+TEST(PointCloud2, LuminarSplitSecondsAndNanoseconds) {
+  // embag's Luminar layout: intensity @16, time_sec and time_nsec uint32 @20/24, laser_id uint16 @28; the header
+  // stamps the sweep end. The split time is exact to the nanosecond (no float64 rounding near 1.6e9 s).
+  CloudBuilder b({{"x", 0, FLOAT32, 1},
+                  {"y", 4, FLOAT32, 1},
+                  {"z", 8, FLOAT32, 1},
+                  {"intensity", 16, FLOAT32, 1},
+                  {"time_sec", 20, UINT32, 1},
+                  {"time_nsec", 24, UINT32, 1},
+                  {"laser_id", 28, UINT16, 1}},
+                 32);
+  // Point times 1583971569.927535642 s, then across the second boundary, then one earlier (not time-ordered).
+  const double sec[] = {1583971569, 1583971570, 1583971569};
+  const double nsec[] = {927535642, 15299642, 990000000};
+  for (int i = 0; i < 3; ++i) {
+    auto v = xyz_of(i);
+    v.insert(v.end(), {3.0, sec[i], nsec[i], double(i + 4)});
+    b.add(v);
+  }
+  const LidarScan s = decode_pointcloud2(b.view(1583971570.015299642));
+  EXPECT_NEAR(s.t_start, 1583971569.927535642, 1e-6);
+  EXPECT_NEAR(s.t_end - s.t_start, 0.087764, 1e-7);
+  expect_point(s.points[0], 0, 0.0, 4, 3.0);
+  expect_point(s.points[1], 1, 0.087764, 5, 3.0);
+  expect_point(s.points[2], 2, 0.062464358, 6, 3.0);
+  const TimeFieldInfo info = describe_time_field(b.view(0.0));
+  EXPECT_EQ(info.name, "time_sec + time_nsec");
+  EXPECT_EQ(info.reference, "absolute");
+  EXPECT_EQ(info.unit, "s + ns");
+}
+
+TEST(PointCloud2, ConstantTimeFieldIsAnErrorUnderRequireAndUniformOtherwise) {
+  // An Ouster-like cloud whose driver leaves t at 0 for every point: under require the error names the field
+  // and suggests uniform; under uniform the points get the azimuth sweep (a quarter turn clockwise = period / 4).
+  CloudBuilder b({{"x", 0, FLOAT32, 1}, {"y", 4, FLOAT32, 1}, {"z", 8, FLOAT32, 1}, {"t", 12, UINT32, 1}}, 16);
+  for (int i = 0; i < 12; ++i) {
+    const double a = -0.5 * M_PI * i / 11.0;  // from azimuth 0 to -90 degrees
+    b.add({10.0 * std::cos(a), 10.0 * std::sin(a), 0.0, 0.0});
+  }
+  expect_decode_error(b.view(3.0), "field 't': every point has the same time");
+  expect_decode_error(b.view(3.0), "time_policy: uniform");
+  const LidarScan s = decode_pointcloud2(b.view(3.0), DecodeOptions{true, 0.1});
+  ASSERT_EQ(s.points.size(), 12u);
+  EXPECT_DOUBLE_EQ(s.t_start, 3.0);
+  EXPECT_NEAR(s.points.back().dt, 0.025, 1e-6);
+  EXPECT_NEAR(s.t_end, 3.025, 1e-6);
+  // Fewer than 10 points with one time is a plausible tiny cloud, not a driver that fills zeros.
+  CloudBuilder few({{"x", 0, FLOAT32, 1}, {"y", 4, FLOAT32, 1}, {"z", 8, FLOAT32, 1}, {"t", 12, UINT32, 1}}, 16);
+  for (int i = 0; i < 3; ++i) few.add({1.0 + i, 0.0, 0.0, 5.0});
+  EXPECT_EQ(decode_pointcloud2(few.view(1.0)).points.size(), 3u);
+}
+
 TEST(PointCloud2, DecodeIntoReusedScan) {
   CloudBuilder big = xyzt_cloud();
   big.add({7, 8, 9, 0.07});
