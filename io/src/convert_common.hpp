@@ -31,7 +31,7 @@ inline int parse_anchor_id(const std::string& frame_id) {
 /// The decoder options that the LiDAR config asks for.
 inline DecodeOptions decode_options_of(const LidarConfig& config) {
   DecodeOptions options;
-  options.uniform_time_if_missing = config.time_policy == "uniform";
+  options.uniform_time_if_missing = config.time_policy == TimePolicy::kUniform;
   options.scan_period = config.scan_period;
   return options;
 }

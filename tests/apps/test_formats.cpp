@@ -169,7 +169,6 @@ TEST_F(Formats, StarterConfigOfARenamedBagCompletedByHandGivesTheHandWrittenTraj
   completed.T_I_L = hand.T_I_L;
   completed.T_I_U = hand.T_I_U;
   completed.T_I_W = hand.T_I_W;
-  completed.init.has_pose = hand.init.has_pose;
   completed.init.p_G_I = hand.init.p_G_I;
   completed.init.yaw_deg = hand.init.yaw_deg;
   completed.uwb.enabled = hand.uwb.enabled;

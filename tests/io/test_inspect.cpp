@@ -146,7 +146,7 @@ TEST(Inspect, ImuInGWithKnownNoiseAndCloudsWithoutUsableTime) {
   EXPECT_TRUE(has(cfg, "enabled: false  # no wheel odometry in the bag")) << cfg;
   EXPECT_TRUE(has(chosen.front(), "(of 2 cloud topics)")) << chosen.front();
   const Config c = parse_config(cfg);  // whatever was chosen, it reads back
-  EXPECT_EQ(c.lidar.time_policy, "uniform");
+  EXPECT_EQ(c.lidar.time_policy, TimePolicy::kUniform);
   EXPECT_FALSE(c.wheel.enabled);
   EXPECT_FALSE(c.uwb.enabled);
   EXPECT_EQ(c.topics.uwb_range, "/uwb");

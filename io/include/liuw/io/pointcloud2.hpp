@@ -39,7 +39,7 @@ struct PointCloud2View {
 };
 
 struct DecodeOptions {
-  bool uniform_time_if_missing = false;  ///< LidarConfig::time_policy == "uniform"
+  bool uniform_time_if_missing = false;  ///< LidarConfig::time_policy == TimePolicy::kUniform
   double scan_period = 0.1;              ///< used with uniform_time_if_missing
 };
 
