@@ -21,12 +21,23 @@ endfunction()
 
 liuw_add_fuzzer(fuzz_pointcloud2 SOURCES fuzz_pointcloud2.cpp harness_pointcloud2.cpp ${LIUW_IO_SRC}/pointcloud2.cpp)
 liuw_add_fuzzer(fuzz_config SOURCES fuzz_config.cpp harness_config.cpp ${LIUW_IO_SRC}/config_yaml.cpp
-                ${LIUW_IO_SRC}/config_emit.cpp ${LIUW_IO_SRC}/config_validate.cpp LIBS yaml-cpp)
+                ${LIUW_IO_SRC}/config_emit.cpp ${LIUW_IO_SRC}/config_validate.cpp ${LIUW_IO_SRC}/yaml_fields.cpp
+                LIBS yaml-cpp)
 liuw_add_fuzzer(fuzz_bag_salvage SOURCES fuzz_bag_salvage.cpp harness_bag_salvage.cpp ${LIUW_IO_SRC}/bag_salvage.cpp)
+set(LIUW_FUZZ_COMPRESSION PkgConfig::LIUW_ZSTD PkgConfig::LIUW_LZ4 ZLIB::ZLIB)
+liuw_add_fuzzer(fuzz_mcap SOURCES fuzz_mcap.cpp harness_mcap.cpp ${LIUW_IO_SRC}/mcap_reader.cpp
+                ${LIUW_IO_SRC}/msg_decode.cpp LIBS ${LIUW_FUZZ_COMPRESSION})
+liuw_add_fuzzer(fuzz_cdr SOURCES fuzz_cdr.cpp harness_cdr.cpp ${LIUW_IO_SRC}/msg_decode.cpp ${LIUW_IO_SRC}/msg_schema.cpp
+                ${LIUW_IO_SRC}/livox.cpp ${LIUW_IO_SRC}/pointcloud2.cpp)
+liuw_add_fuzzer(fuzz_rosbag2 SOURCES fuzz_rosbag2.cpp harness_rosbag2.cpp ${LIUW_IO_SRC}/rosbag2_reader.cpp
+                ${LIUW_IO_SRC}/mcap_reader.cpp ${LIUW_IO_SRC}/decoding_source.cpp ${LIUW_IO_SRC}/topic_roles.cpp
+                ${LIUW_IO_SRC}/msg_decode.cpp ${LIUW_IO_SRC}/msg_schema.cpp ${LIUW_IO_SRC}/livox.cpp
+                ${LIUW_IO_SRC}/pointcloud2.cpp ${LIUW_IO_SRC}/db3_writer.cpp ${LIUW_IO_SRC}/msg_encode.cpp
+                LIBS SQLite::SQLite3 yaml-cpp ${LIUW_FUZZ_COMPRESSION})
 
 # A short bounded run of each target on the kept corpus is part of the test suite.
 if(LIUW_BUILD_TESTS)
-  foreach(target pointcloud2 config bag_salvage)
+  foreach(target pointcloud2 config bag_salvage mcap cdr rosbag2)
     set(corpus ${PROJECT_SOURCE_DIR}/tests/io/corpus/${target})
     set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus_${target})
     add_test(NAME fuzz_${target}_short

@@ -21,4 +21,19 @@ void run_config(const uint8_t* data, size_t size);
 /// reader used for bags without an index. Checks: every delivered message lies inside its chunk and is counted.
 void run_bag_salvage(const uint8_t* data, size_t size);
 
+/// Input bytes: an MCAP file. Read through the MCAP reader (chunk limit 16 MiB) and every message decoded as a
+/// sensor_msgs/Imu. Checks: every delivered message lies in readable memory and the times are finite.
+void run_mcap(const uint8_t* data, size_t size);
+
+/// Input bytes: [kind][message bytes]; kind % 10 picks Imu, Odometry, TwistStamped, Range, PointStamped or
+/// PointCloud2 (CDR), the same as ROS1 bytes, or Livox CustomMsg (CDR or ROS1, the built-in definition); kind >=
+/// 200: [definition text]\0[message bytes] for a Livox CustomMsg decoded with that definition. Checks as for
+/// run_pointcloud2 on every scan.
+void run_cdr(const uint8_t* data, size_t size);
+
+/// Input bytes: [metadata.yaml text]\0 then messages [topic % 4][u16 length][bytes] (IMU, cloud, range, odometry),
+/// written into a rosbag2 folder and read back through the rosbag2 reader and the decoding source. Checks: the
+/// counts of delivered structs never exceed the messages written.
+void run_rosbag2(const uint8_t* data, size_t size);
+
 }  // namespace liuw::fuzz

@@ -9,7 +9,7 @@
 
 #include "bag_salvage.hpp"
 #include "harness.hpp"
-#include "liuw/io/bag_reader.hpp"
+#include "liuw/io/source.hpp"  // BagError
 
 namespace liuw::fuzz {
 

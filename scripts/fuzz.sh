@@ -10,7 +10,7 @@ BUILD="${LIUW_FUZZ_BUILD:-$ROOT/build-fuzz}"
 SECONDS_PER_TARGET="${1:-60}"
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(pointcloud2 config bag_salvage)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(pointcloud2 config bag_salvage mcap cdr rosbag2)
 
 # Debian's python3 for the ROS CMake helpers, not a pyenv/venv one.
 export PATH="/usr/bin:$PATH"

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <string>
@@ -73,6 +74,10 @@ std::unique_ptr<Source> make_decoding_source(std::unique_ptr<Container> containe
 void set_mcap_chunk_limit(uint64_t bytes);
 
 /// "%.6f" of a time, as messages print it.
-std::string fmt_time(double t);
+inline std::string fmt_time(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6f", t);
+  return buf;
+}
 
 }  // namespace liuw::io::detail

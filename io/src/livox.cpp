@@ -149,15 +149,16 @@ void LivoxDecoder::decode(const uint8_t* data, size_t size, const DecodeOptions&
     } else if ((f.name == "point_num" || f.name == "lidar_id") && numeric(f)) {
       double v = 0.0;
       MsgSchema::read_number(r, f, v);
-      (f.name == "point_num" ? fi.point_num : fi.lidar_id) = static_cast<uint32_t>(v);
+      const double clamped = v >= 0.0 && v <= 4294967295.0 ? v : 0.0;  // informational only; NaN and wide types
+      (f.name == "point_num" ? fi.point_num : fi.lidar_id) = static_cast<uint32_t>(clamped);
     } else if (&f == schema_.root().field("points")) {
       const size_t first_align = schema_.first_alignment(point_type_, wire_);
       const uint32_t n = r.read_count("points", schema_.min_size(point_type_));
       scan.points.reserve(n);
       offsets.reserve(n);
       const bool swap = r.swapped();
-      auto take_point = [&](const uint8_t* e, const ElementLayout& l) {
-        auto value = [&](int idx) { return load_prim(e + l.offsets[static_cast<size_t>(idx)], pt.fields[static_cast<size_t>(idx)].prim, swap); };
+      // One point from its field values (value(i) = field i of the point type).
+      auto take_point = [&](const auto& value) {
         LidarPoint p;
         p.p_L = Eigen::Vector3f(static_cast<float>(value(f_x_)), static_cast<float>(value(f_y_)),
                                 static_cast<float>(value(f_z_)));
@@ -169,6 +170,13 @@ void LivoxDecoder::decode(const uint8_t* data, size_t size, const DecodeOptions&
         scan.points.push_back(p);
         offsets.push_back(off);
       };
+      auto at_offsets = [&](const uint8_t* e, const ElementLayout& l) {
+        return [e, &l, &pt, swap](int idx) {
+          const auto k = static_cast<size_t>(idx);
+          return load_prim(e + l.offsets[k], pt.fields[k].prim, swap);
+        };
+      };
+      std::vector<double> values(pt.fields.size(), 0.0);
       for (uint32_t i = 0; i < n; ++i) {
         r.align(first_align, "points");
         const size_t start = r.position() - r.origin();
@@ -177,14 +185,22 @@ void LivoxDecoder::decode(const uint8_t* data, size_t size, const DecodeOptions&
           // The same layout for every element: read the rest without walking the schema.
           r.need(uint64_t{l.stride} * (n - i - 1) + l.size, "points");
           const uint8_t* e = r.data() + r.position();
-          for (uint32_t k = i; k < n; ++k, e += l.stride) take_point(e, l);
+          for (uint32_t k = i; k < n; ++k, e += l.stride) take_point(at_offsets(e, l));
           r.skip(uint64_t{l.stride} * (n - i - 1), "points");
           schema_.skip_type(r, point_type_);
           break;
         }
-        const uint8_t* e = r.data() + r.position();
-        schema_.skip_type(r, point_type_);  // bounds-checks the element before it is read
-        take_point(e, l);
+        if (!l.offsets.empty()) {  // primitives only, but the padding differs from element to element
+          const uint8_t* e = r.data() + r.position();
+          schema_.skip_type(r, point_type_);  // bounds-checks the element before it is read
+          take_point(at_offsets(e, l));
+          continue;
+        }
+        // The point type holds strings, sequences or nested types: walk it field by field.
+        for (size_t k = 0; k < pt.fields.size(); ++k) {
+          if (!numeric(pt.fields[k]) || !MsgSchema::read_number(r, pt.fields[k], values[k])) schema_.skip(r, pt.fields[k]);
+        }
+        take_point([&values](int idx) { return values[static_cast<size_t>(idx)]; });
       }
     } else {
       schema_.skip(r, f);

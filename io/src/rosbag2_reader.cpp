@@ -45,7 +45,7 @@ Metadata read_metadata(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw BagError(path + ": not readable YAML (" + e.what() + ")");
   }
-  const YAML::Node info = root["rosbag2_bagfile_information"];
+  const YAML::Node info = root.IsMap() ? root["rosbag2_bagfile_information"] : YAML::Node();
   if (!info || !info.IsMap()) throw BagError(path + ": no rosbag2_bagfile_information: not a rosbag2 metadata.yaml");
   try {
     if (info["version"]) m.version = info["version"].as<int>();
@@ -57,7 +57,9 @@ Metadata read_metadata(const std::string& path) {
     }
     if (info["topics_with_message_count"]) {
       for (const auto& t : info["topics_with_message_count"]) {
+        if (!t.IsMap()) continue;
         const YAML::Node tm = t["topic_metadata"];
+        if (tm && !tm.IsMap()) continue;
         if (!tm || !tm["name"]) continue;
         const std::string name = tm["name"].as<std::string>();
         if (tm["serialization_format"]) m.serialization[name] = tm["serialization_format"].as<std::string>();

@@ -1,7 +1,6 @@
 // open_source / open_container: the reader for what a path is (folder, magic bytes, extension).
 #include "liuw/io/source.hpp"
 
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -42,12 +41,6 @@ Format detect(const std::string& path) {
 }
 
 }  // namespace
-
-std::string fmt_time(double t) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6f", t);
-  return buf;
-}
 
 std::unique_ptr<Container> open_container(const std::string& path) {
   switch (detect(path)) {

@@ -21,5 +21,6 @@ endforeach()
 # The kept fuzz inputs (tests/io/corpus/) replayed through the fuzz harnesses with the normal compiler.
 liuw_add_test(test_io_corpus SOURCES test_corpus.cpp ${PROJECT_SOURCE_DIR}/fuzz/harness_pointcloud2.cpp
               ${PROJECT_SOURCE_DIR}/fuzz/harness_config.cpp
-              ${PROJECT_SOURCE_DIR}/fuzz/harness_bag_salvage.cpp LIBS liuw_io)
+              ${PROJECT_SOURCE_DIR}/fuzz/harness_bag_salvage.cpp ${PROJECT_SOURCE_DIR}/fuzz/harness_mcap.cpp
+              ${PROJECT_SOURCE_DIR}/fuzz/harness_cdr.cpp ${PROJECT_SOURCE_DIR}/fuzz/harness_rosbag2.cpp LIBS liuw_io)
 target_include_directories(test_io_corpus PRIVATE ${PROJECT_SOURCE_DIR}/fuzz ${PROJECT_SOURCE_DIR}/io/src)

@@ -9,7 +9,7 @@
 
 #include "bag_salvage.hpp"
 #include "harness.hpp"
-#include "liuw/io/bag_reader.hpp"
+#include "liuw/io/source.hpp"
 #include "temp_dir.hpp"
 
 namespace {
@@ -55,6 +55,36 @@ TEST(FuzzCorpus, BagSalvageInputsReadOrFailCleanly) {
     SCOPED_TRACE(f.filename().string());
     const auto b = bytes_of(f);
     liuw::fuzz::run_bag_salvage(b.data(), b.size());
+  }
+}
+
+TEST(FuzzCorpus, McapInputsReadOrFailCleanly) {
+  const auto files = inputs("mcap");
+  ASSERT_GE(files.size(), 4u);
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.filename().string());
+    const auto b = bytes_of(f);
+    liuw::fuzz::run_mcap(b.data(), b.size());
+  }
+}
+
+TEST(FuzzCorpus, CdrInputsDecodeOrFailCleanly) {
+  const auto files = inputs("cdr");
+  ASSERT_GE(files.size(), 8u);
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.filename().string());
+    const auto b = bytes_of(f);
+    liuw::fuzz::run_cdr(b.data(), b.size());
+  }
+}
+
+TEST(FuzzCorpus, Rosbag2InputsReadOrFailCleanly) {
+  const auto files = inputs("rosbag2");
+  ASSERT_GE(files.size(), 2u);
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.filename().string());
+    const auto b = bytes_of(f);
+    liuw::fuzz::run_rosbag2(b.data(), b.size());
   }
 }
 
