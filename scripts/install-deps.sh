@@ -4,7 +4,8 @@
 set -euo pipefail
 
 PKGS=(
-  build-essential cmake pkg-config git
+  build-essential cmake pkg-config git ccache
+  libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
   libeigen3-dev libyaml-cpp-dev libcli11-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   librosbag-storage-dev libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
