@@ -60,8 +60,9 @@ int run_inspect(const InspectArgs& a) {
 
 void add_inspect_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<InspectArgs>();
-  auto* cmd = app.add_subcommand("inspect", "What a bag holds (topics, cloud layout and time field, IMU units and rest "
-                                            "noise, UWB anchors) and a starter config for it");
+  auto* cmd = app.add_subcommand("inspect",
+                                 "What a bag holds (topics, cloud layout and time field, IMU units and rest "
+                                 "noise, UWB anchors) and a starter config for it");
   cmd->add_option("bag", args->bag, "ROS1 .bag, .mcap, rosbag2 folder or .db3")->required();
   cmd->add_option("--write-config", args->write_config,
                   "write a starter config: one topic per role, every detected setting, comments for the rest");

@@ -1,5 +1,6 @@
-// `liuw sim [SCENARIO] --out DIR [--format ros1|mcap|db3] [--compression zstd|lz4|none] [--lidar-msg pointcloud2|livox]`:
-// simulates a shipped scenario or a scenario file into a bag (ROS1, MCAP or rosbag2 sqlite3) with ground truth.
+// `liuw sim [SCENARIO] --out DIR [--format ros1|mcap|db3] [--compression zstd|lz4|none] [--lidar-msg
+// pointcloud2|livox]`: simulates a shipped scenario or a scenario file into a bag (ROS1, MCAP or rosbag2 sqlite3) with
+// ground truth.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -77,10 +78,10 @@ int run_sim(const SimArgs& a) {
   } else {
     bytes = std::filesystem::file_size(r.bag_path, ec);
   }
-  std::printf("liuw sim: %s: %.1f s of data, %.1f m driven, %zu scans (%zu points), %zu IMU, %zu odom, "
-              "%zu UWB ranges, %zu UWB positions\n",
-              r.bag_path.c_str(), r.data_duration, r.travel, r.scans, r.points, r.imu, r.wheel, r.uwb_ranges,
-              r.uwb_positions);
+  std::printf(
+      "liuw sim: %s: %.1f s of data, %.1f m driven, %zu scans (%zu points), %zu IMU, %zu odom, "
+      "%zu UWB ranges, %zu UWB positions\n",
+      r.bag_path.c_str(), r.data_duration, r.travel, r.scans, r.points, r.imu, r.wheel, r.uwb_ranges, r.uwb_positions);
   std::printf("liuw sim: bag %.2f GB; generated in %.1f s (%d LiDAR threads)\n", static_cast<double>(bytes) / 1e9,
               r.wall_seconds, a.threads);
   return 0;
@@ -90,7 +91,8 @@ int run_sim(const SimArgs& a) {
 
 void add_sim_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<SimArgs>();
-  auto* cmd = app.add_subcommand("sim", "Simulate a coal-mine tunnel drive into a bag (ROS1, MCAP or rosbag2) with ground truth");
+  auto* cmd = app.add_subcommand(
+      "sim", "Simulate a coal-mine tunnel drive into a bag (ROS1, MCAP or rosbag2) with ground truth");
   cmd->add_option("scenario", args->scenario, "shipped scenario name or scenario YAML file (default: default)");
   cmd->add_option("--out,-o", args->out,
                   "output folder (data.bag / data.mcap / data/, groundtruth.tum, control_points.csv, config.yaml)");
@@ -101,9 +103,10 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--compression", args->compression, "MCAP chunk compression")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}))
       ->capture_default_str();
-  cmd->add_option("--lidar-msg", args->lidar_msg,
-                  "LiDAR message: pointcloud2 (the scenario's driver layout) or livox (Livox CustomMsg on /livox/lidar: "
-                  "livox_ros_driver in ROS1, livox_ros_driver2 in ROS 2)")
+  cmd->add_option(
+         "--lidar-msg", args->lidar_msg,
+         "LiDAR message: pointcloud2 (the scenario's driver layout) or livox (Livox CustomMsg on /livox/lidar: "
+         "livox_ros_driver in ROS1, livox_ros_driver2 in ROS 2)")
       ->check(CLI::IsMember({"pointcloud2", "livox"}))
       ->capture_default_str();
   cmd->add_option("--seed", args->seed, "override the scenario's random seed");

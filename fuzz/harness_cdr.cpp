@@ -58,7 +58,8 @@ void run_cdr(const uint8_t* data, size_t size) {
     }
     const Wire wire = (kind / 10) % 2 ? Wire::kRos1 : Wire::kCdr;
     if (kind % 10 == 6) {
-      decode_livox(wire == Wire::kRos1 ? "livox_ros_driver/CustomMsg" : "livox_ros_driver2/msg/CustomMsg", "", wire, p, n);
+      decode_livox(wire == Wire::kRos1 ? "livox_ros_driver/CustomMsg" : "livox_ros_driver2/msg/CustomMsg", "", wire, p,
+                   n);
       return;
     }
     WireReader r = WireReader::make(wire, p, n);

@@ -48,8 +48,8 @@ void run_rosbag2(const uint8_t* data, size_t size) {
     return;  // the harness could not build its folder (not the reader's fault)
   }
   if (zero && meta_len > 0) {
-    std::ofstream(folder / "metadata.yaml", std::ios::trunc).write(reinterpret_cast<const char*>(data),
-                                                                   static_cast<std::streamsize>(meta_len));
+    std::ofstream(folder / "metadata.yaml", std::ios::trunc)
+        .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(meta_len));
   }
   try {
     TopicsConfig tc;

@@ -11,8 +11,8 @@
 
 #include "container.hpp"
 #include "convert_common.hpp"
-#include "livox.hpp"
 #include "liuw/io/ros_convert.hpp"
+#include "livox.hpp"
 #include "ros1_bag.hpp"
 #include "topic_roles.hpp"
 #include "warning_limiter.hpp"
@@ -147,11 +147,17 @@ BagReader::BagReader(const std::string& path, const TopicsConfig& topics, const 
   guard.release();
 }
 
-BagReader::~BagReader() { delete impl_; }
+BagReader::~BagReader() {
+  delete impl_;
+}
 
-double BagReader::duration() const { return impl_->bag.info.t_end - impl_->bag.info.t_begin; }
+double BagReader::duration() const {
+  return impl_->bag.info.t_end - impl_->bag.info.t_begin;
+}
 
-const SourceInfo& BagReader::info() const { return impl_->bag.info; }
+const SourceInfo& BagReader::info() const {
+  return impl_->bag.info;
+}
 
 BagSummary BagReader::read(const BagVisitor& visitor) {
   Impl& im = *impl_;
@@ -175,7 +181,8 @@ BagSummary BagReader::read(const BagVisitor& visitor) {
       warn.skipped(topic, im.path() + ": " + topic + " at t=" + detail::fmt_time(t) + ": skipped: ", e.what());
     } catch (const ros::serialization::StreamOverrunException& e) {
       ++sum.skipped;
-      warn.skipped(topic, im.path() + ": " + topic + " at t=" + detail::fmt_time(t) + ": skipped, malformed: ", e.what());
+      warn.skipped(topic,
+                   im.path() + ": " + topic + " at t=" + detail::fmt_time(t) + ": skipped, malformed: ", e.what());
     }
     const double fraction = span > 0.0 ? (t - sum.t_begin) / span : 1.0;
     if (visitor.on_progress && fraction >= next_progress) {
@@ -198,8 +205,8 @@ BagSummary BagReader::read(const BagVisitor& visitor) {
     for (const rosbag::MessageInstance& m : view) step(InstanceSource{m}, m.getTopic(), m.getTime().toSec());
   } catch (const ros::Exception& e) {  // rosbag::BagException and serialisation errors of the container
     warn.finish();
-    throw BagError(im.path() + ": read failed after t=" + detail::fmt_time(t_last) + " (truncated or corrupt bag: " +
-                   e.what() + ")");
+    throw BagError(im.path() + ": read failed after t=" + detail::fmt_time(t_last) +
+                   " (truncated or corrupt bag: " + e.what() + ")");
   }
   warn.finish();
   if (visitor.on_progress) visitor.on_progress(1.0);

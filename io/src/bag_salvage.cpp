@@ -119,7 +119,9 @@ bool read_u32(std::istream& in, uint32_t& v) {
 
 }  // namespace
 
-BagSalvage::BagSalvage(const std::string& path) : path_(path) { scan(); }
+BagSalvage::BagSalvage(const std::string& path) : path_(path) {
+  scan();
+}
 
 size_t BagSalvage::count(const std::string& topic) const {
   const auto it = counts_.find(topic);

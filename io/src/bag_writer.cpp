@@ -166,8 +166,10 @@ void BagWriter::write_scan(const LidarScan& scan) {
   c.is_dense = true;
   c.point_step = rs ? 26 : 22;
   c.row_step = c.point_step * c.width;
-  c.fields = {field("x", 0, PointField::FLOAT32), field("y", 4, PointField::FLOAT32),
-              field("z", 8, PointField::FLOAT32), field("intensity", 12, PointField::FLOAT32),
+  c.fields = {field("x", 0, PointField::FLOAT32),
+              field("y", 4, PointField::FLOAT32),
+              field("z", 8, PointField::FLOAT32),
+              field("intensity", 12, PointField::FLOAT32),
               field("ring", 16, PointField::UINT16),
               rs ? field("timestamp", 18, PointField::FLOAT64) : field("time", 18, PointField::FLOAT32)};
   c.data.resize(static_cast<size_t>(c.row_step));

@@ -38,18 +38,19 @@ class Db3Sink : public MessageSink {
       db_ = nullptr;
       throw BagWriteError("db3 writer: cannot create " + db_path_ + ": " + err);
     }
-    exec("PRAGMA journal_mode=OFF; PRAGMA synchronous=OFF;"
-         "CREATE TABLE schema(schema_version INTEGER PRIMARY KEY,ros_distro TEXT NOT NULL);"
-         "INSERT INTO schema VALUES(4,'liuw');"
-         "CREATE TABLE metadata(id INTEGER PRIMARY KEY,metadata_version INTEGER NOT NULL,metadata TEXT NOT NULL);"
-         "CREATE TABLE topics(id INTEGER PRIMARY KEY,name TEXT NOT NULL,type TEXT NOT NULL,serialization_format TEXT "
-         "NOT NULL,offered_qos_profiles TEXT NOT NULL,type_description_hash TEXT NOT NULL);"
-         "CREATE TABLE message_definitions(id INTEGER PRIMARY KEY,topic_type TEXT NOT NULL,encoding TEXT NOT NULL,"
-         "encoded_message_definition TEXT NOT NULL,type_description_hash TEXT NOT NULL);"
-         "CREATE TABLE messages(id INTEGER PRIMARY KEY,topic_id INTEGER NOT NULL,timestamp INTEGER NOT NULL, data BLOB "
-         "NOT NULL);"
-         "CREATE INDEX timestamp_idx ON messages (timestamp ASC);"
-         "BEGIN;");
+    exec(
+        "PRAGMA journal_mode=OFF; PRAGMA synchronous=OFF;"
+        "CREATE TABLE schema(schema_version INTEGER PRIMARY KEY,ros_distro TEXT NOT NULL);"
+        "INSERT INTO schema VALUES(4,'liuw');"
+        "CREATE TABLE metadata(id INTEGER PRIMARY KEY,metadata_version INTEGER NOT NULL,metadata TEXT NOT NULL);"
+        "CREATE TABLE topics(id INTEGER PRIMARY KEY,name TEXT NOT NULL,type TEXT NOT NULL,serialization_format TEXT "
+        "NOT NULL,offered_qos_profiles TEXT NOT NULL,type_description_hash TEXT NOT NULL);"
+        "CREATE TABLE message_definitions(id INTEGER PRIMARY KEY,topic_type TEXT NOT NULL,encoding TEXT NOT NULL,"
+        "encoded_message_definition TEXT NOT NULL,type_description_hash TEXT NOT NULL);"
+        "CREATE TABLE messages(id INTEGER PRIMARY KEY,topic_id INTEGER NOT NULL,timestamp INTEGER NOT NULL, data BLOB "
+        "NOT NULL);"
+        "CREATE INDEX timestamp_idx ON messages (timestamp ASC);"
+        "BEGIN;");
     prepare(&insert_, "INSERT INTO messages(topic_id, timestamp, data) VALUES(?, ?, ?)");
   }
   ~Db3Sink() override {
@@ -68,8 +69,9 @@ class Db3Sink : public MessageSink {
     step_and_finalize(s, "topics");
     if (!defined_.count(type)) {
       defined_[type] = true;
-      prepare(&s, "INSERT INTO message_definitions(topic_type, encoding, encoded_message_definition, "
-                  "type_description_hash) VALUES(?, 'ros2msg', ?, '')");
+      prepare(&s,
+              "INSERT INTO message_definitions(topic_type, encoding, encoded_message_definition, "
+              "type_description_hash) VALUES(?, 'ros2msg', ?, '')");
       sqlite3_bind_text(s, 1, type.c_str(), -1, SQLITE_TRANSIENT);
       sqlite3_bind_text(s, 2, definition.c_str(), -1, SQLITE_TRANSIENT);
       step_and_finalize(s, "message_definitions");
@@ -146,8 +148,9 @@ class Db3Sink : public MessageSink {
     }
     const std::string file = name_ + "_0.db3";
     y += "  compression_format: \"\"\n  compression_mode: \"\"\n  relative_file_paths:\n    - " + file + "\n";
-    y += "  files:\n    - path: " + file + "\n      starting_time:\n        nanoseconds_since_epoch: " +
-         std::to_string(t_first_) + "\n      duration:\n        nanoseconds: " + std::to_string(duration) +
+    y += "  files:\n    - path: " + file +
+         "\n      starting_time:\n        nanoseconds_since_epoch: " + std::to_string(t_first_) +
+         "\n      duration:\n        nanoseconds: " + std::to_string(duration) +
          "\n      message_count: " + std::to_string(messages_) + "\n";
     return y;
   }
@@ -162,6 +165,8 @@ class Db3Sink : public MessageSink {
 
 }  // namespace
 
-std::unique_ptr<MessageSink> open_db3_sink(const std::string& folder) { return std::make_unique<Db3Sink>(folder); }
+std::unique_ptr<MessageSink> open_db3_sink(const std::string& folder) {
+  return std::make_unique<Db3Sink>(folder);
+}
 
 }  // namespace liuw::io::detail

@@ -31,8 +31,8 @@ class DecodingSource : public Source {
         }
         if (kv.second != Kind::kLivox) continue;
         try {
-          livox_[t.name] = std::make_unique<LivoxDecoder>(t.type, t.definition,
-                                                          t.encoding == "ros1" ? Wire::kRos1 : Wire::kCdr);
+          livox_[t.name] =
+              std::make_unique<LivoxDecoder>(t.type, t.definition, t.encoding == "ros1" ? Wire::kRos1 : Wire::kCdr);
         } catch (const DecodeError& e) {
           throw BagError(in.path + ": topic '" + t.name + "' (" + t.type + "): " + e.what());
         }
@@ -63,9 +63,10 @@ class DecodingSource : public Source {
           deliver(m, it->second, v, sum);
         } catch (const DecodeError& e) {
           ++sum.skipped;
-          warn.skipped(m.topic->name,
-                       in.path + ": " + m.topic->name + " at t=" + fmt_time(m.t) + " (" + c_->describe(m) + "): skipped: ",
-                       e.what());
+          warn.skipped(
+              m.topic->name,
+              in.path + ": " + m.topic->name + " at t=" + fmt_time(m.t) + " (" + c_->describe(m) + "): skipped: ",
+              e.what());
         }
         const double fraction = span > 0.0 ? (m.t - in.t_begin) / span : 1.0;
         if (v.on_progress && fraction >= next_progress) {

@@ -11,8 +11,8 @@
 #include <sstream>
 
 #include "container.hpp"
-#include "livox.hpp"
 #include "liuw/io/config_yaml.hpp"
+#include "livox.hpp"
 #include "msg_decode.hpp"
 #include "topic_roles.hpp"
 
@@ -232,8 +232,8 @@ Inspection inspect_bag(const std::string& path, const InspectOptions& opt) {
         a.s.livox = true;
         a.s.livox_definition = t.definition.empty() ? "built in (the bag carries none)" : "the bag's";
         try {
-          a.livox = std::make_unique<detail::LivoxDecoder>(t.type, t.definition,
-                                                           t.encoding == "ros1" ? detail::Wire::kRos1 : detail::Wire::kCdr);
+          a.livox = std::make_unique<detail::LivoxDecoder>(
+              t.type, t.definition, t.encoding == "ros1" ? detail::Wire::kRos1 : detail::Wire::kCdr);
           a.s.fields = a.livox->point_fields();
           a.s.time = {true, "offset_time", "uint32", "from timebase", "ns"};
         } catch (const DecodeError& e) {
@@ -365,8 +365,8 @@ std::string format_inspection(const Inspection& ins) {
   o << s.path << ": " << s.format << ", " << fixed(span, 3) << " s of data (" << fixed(s.t_begin, 3) << " .. "
     << fixed(s.t_end, 3) << ")\n";
   o << "  container: " << s.details << "\n";
-  o << "  indexed: " << (s.indexed ? "yes" : "no (topics listed from a scan of the file)") << "; truncated: "
-    << (s.truncated ? "yes (" + s.truncation + ")" : std::string("no")) << "\n";
+  o << "  indexed: " << (s.indexed ? "yes" : "no (topics listed from a scan of the file)")
+    << "; truncated: " << (s.truncated ? "yes (" + s.truncation + ")" : std::string("no")) << "\n";
   if (!ins.read_error.empty()) o << "  read ended early: " << ins.read_error << "\n";
   o << "topics (" << ins.topics.size() << "):\n";
   size_t wn = 5, wt = 4;
@@ -388,8 +388,8 @@ std::string format_inspection(const Inspection& ins) {
     if (c.livox) {
       o << "  Livox CustomMsg, definition: " << c.livox_definition << "; point fields: " << c.fields << "\n";
     } else {
-      o << "  fields: " << c.fields << " (point_step " << c.point_step << ", "
-        << (c.big_endian ? "big" : "little") << "-endian), frame " << (c.frame_id.empty() ? "\"\"" : c.frame_id) << "\n";
+      o << "  fields: " << c.fields << " (point_step " << c.point_step << ", " << (c.big_endian ? "big" : "little")
+        << "-endian), frame " << (c.frame_id.empty() ? "\"\"" : c.frame_id) << "\n";
     }
     if (c.time.present) {
       o << "  time field: " << c.time.name << " (" << c.time.datatype << ", " << c.time.reference << ", " << c.time.unit
@@ -424,11 +424,12 @@ std::string format_inspection(const Inspection& ins) {
   for (const ImuStats& m : ins.imus) {
     o << "IMU " << m.topic << ": " << m.samples << " samples at " << fixed(m.rate_hz, 1) << " Hz";
     if (m.failed) o << ", " << m.failed << " failed to decode";
-    o << "; " << (m.backwards ? std::to_string(m.backwards) + " stamps not increasing" : std::string("stamps increasing"))
+    o << "; "
+      << (m.backwards ? std::to_string(m.backwards) + " stamps not increasing" : std::string("stamps increasing"))
       << ", max gap " << fixed(m.max_gap, 4) << " s\n";
     if (m.unit.empty()) continue;
-    o << "  " << (m.rest_found ? "at rest" : "no still second in the first 60 s; stillest") << " t = "
-      << fixed(m.rest_t0 - ins.source.t_begin, 2) << " .. " << fixed(m.rest_t1 - ins.source.t_begin, 2)
+    o << "  " << (m.rest_found ? "at rest" : "no still second in the first 60 s; stillest")
+      << " t = " << fixed(m.rest_t0 - ins.source.t_begin, 2) << " .. " << fixed(m.rest_t1 - ins.source.t_begin, 2)
       << " s: |accel| = " << fixed(m.gravity, 4);
     if (m.unit == "m/s^2") o << " -> m/s^2 (imu.accel_scale 1)\n";
     if (m.unit == "g") o << " -> in g: set imu.accel_scale: 9.80665\n";
@@ -448,7 +449,7 @@ std::string format_inspection(const Inspection& ins) {
   }
   for (const std::string& p : ins.uwb_positions) o << "UWB positions " << p << " (geometry_msgs/PointStamped in G)\n";
   for (const WheelStats& w : ins.wheels) {
-    o << "wheel " << w.topic << " (" << w.type << "): " << w.samples << " samples at " << fixed(w.rate_hz, 1)
+    o << "odometry " << w.topic << " (" << w.type << "): " << w.samples << " samples at " << fixed(w.rate_hz, 1)
       << " Hz, max speed " << fixed(w.max_speed, 2) << " m/s";
     if (w.failed) o << ", " << w.failed << " failed to decode";
     o << "\n";
@@ -546,7 +547,8 @@ std::string starter_config(const Inspection& ins, std::vector<std::string>* chos
   y << "  uwb_range: " << quoted(uwb ? uwb->topic : "") << "  # "
     << (uwb ? "sensor_msgs/Range" + of(ins.uwb_ranges.size(), "range") : std::string("none in the bag")) << "\n";
   y << "  uwb_position: " << quoted(position ? *position : "") << "  # "
-    << (position ? "geometry_msgs/PointStamped" + of(ins.uwb_positions.size(), "position") : std::string("none in the bag"))
+    << (position ? "geometry_msgs/PointStamped" + of(ins.uwb_positions.size(), "position")
+                 : std::string("none in the bag"))
     << "\n";
   choose("lidar: " + (lidar ? lidar->topic + of(ins.clouds.size(), "cloud") : std::string("none")));
   choose("imu: " + (imu ? imu->topic + of(ins.imus.size(), "IMU") : std::string("none")));
@@ -594,8 +596,10 @@ std::string starter_config(const Inspection& ins, std::vector<std::string>* chos
     y << "  # measured at rest (" << (imu->rest_found ? "a still second" : "the stillest second; no still one found")
       << "): gyro white noise ~" << num(imu->gyro_density, 3) << " rad/s/sqrt(Hz), accelerometer ~"
       << num(imu->accel_density, 3) << " m/s^2/sqrt(Hz)\n"
-      << "  # GIVE: gyro_noise, accel_noise, gyro_bias_rw, accel_bias_rw from the IMU's datasheet (liuw's defaults are\n"
-      << "  #       a few times above a good MEMS unit's, as FAST-LIO2 sets them; the rest noise above is a lower bound)\n";
+      << "  # GIVE: gyro_noise, accel_noise, gyro_bias_rw, accel_bias_rw from the IMU's datasheet (liuw's defaults "
+         "are\n"
+      << "  #       a few times above a good MEMS unit's, as FAST-LIO2 sets them; the rest noise above is a lower "
+         "bound)\n";
   } else {
     y << "  # GIVE: the IMU's noise (gyro_noise, accel_noise, gyro_bias_rw, accel_bias_rw) from its datasheet\n";
   }
@@ -612,9 +616,8 @@ std::string starter_config(const Inspection& ins, std::vector<std::string>* chos
   y << "uwb:\n";
   if (uwb || position) {
     y << "  enabled: false  # GIVE the anchors below, then set true\n";
-    y << "  measurement: " << (uwb ? (position ? "ranges  # or position / both: the bag has both" : "ranges")
-                                   : "position")
-      << "\n";
+    y << "  measurement: "
+      << (uwb ? (position ? "ranges  # or position / both: the bag has both" : "ranges") : "position") << "\n";
     if (uwb) {
       y << "  # GIVE: anchors surveyed in the global frame G; ids seen in " << uwb->topic << ":\n";
       y << "  # anchors:\n";

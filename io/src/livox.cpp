@@ -8,7 +8,7 @@
 namespace liuw::io::detail {
 namespace {
 
-constexpr double kMaxSweep = 10.0;      ///< [s] as for PointCloud2: a wider spread is a corrupt time field
+constexpr double kMaxSweep = 10.0;  ///< [s] as for PointCloud2: a wider spread is a corrupt time field
 constexpr size_t kMinPointsForConstantCheck = 10;
 
 double load_prim(const uint8_t* p, Prim prim, bool swap) {
@@ -41,21 +41,36 @@ double load_prim(const uint8_t* p, Prim prim, bool swap) {
 
 const char* prim_name(Prim p) {
   switch (p) {
-    case Prim::kBool: return "bool";
-    case Prim::kInt8: return "int8";
-    case Prim::kUint8: return "uint8";
-    case Prim::kInt16: return "int16";
-    case Prim::kUint16: return "uint16";
-    case Prim::kInt32: return "int32";
-    case Prim::kUint32: return "uint32";
-    case Prim::kInt64: return "int64";
-    case Prim::kUint64: return "uint64";
-    case Prim::kFloat32: return "float32";
-    case Prim::kFloat64: return "float64";
-    case Prim::kString: return "string";
-    case Prim::kTime: return "time";
-    case Prim::kDuration: return "duration";
-    default: return "nested";
+    case Prim::kBool:
+      return "bool";
+    case Prim::kInt8:
+      return "int8";
+    case Prim::kUint8:
+      return "uint8";
+    case Prim::kInt16:
+      return "int16";
+    case Prim::kUint16:
+      return "uint16";
+    case Prim::kInt32:
+      return "int32";
+    case Prim::kUint32:
+      return "uint32";
+    case Prim::kInt64:
+      return "int64";
+    case Prim::kUint64:
+      return "uint64";
+    case Prim::kFloat32:
+      return "float32";
+    case Prim::kFloat64:
+      return "float64";
+    case Prim::kString:
+      return "string";
+    case Prim::kTime:
+      return "time";
+    case Prim::kDuration:
+      return "duration";
+    default:
+      return "nested";
   }
 }
 
@@ -82,7 +97,9 @@ std::string livox_builtin_definition(const std::string& type, Wire wire) {
   return header +
          "uint64 timebase\nuint32 point_num\nuint8 lidar_id\nuint8[3] rsvd\nCustomPoint[] points\n"
          "================================================================================\n"
-         "MSG: " + pkg + "/CustomPoint\n"
+         "MSG: " +
+         pkg +
+         "/CustomPoint\n"
          "uint32 offset_time\nfloat32 x\nfloat32 y\nfloat32 z\nuint8 reflectivity\nuint8 tag\nuint8 line\n";
 }
 
@@ -198,7 +215,8 @@ void LivoxDecoder::decode(const uint8_t* data, size_t size, const DecodeOptions&
         }
         // The point type holds strings, sequences or nested types: walk it field by field.
         for (size_t k = 0; k < pt.fields.size(); ++k) {
-          if (!numeric(pt.fields[k]) || !MsgSchema::read_number(r, pt.fields[k], values[k])) schema_.skip(r, pt.fields[k]);
+          if (!numeric(pt.fields[k]) || !MsgSchema::read_number(r, pt.fields[k], values[k]))
+            schema_.skip(r, pt.fields[k]);
         }
         take_point([&values](int idx) { return values[static_cast<size_t>(idx)]; });
       }
@@ -225,8 +243,9 @@ void LivoxDecoder::decode(const uint8_t* data, size_t size, const DecodeOptions&
   if (scan.points.size() >= kMinPointsForConstantCheck && spread == 0.0) {
     if (!options.uniform_time_if_missing) {
       scan.points.clear();
-      throw DecodeError("Livox CustomMsg field 'offset_time': every point has the same time (the driver does not "
-                        "fill it); set lidar.time_policy: uniform to assume a uniform sweep");
+      throw DecodeError(
+          "Livox CustomMsg field 'offset_time': every point has the same time (the driver does not "
+          "fill it); set lidar.time_policy: uniform to assume a uniform sweep");
     }
     const double n = static_cast<double>(scan.points.size());
     for (size_t i = 0; i < scan.points.size(); ++i) {
@@ -236,8 +255,8 @@ void LivoxDecoder::decode(const uint8_t* data, size_t size, const DecodeOptions&
     scan.t_end = stamp + static_cast<double>(scan.points.back().dt);
     return;
   }
-  const double base = fi.timebase_on_header_clock ? ns_to_sec(timebase + static_cast<uint64_t>(min_off))
-                                                  : stamp + 1e-9 * min_off;
+  const double base =
+      fi.timebase_on_header_clock ? ns_to_sec(timebase + static_cast<uint64_t>(min_off)) : stamp + 1e-9 * min_off;
   float max_dt = 0.0f;
   for (size_t i = 0; i < scan.points.size(); ++i) {
     scan.points[i].dt = static_cast<float>((offsets[i] - min_off) * 1e-9);

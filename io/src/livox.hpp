@@ -23,7 +23,7 @@ std::string livox_builtin_definition(const std::string& type, Wire wire);
 
 struct LivoxFrameInfo {
   double header_stamp = 0.0;
-  double timebase = 0.0;   ///< [s]
+  double timebase = 0.0;  ///< [s]
   bool timebase_on_header_clock = true;
   uint32_t point_num = 0;  ///< the message's own count (the points[] length is what is decoded)
   size_t points = 0;

@@ -29,7 +29,7 @@ enum Op : uint8_t {
   kDataEnd = 0x0F,
 };
 
-constexpr size_t kRecordHeader = 9;                    ///< opcode + u64 length
+constexpr size_t kRecordHeader = 9;                   ///< opcode + u64 length
 constexpr size_t kFooterRecord = kRecordHeader + 20;  ///< summary_start u64, summary_offset_start u64, crc u32
 
 const char* op_name(uint8_t op);

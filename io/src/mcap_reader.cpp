@@ -26,22 +26,38 @@ namespace liuw::io::detail {
 
 const char* mcap::op_name(uint8_t op) {
   switch (op) {
-    case kHeader: return "header";
-    case kFooter: return "footer";
-    case kSchema: return "schema";
-    case kChannel: return "channel";
-    case kMessage: return "message";
-    case kChunk: return "chunk";
-    case kMessageIndex: return "message index";
-    case kChunkIndex: return "chunk index";
-    case kAttachment: return "attachment";
-    case kAttachmentIndex: return "attachment index";
-    case kStatistics: return "statistics";
-    case kMetadata: return "metadata";
-    case kMetadataIndex: return "metadata index";
-    case kSummaryOffset: return "summary offset";
-    case kDataEnd: return "data end";
-    default: return "unknown";
+    case kHeader:
+      return "header";
+    case kFooter:
+      return "footer";
+    case kSchema:
+      return "schema";
+    case kChannel:
+      return "channel";
+    case kMessage:
+      return "message";
+    case kChunk:
+      return "chunk";
+    case kMessageIndex:
+      return "message index";
+    case kChunkIndex:
+      return "chunk index";
+    case kAttachment:
+      return "attachment";
+    case kAttachmentIndex:
+      return "attachment index";
+    case kStatistics:
+      return "statistics";
+    case kMetadata:
+      return "metadata";
+    case kMetadataIndex:
+      return "metadata index";
+    case kSummaryOffset:
+      return "summary offset";
+    case kDataEnd:
+      return "data end";
+    default:
+      return "unknown";
   }
 }
 
@@ -121,7 +137,8 @@ class Decompressor {
       if (!zstd_) zstd_ = ZSTD_createDCtx();
       const size_t r = ZSTD_decompressDCtx(zstd_, out, out_size, in, in_size);
       if (ZSTD_isError(r)) return std::string("zstd: ") + ZSTD_getErrorName(r);
-      if (r != out_size) return "zstd data holds " + std::to_string(r) + " bytes, the chunk says " + std::to_string(out_size);
+      if (r != out_size)
+        return "zstd data holds " + std::to_string(r) + " bytes, the chunk says " + std::to_string(out_size);
       return "";
     }
     if (!lz4_ && LZ4F_isError(LZ4F_createDecompressionContext(&lz4_, LZ4F_VERSION))) return "lz4: no context";
@@ -134,11 +151,12 @@ class Decompressor {
       done_in += n_in;
       done_out += n_out;
       if (hint != 0 && n_in == 0 && n_out == 0) {
-        return done_in == in_size ? "lz4 frame is cut short" : "lz4 data holds more than the chunk's " +
-                                                                   std::to_string(out_size) + " bytes";
+        return done_in == in_size ? "lz4 frame is cut short"
+                                  : "lz4 data holds more than the chunk's " + std::to_string(out_size) + " bytes";
       }
     }
-    if (done_out != out_size) return "lz4 data holds " + std::to_string(done_out) + " bytes, the chunk says " + std::to_string(out_size);
+    if (done_out != out_size)
+      return "lz4 data holds " + std::to_string(done_out) + " bytes, the chunk says " + std::to_string(out_size);
     return "";
   }
 
@@ -228,7 +246,8 @@ class McapContainer : public Container {
     if (closed && summary_start > 0) have_stats = read_summary(summary_start, footer_pos_);
     std::string index_text;
     if (closed && summary_start > 0) {
-      index_text = "summary section" + std::string(chunk_index_count_ > 0 ? " with chunk index" : " without chunk index") +
+      index_text = "summary section" +
+                   std::string(chunk_index_count_ > 0 ? " with chunk index" : " without chunk index") +
                    (have_stats ? "" : ", no message counts");
     } else {
       index_text = closed ? "no summary section" : "no footer";
@@ -419,7 +438,7 @@ class McapContainer : public Container {
     const auto it = channels_.find(channel);
     if (it == channels_.end()) {
       note("message on channel " + std::to_string(channel) + " with no channel record before it (at byte " +
-                std::to_string(where_a) + "); its messages are skipped");
+           std::to_string(where_a) + "); its messages are skipped");
       return;
     }
     if (counting_) {
@@ -486,7 +505,7 @@ class McapContainer : public Container {
     if (!compression.empty()) {
       if (size > g_max_chunk_bytes) {
         note("chunk at byte " + std::to_string(pos) + " claims " + std::to_string(size) +
-                  " bytes uncompressed (more than the limit of " + std::to_string(g_max_chunk_bytes) + "); skipped");
+             " bytes uncompressed (more than the limit of " + std::to_string(g_max_chunk_bytes) + "); skipped");
         return;
       }
       id = next_chunk_++;
@@ -505,7 +524,7 @@ class McapContainer : public Container {
       data = live.buffer.bytes.get();
     } else if (stored != size) {
       note("uncompressed chunk at byte " + std::to_string(pos) + " holds " + std::to_string(stored) +
-                " bytes but says " + std::to_string(size) + "; read as stored");
+           " bytes but says " + std::to_string(size) + "; read as stored");
     }
     const uint64_t n = compression.empty() ? stored : size;
     if (crc != 0 && check_crc_ && crc32_of(data, n) != crc) {
@@ -517,7 +536,7 @@ class McapContainer : public Container {
     for (uint64_t i = 0; i < n;) {
       if (n - i < fmt::kRecordHeader || u64_at(data + i + 1) > n - i - fmt::kRecordHeader) {
         note("chunk at byte " + std::to_string(pos) + " has a record running past its end at offset " +
-                  std::to_string(i) + "; the rest of the chunk is skipped");
+             std::to_string(i) + "; the rest of the chunk is skipped");
         break;
       }
       const uint8_t op = data[i];
@@ -590,8 +609,8 @@ class McapContainer : public Container {
       if (!r.stop.empty()) {
         r.stop += ": read " + std::to_string(r.messages) + " messages up to t=" + fmt_time(ns_to_sec(r.last_time));
       } else if (info_.truncated) {
-        r.stop = "truncated MCAP (no footer): read " + std::to_string(r.messages) + " messages up to t=" +
-                 fmt_time(ns_to_sec(r.last_time));
+        r.stop = "truncated MCAP (no footer): read " + std::to_string(r.messages) +
+                 " messages up to t=" + fmt_time(ns_to_sec(r.last_time));
       }
     }
     return r;
@@ -622,8 +641,12 @@ class McapContainer : public Container {
 
 }  // namespace
 
-void set_mcap_chunk_limit(uint64_t bytes) { g_max_chunk_bytes = bytes; }
+void set_mcap_chunk_limit(uint64_t bytes) {
+  g_max_chunk_bytes = bytes;
+}
 
-std::unique_ptr<Container> open_mcap(const std::string& path) { return std::make_unique<McapContainer>(path); }
+std::unique_ptr<Container> open_mcap(const std::string& path) {
+  return std::make_unique<McapContainer>(path);
+}
 
 }  // namespace liuw::io::detail

@@ -246,7 +246,8 @@ class McapSink : public MessageSink {
   void flush_chunk() {
     if (chunk_.size() == 0) return;
     std::vector<uint8_t>& records = chunk_.raw();
-    const uint32_t crc = static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), records.data(), static_cast<uInt>(records.size())));
+    const uint32_t crc =
+        static_cast<uint32_t>(crc32(crc32(0L, Z_NULL, 0), records.data(), static_cast<uInt>(records.size())));
     const uint8_t* stored = records.data();
     size_t stored_size = records.size();
     if (compression_ == "zstd") {

@@ -9,11 +9,11 @@
 
 namespace liuw::io::detail {
 
-ImuSample decode_imu(WireReader& r);                    ///< sensor_msgs/Imu
-WheelSample decode_odometry(WireReader& r);             ///< nav_msgs/Odometry (twist in child_frame_id = W)
-WheelSample decode_twist_stamped(WireReader& r);        ///< geometry_msgs/TwistStamped
-UwbRange decode_range(WireReader& r);                   ///< sensor_msgs/Range, frame_id "anchor_<id>"
-UwbPosition decode_point_stamped(WireReader& r);        ///< geometry_msgs/PointStamped
+ImuSample decode_imu(WireReader& r);              ///< sensor_msgs/Imu
+WheelSample decode_odometry(WireReader& r);       ///< nav_msgs/Odometry (twist in child_frame_id = W)
+WheelSample decode_twist_stamped(WireReader& r);  ///< geometry_msgs/TwistStamped
+UwbRange decode_range(WireReader& r);             ///< sensor_msgs/Range, frame_id "anchor_<id>"
+UwbPosition decode_point_stamped(WireReader& r);  ///< geometry_msgs/PointStamped
 /// sensor_msgs/PointCloud2 up to its data, which `view` points to inside the reader's buffer (no copy);
 /// `frame_id` receives header.frame_id when not null.
 void decode_pointcloud2_view(WireReader& r, PointCloud2View& view, std::string* frame_id = nullptr);

@@ -32,7 +32,8 @@ const std::map<std::string, Def>& defs() {
       {"geometry_msgs/Quaternion", {"float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n", {}}},
       {"geometry_msgs/Vector3", {"float64 x\nfloat64 y\nfloat64 z\n", {}}},
       {"geometry_msgs/Point", {"float64 x\nfloat64 y\nfloat64 z\n", {}}},
-      {"geometry_msgs/Pose", {"Point position\nQuaternion orientation\n", {"geometry_msgs/Point", "geometry_msgs/Quaternion"}}},
+      {"geometry_msgs/Pose",
+       {"Point position\nQuaternion orientation\n", {"geometry_msgs/Point", "geometry_msgs/Quaternion"}}},
       {"geometry_msgs/PoseWithCovariance", {"Pose pose\nfloat64[36] covariance\n", {"geometry_msgs/Pose"}}},
       {"geometry_msgs/Twist", {"Vector3 linear\nVector3 angular\n", {"geometry_msgs/Vector3"}}},
       {"geometry_msgs/TwistWithCovariance", {"Twist twist\nfloat64[36] covariance\n", {"geometry_msgs/Twist"}}},
@@ -49,11 +50,13 @@ const std::map<std::string, Def>& defs() {
        {"uint8 ULTRASOUND=0\nuint8 INFRARED=1\nstd_msgs/Header header\nuint8 radiation_type\nfloat32 field_of_view\n"
         "float32 min_range\nfloat32 max_range\nfloat32 range\n",
         {"std_msgs/Header"}}},
-      {"geometry_msgs/PointStamped", {"std_msgs/Header header\nPoint point\n", {"std_msgs/Header", "geometry_msgs/Point"}}},
+      {"geometry_msgs/PointStamped",
+       {"std_msgs/Header header\nPoint point\n", {"std_msgs/Header", "geometry_msgs/Point"}}},
       {"livox_ros_driver2/CustomPoint",
        {"uint32 offset_time\nfloat32 x\nfloat32 y\nfloat32 z\nuint8 reflectivity\nuint8 tag\nuint8 line\n", {}}},
       {"livox_ros_driver2/CustomMsg",
-       {"std_msgs/Header header\nuint64 timebase\nuint32 point_num\nuint8 lidar_id\nuint8[3] rsvd\nCustomPoint[] points\n",
+       {"std_msgs/Header header\nuint64 timebase\nuint32 point_num\nuint8 lidar_id\nuint8[3] rsvd\nCustomPoint[] "
+        "points\n",
         {"std_msgs/Header", "livox_ros_driver2/CustomPoint"}}},
       // ROS1 (only the Livox message is written as bytes by liuw; roscpp writes the others).
       {"ros1:std_msgs/Header", {"uint32 seq\ntime stamp\nstring frame_id\n", {}}},
@@ -141,7 +144,9 @@ const std::string& definition_of(const std::string& type, Wire wire) {
   return text;
 }
 
-const char* livox_ros1_md5() { return "e4d6829bdfe657cb6c21a746c86b21a6"; }
+const char* livox_ros1_md5() {
+  return "e4d6829bdfe657cb6c21a746c86b21a6";
+}
 
 std::string cloud_type(CloudLayout layout, Wire wire) {
   if (layout != CloudLayout::kLivox) return type_name("sensor_msgs/PointCloud2", wire);
@@ -210,7 +215,7 @@ void encode_imu(WireWriter& w, const ImuSample& imu, uint32_t seq, const std::st
   w.reset();
   w.put_header(seq, stamp_ns(imu.t), frame);
   put_vec3(w, 0.0, 0.0, 0.0);
-  w.put<double>(1.0);  // orientation w
+  w.put<double>(1.0);   // orientation w
   w.put<double>(-1.0);  // orientation_covariance[0] = -1: no orientation
   put_zeros(w, 8);
   put_vec3(w, imu.gyro.x(), imu.gyro.y(), imu.gyro.z());

@@ -22,7 +22,8 @@ std::string trim(const std::string& s) {
 /// "pkg/msg/Type" -> "pkg/Type"; other names unchanged.
 std::string canonical(const std::string& name) {
   const size_t a = name.find("/msg/");
-  if (a != std::string::npos && name.find('/', a + 5) == std::string::npos) return name.substr(0, a) + name.substr(a + 4);
+  if (a != std::string::npos && name.find('/', a + 5) == std::string::npos)
+    return name.substr(0, a) + name.substr(a + 4);
   return name;
 }
 
@@ -51,10 +52,10 @@ struct Section {
 
 bool primitive_of(const std::string& base, Prim& p) {
   static const std::map<std::string, Prim> prims = {
-      {"bool", Prim::kBool},       {"byte", Prim::kUint8},      {"char", Prim::kUint8},    {"int8", Prim::kInt8},
-      {"uint8", Prim::kUint8},     {"int16", Prim::kInt16},     {"uint16", Prim::kUint16}, {"int32", Prim::kInt32},
-      {"uint32", Prim::kUint32},   {"int64", Prim::kInt64},     {"uint64", Prim::kUint64}, {"float32", Prim::kFloat32},
-      {"float64", Prim::kFloat64}, {"string", Prim::kString},   {"time", Prim::kTime},     {"duration", Prim::kDuration}};
+      {"bool", Prim::kBool},       {"byte", Prim::kUint8},    {"char", Prim::kUint8},    {"int8", Prim::kInt8},
+      {"uint8", Prim::kUint8},     {"int16", Prim::kInt16},   {"uint16", Prim::kUint16}, {"int32", Prim::kInt32},
+      {"uint32", Prim::kUint32},   {"int64", Prim::kInt64},   {"uint64", Prim::kUint64}, {"float32", Prim::kFloat32},
+      {"float64", Prim::kFloat64}, {"string", Prim::kString}, {"time", Prim::kTime},     {"duration", Prim::kDuration}};
   const std::string b = base.rfind("string<=", 0) == 0 ? std::string("string") : base;
   const auto it = prims.find(b);
   if (it == prims.end()) return false;
@@ -77,7 +78,8 @@ RawField parse_field(const std::string& section, const std::string& line, int li
   const size_t br = type.find('[');
   if (br != std::string::npos) {
     const size_t close = type.find(']', br);
-    if (close == std::string::npos || close != type.size() - 1) fail_line(section, line_no, "bad array type '" + type + "'");
+    if (close == std::string::npos || close != type.size() - 1)
+      fail_line(section, line_no, "bad array type '" + type + "'");
     const std::string inside = type.substr(br + 1, close - br - 1);
     if (inside.empty() || inside.rfind("<=", 0) == 0) {
       f.array = MsgField::Array::kSequence;
@@ -111,7 +113,8 @@ std::vector<Section> split_sections(const std::string& root, const std::string& 
     std::string t = trim(line);
     if (expect_name) {
       if (t.empty()) continue;
-      if (t.rfind("MSG:", 0) != 0) fail_line(out[0].name, line_no, "expected \"MSG: pkg/Type\" after a separator, got '" + t + "'");
+      if (t.rfind("MSG:", 0) != 0)
+        fail_line(out[0].name, line_no, "expected \"MSG: pkg/Type\" after a separator, got '" + t + "'");
       out.push_back({canonical(trim(t.substr(4))), {}});
       expect_name = false;
       continue;
@@ -203,7 +206,9 @@ class Resolver {
   std::map<std::string, int> index_;
 };
 
-size_t align_up(size_t v, size_t n) { return n <= 1 ? v : (v + n - 1) / n * n; }
+size_t align_up(size_t v, size_t n) {
+  return n <= 1 ? v : (v + n - 1) / n * n;
+}
 
 /// Alignment of one primitive element in CDR (time/duration are two 4-byte integers).
 size_t prim_alignment(Prim p) {
@@ -239,7 +244,8 @@ void skip_field(const MsgSchema& s, WireReader& r, const MsgField& f, int depth)
   }
   const char* name = f.name.c_str();
   const uint32_t n = f.array == MsgField::Array::kFixed ? f.length : r.read_count(name, min_element_bytes(s, f));
-  const bool plain = f.prim != Prim::kNested && f.prim != Prim::kString && f.prim != Prim::kTime && f.prim != Prim::kDuration;
+  const bool plain =
+      f.prim != Prim::kNested && f.prim != Prim::kString && f.prim != Prim::kTime && f.prim != Prim::kDuration;
   if (plain) {
     const size_t size = prim_size(f.prim);
     if (n > 0) r.align(size, name);
@@ -311,9 +317,13 @@ MsgSchema MsgSchema::parse(const std::string& root_type, const std::string& text
   return s;
 }
 
-void MsgSchema::skip(WireReader& r, const MsgField& f) const { skip_field(*this, r, f, 0); }
+void MsgSchema::skip(WireReader& r, const MsgField& f) const {
+  skip_field(*this, r, f, 0);
+}
 
-void MsgSchema::skip_type(WireReader& r, int type) const { skip_nested(*this, r, type, 0); }
+void MsgSchema::skip_type(WireReader& r, int type) const {
+  skip_nested(*this, r, type, 0);
+}
 
 size_t MsgSchema::min_size(int type_index) const {
   MsgField f;

@@ -13,11 +13,21 @@
 namespace liuw::io::detail {
 
 enum class Prim : uint8_t {
-  kBool, kInt8, kUint8, kInt16, kUint16, kInt32, kUint32, kInt64, kUint64, kFloat32, kFloat64,
-  kString,   ///< string, bounded string<=N
-  kTime,     ///< ROS1 time: uint32 sec, uint32 nsec
-  kDuration, ///< ROS1 duration: int32 sec, int32 nsec
-  kNested,   ///< another message type
+  kBool,
+  kInt8,
+  kUint8,
+  kInt16,
+  kUint16,
+  kInt32,
+  kUint32,
+  kInt64,
+  kUint64,
+  kFloat32,
+  kFloat64,
+  kString,    ///< string, bounded string<=N
+  kTime,      ///< ROS1 time: uint32 sec, uint32 nsec
+  kDuration,  ///< ROS1 duration: int32 sec, int32 nsec
+  kNested,    ///< another message type
 };
 
 /// Bytes of one primitive (0 for string and nested; 8 for time and duration).
@@ -44,9 +54,9 @@ struct MsgType {
 
 /// Offsets of the primitive fields of one element of a sequence of fixed-size structs.
 struct ElementLayout {
-  bool constant = false;  ///< every element has the same layout and `stride`
-  size_t stride = 0;   ///< from one element's start to the next one's
-  size_t size = 0;     ///< bytes of one element without trailing padding
+  bool constant = false;        ///< every element has the same layout and `stride`
+  size_t stride = 0;            ///< from one element's start to the next one's
+  size_t size = 0;              ///< bytes of one element without trailing padding
   std::vector<size_t> offsets;  ///< per field of the element type, from the element start
 };
 

@@ -176,7 +176,9 @@ bool to_float(double v, float& out) {
   return true;
 }
 
-uint16_t to_ring(double v) { return (v >= 0.0 && v <= 65535.0) ? static_cast<uint16_t>(v) : uint16_t{0}; }
+uint16_t to_ring(double v) {
+  return (v >= 0.0 && v <= 65535.0) ? static_cast<uint16_t>(v) : uint16_t{0};
+}
 
 /// Reads x, y, z; false when a coordinate is not finite.
 bool read_xyz(const uint8_t* p, const Layout& l, Eigen::Vector3f& out) {
@@ -323,7 +325,8 @@ void decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& optio
                                  : layout.time.name;
     if (!options.uniform_time_if_missing) {
       scan.points.clear();
-      throw DecodeError("PointCloud2 field '" + name + "': every point has the same time (the driver does not fill "
+      throw DecodeError("PointCloud2 field '" + name +
+                        "': every point has the same time (the driver does not fill "
                         "it); set lidar.time_policy: uniform to assume a uniform sweep");
     }
     if (!(std::isfinite(options.scan_period) && options.scan_period > 0.0)) {
@@ -331,8 +334,8 @@ void decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& optio
       throw DecodeError("PointCloud2: uniform sweep time needs scan_period > 0");
     }
     // The uniform sweep from the header stamp, as for a cloud without a time field.
-    const double azimuth0 = std::atan2(static_cast<double>(scan.points.front().p_L.y()),
-                                       static_cast<double>(scan.points.front().p_L.x()));
+    const double azimuth0 =
+        std::atan2(static_cast<double>(scan.points.front().p_L.y()), static_cast<double>(scan.points.front().p_L.x()));
     float max_dt = 0.0f;
     for (LidarPoint& p : scan.points) {
       p.dt = uniform_dt(p.p_L, azimuth0, options.scan_period);

@@ -37,12 +37,14 @@ class Ros1Container : public Container {
         r.where_a = index;
         fn(r);
       });
-      throw BagError(info_.path + ": truncated bag (no index): read " + std::to_string(index) + " messages up to t=" +
-                     fmt_time(t_last) + (bag_.salvage->stop_reason().empty() ? "" : "; " + bag_.salvage->stop_reason()));
+      throw BagError(info_.path + ": truncated bag (no index): read " + std::to_string(index) +
+                     " messages up to t=" + fmt_time(t_last) +
+                     (bag_.salvage->stop_reason().empty() ? "" : "; " + bag_.salvage->stop_reason()));
     }
     try {
-      std::unique_ptr<rosbag::View> view = topics.empty() ? std::make_unique<rosbag::View>(bag_.bag)
-                                                          : std::make_unique<rosbag::View>(bag_.bag, rosbag::TopicQuery(topics));
+      std::unique_ptr<rosbag::View> view = topics.empty()
+                                               ? std::make_unique<rosbag::View>(bag_.bag)
+                                               : std::make_unique<rosbag::View>(bag_.bag, rosbag::TopicQuery(topics));
       for (const rosbag::MessageInstance& m : *view) {
         ++index;
         t_last = m.getTime().toSec();
@@ -61,8 +63,8 @@ class Ros1Container : public Container {
         fn(r);
       }
     } catch (const ros::Exception& e) {
-      throw BagError(info_.path + ": read failed after t=" + fmt_time(t_last) + " (truncated or corrupt bag: " +
-                     e.what() + ")");
+      throw BagError(info_.path + ": read failed after t=" + fmt_time(t_last) +
+                     " (truncated or corrupt bag: " + e.what() + ")");
     }
   }
 
@@ -77,9 +79,14 @@ class Ros1Container : public Container {
 
 }  // namespace
 
-bool ros1_built_in() { return true; }
-std::unique_ptr<Container> open_ros1(const std::string& path) { return std::make_unique<Ros1Container>(path); }
-std::unique_ptr<Source> open_ros1_source(const std::string& path, const TopicsConfig& topics, const LidarConfig& lidar) {
+bool ros1_built_in() {
+  return true;
+}
+std::unique_ptr<Container> open_ros1(const std::string& path) {
+  return std::make_unique<Ros1Container>(path);
+}
+std::unique_ptr<Source> open_ros1_source(const std::string& path, const TopicsConfig& topics,
+                                         const LidarConfig& lidar) {
   return std::make_unique<BagReader>(path, topics, lidar);
 }
 

@@ -67,7 +67,8 @@ Metadata read_metadata(const std::string& path) {
       }
     }
   } catch (const YAML::Exception& e) {
-    throw BagError(path + ":" + std::to_string(e.mark.line + 1) + ": unexpected value in rosbag2 metadata (" + e.msg + ")");
+    throw BagError(path + ":" + std::to_string(e.mark.line + 1) + ": unexpected value in rosbag2 metadata (" + e.msg +
+                   ")");
   }
   if (m.storage.empty()) throw BagError(path + ": rosbag2_bagfile_information.storage_identifier is missing");
   if (m.storage != "sqlite3" && m.storage != "mcap") {
@@ -107,9 +108,10 @@ class Statement {
   Statement(sqlite3* db, const std::string& sql, const std::string& path) : path_(path) {
     if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) {
       const std::string err = sqlite3_errmsg(db);
-      throw BagError(path + ": " + (err.find("not a database") != std::string::npos
-                                        ? "not an SQLite database (" + err + ")"
-                                        : "cannot query the rosbag2 database (" + err + ")"));
+      throw BagError(path + ": " +
+                     (err.find("not a database") != std::string::npos
+                          ? "not an SQLite database (" + err + ")"
+                          : "cannot query the rosbag2 database (" + err + ")"));
     }
   }
   ~Statement() { sqlite3_finalize(stmt_); }
@@ -148,8 +150,8 @@ class Db3Container : public Container {
       have_metadata_ = true;
     }
     const bool wal = fs::exists(path + "-wal", ec);
-    if (sqlite3_open_v2(sqlite_uri(path, !wal).c_str(), &db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX,
-                        nullptr) != SQLITE_OK) {
+    if (sqlite3_open_v2(sqlite_uri(path, !wal).c_str(), &db_,
+                        SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX, nullptr) != SQLITE_OK) {
       const std::string err = db_ ? sqlite3_errmsg(db_) : "out of memory";
       sqlite3_close(db_);
       db_ = nullptr;
@@ -178,8 +180,10 @@ class Db3Container : public Container {
     }
     if (ids.empty()) return;
     // The timestamp index (rosbag2 creates it) gives time order; ties keep the order of recording (id).
-    Statement q(db_, "SELECT id, topic_id, timestamp, data FROM messages WHERE topic_id IN (" + ids +
-                         ") ORDER BY timestamp, id", path_);
+    Statement q(
+        db_,
+        "SELECT id, topic_id, timestamp, data FROM messages WHERE topic_id IN (" + ids + ") ORDER BY timestamp, id",
+        path_);
     int64_t last_id = 0;
     double last_t = 0.0;
     std::vector<uint8_t> buffer;
@@ -203,8 +207,8 @@ class Db3Container : public Container {
         fn(m);
       }
     } catch (const BagError& e) {
-      throw BagError(std::string(e.what()) + "; read " + std::to_string(delivered) + " messages up to t=" +
-                     fmt_time(last_t));
+      throw BagError(std::string(e.what()) + "; read " + std::to_string(delivered) +
+                     " messages up to t=" + fmt_time(last_t));
     }
   }
 
@@ -227,7 +231,7 @@ class Db3Container : public Container {
     std::string distro;
     if (has_table("schema")) {
       Statement q(db_, "SELECT schema_version, ros_distro FROM schema", path_);
-      if (q.step("the schema table")) distro = "schema version " + q.text(0) + ", written by ROS 2 " + q.text(1);
+      if (q.step("the schema table")) distro = "schema version " + q.text(0) + ", ros_distro " + q.text(1);
     }
     std::map<std::string, std::string> definitions;  // type -> ros2msg text
     if (has_table("message_definitions")) {
@@ -258,7 +262,8 @@ class Db3Container : public Container {
       }
     }
     {
-      Statement q(db_, "SELECT topic_id, COUNT(*), MIN(timestamp), MAX(timestamp) FROM messages GROUP BY topic_id", path_);
+      Statement q(db_, "SELECT topic_id, COUNT(*), MIN(timestamp), MAX(timestamp) FROM messages GROUP BY topic_id",
+                  path_);
       while (q.step("the messages table")) {
         const auto it = by_id.find(sqlite3_column_int64(q.get(), 0));
         if (it == by_id.end()) {
@@ -293,13 +298,15 @@ class Db3Container : public Container {
       topic_of_id_[kv.first] = info_.topics.size();
       info_.topics.push_back(t);
     }
-    message_compressed_ = have_metadata_ && metadata_.compression_mode == "MESSAGE" && !metadata_.compression_format.empty();
-    info_.details = (distro.empty() ? std::string("no schema table (written before ROS 2 Foxy's schema version 2)") : distro) +
-                    (definitions.empty() ? "; no message definitions stored (types are known by name only)"
-                                         : "; message definitions stored for " + std::to_string(definitions.size()) + " types") +
-                    (have_metadata_ ? "; metadata.yaml version " + std::to_string(metadata_.version)
-                                    : "; no metadata.yaml beside it") +
-                    (message_compressed_ ? "; messages zstd-compressed one by one" : "");
+    message_compressed_ =
+        have_metadata_ && metadata_.compression_mode == "MESSAGE" && !metadata_.compression_format.empty();
+    info_.details =
+        (distro.empty() ? std::string("no schema table (written before ROS 2 Foxy's schema version 2)") : distro) +
+        (definitions.empty() ? "; no message definitions stored (types are known by name only)"
+                             : "; message definitions stored for " + std::to_string(definitions.size()) + " types") +
+        (have_metadata_ ? "; metadata.yaml version " + std::to_string(metadata_.version)
+                        : "; no metadata.yaml beside it") +
+        (message_compressed_ ? "; messages zstd-compressed one by one" : "");
   }
 
   bool decompress(RawMessage& m, std::vector<uint8_t>& buffer) {
@@ -312,7 +319,8 @@ class Db3Container : public Container {
     buffer.resize(static_cast<size_t>(n));
     const size_t r = ZSTD_decompressDCtx(zstd_, buffer.data(), buffer.size(), m.data, m.size);
     if (ZSTD_isError(r) || r != n) {
-      note(describe(m) + ": does not decompress (" + std::string(ZSTD_isError(r) ? ZSTD_getErrorName(r) : "short") + "); skipped");
+      note(describe(m) + ": does not decompress (" + std::string(ZSTD_isError(r) ? ZSTD_getErrorName(r) : "short") +
+           "); skipped");
       return false;
     }
     m.data = buffer.data();
@@ -381,9 +389,7 @@ class ChainContainer : public Container {
     }
   }
 
-  std::string describe(const RawMessage& m) const override {
-    return parts_[static_cast<size_t>(m.file)]->describe(m);
-  }
+  std::string describe(const RawMessage& m) const override { return parts_[static_cast<size_t>(m.file)]->describe(m); }
 
  private:
   const TopicInfo* mine(const TopicInfo& t) const {

@@ -70,8 +70,8 @@ std::unique_ptr<SensorWriter> open_writer(const std::string& path, const WriterO
     case BagFormat::kRos1:
       return detail::open_ros1_writer(path, options);
     case BagFormat::kMcap:
-      return std::make_unique<detail::Ros2Writer>(detail::open_mcap_sink(path, options.compression, options.chunk_bytes),
-                                                  options);
+      return std::make_unique<detail::Ros2Writer>(
+          detail::open_mcap_sink(path, options.compression, options.chunk_bytes), options);
     default:
       return std::make_unique<detail::Ros2Writer>(detail::open_db3_sink(path), options);
   }

@@ -66,6 +66,8 @@ std::unique_ptr<Source> open_source(const std::string& path, const TopicsConfig&
   }
 }
 
-bool ros1_supported() { return detail::ros1_built_in(); }
+bool ros1_supported() {
+  return detail::ros1_built_in();
+}
 
 }  // namespace liuw::io

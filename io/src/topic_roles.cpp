@@ -31,7 +31,8 @@ std::string styled(const std::string& ros1_type, bool ros2) {
 
 std::string ros1_type_name(const std::string& type) {
   const size_t a = type.find("/msg/");
-  if (a != std::string::npos && type.find('/', a + 5) == std::string::npos) return type.substr(0, a) + type.substr(a + 4);
+  if (a != std::string::npos && type.find('/', a + 5) == std::string::npos)
+    return type.substr(0, a) + type.substr(a + 4);
   return type;
 }
 
@@ -92,12 +93,14 @@ TopicSelection select_topics(const std::string& path, const std::vector<TopicInf
   for (const TopicInfo& ti : topics) by_name[ti.name].push_back(&ti);
   auto fail = [&](const std::string& why) -> void { throw BagError(path + ": " + why); };
   // The LiDAR first: a bag of raw packets is then named as such before anything else.
-  const Role roles[] = {
-      {"lidar", &t.lidar, {"sensor_msgs/PointCloud2", "livox_ros_driver/CustomMsg", "livox_ros_driver2/CustomMsg"}, true},
-      {"imu", &t.imu, {"sensor_msgs/Imu"}, true},
-      {"wheel", &t.wheel, {"nav_msgs/Odometry", "geometry_msgs/TwistStamped"}, false},
-      {"uwb_range", &t.uwb_range, {"sensor_msgs/Range"}, false},
-      {"uwb_position", &t.uwb_position, {"geometry_msgs/PointStamped"}, false}};
+  const Role roles[] = {{"lidar",
+                         &t.lidar,
+                         {"sensor_msgs/PointCloud2", "livox_ros_driver/CustomMsg", "livox_ros_driver2/CustomMsg"},
+                         true},
+                        {"imu", &t.imu, {"sensor_msgs/Imu"}, true},
+                        {"wheel", &t.wheel, {"nav_msgs/Odometry", "geometry_msgs/TwistStamped"}, false},
+                        {"uwb_range", &t.uwb_range, {"sensor_msgs/Range"}, false},
+                        {"uwb_position", &t.uwb_position, {"geometry_msgs/PointStamped"}, false}};
   for (const Role& role : roles) {
     const std::string& topic = *role.topic;
     if (topic.empty()) continue;  // sensor disabled in the config
@@ -108,11 +111,12 @@ TopicSelection select_topics(const std::string& path, const std::vector<TopicInf
         list += (list.empty() ? "" : ", ") + kv.first;
         for (const TopicInfo* ti : kv.second) {
           const std::string note = unsupported_type_note(ti->type);
-          if (!note.empty() && std::string(role.key) == "lidar") hints += "; " + kv.first + " has type " + ti->type + ": " + note;
+          if (!note.empty() && std::string(role.key) == "lidar")
+            hints += "; " + kv.first + " has type " + ti->type + ": " + note;
         }
       }
-      const std::string why = "topic '" + topic + "' (topics." + role.key + ") is not in the bag (topics: " +
-                              (list.empty() ? "none" : list) + ")" + hints;
+      const std::string why = "topic '" + topic + "' (topics." + role.key +
+                              ") is not in the bag (topics: " + (list.empty() ? "none" : list) + ")" + hints;
       if (role.required) fail(why);
       sel.warnings.push_back(path + ": " + why + "; that sensor is not used");
       continue;

@@ -32,7 +32,8 @@ class WarningLimiter {
   void finish() {
     for (const auto& kv : counts_) {
       if (kv.second.n > kShown) {
-        always(kv.first.first + ": " + std::to_string(kv.second.n) + " messages skipped in all for: " + kv.second.first);
+        always(kv.first.first + ": " + std::to_string(kv.second.n) +
+               " messages skipped in all for: " + kv.second.first);
       }
     }
     counts_.clear();

@@ -50,7 +50,9 @@ std::string read_file(const fs::path& p) {
   return s;
 }
 
-bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 class Formats : public ::testing::Test {
  protected:
@@ -72,7 +74,8 @@ class Formats : public ::testing::Test {
   /// `liuw run BAG [-c CFG]` into dir/out; returns the trajectory text.
   static std::string run(const std::string& bag, const std::string& out, const std::string& config = "") {
     const fs::path o = *dir_ / out;
-    const Result r = sh(kLiuw + " run " + bag + " -q --no-map -o " + o.string() + (config.empty() ? "" : " -c " + config));
+    const Result r =
+        sh(kLiuw + " run " + bag + " -q --no-map -o " + o.string() + (config.empty() ? "" : " -c " + config));
     EXPECT_EQ(r.code, 0) << r.output;
     return read_file(o / "trajectory.tum");
   }
@@ -200,8 +203,8 @@ TEST_F(Formats, BadBagsFailCleanlyThroughRunAndInspect) {
   const fs::path cut = *dir_ / "bad/cut.mcap";
   std::ofstream(cut, std::ios::binary).write(full.data(), static_cast<std::streamsize>(full.size() / 2));
   const fs::path out = *dir_ / "cut_out";
-  const Result r = sh(kLiuw + " run " + cut.string() + " -c " + (*dir_ / "bad/config.yaml").string() + " -q -o " +
-                      out.string());
+  const Result r =
+      sh(kLiuw + " run " + cut.string() + " -c " + (*dir_ / "bad/config.yaml").string() + " -q -o " + out.string());
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_TRUE(has(r.output, "liuw run: error: " + cut.string() + ": truncated MCAP")) << r.output;
   const std::string traj = read_file(out / "trajectory.tum");

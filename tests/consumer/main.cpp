@@ -29,8 +29,8 @@ int main() {
           const double az = 2.0 * M_PI * k / 3600.0, el = -0.4 + 0.8 * (k % 16) / 15.0;
           const double dx = std::cos(el) * std::cos(az), dy = std::cos(el) * std::sin(az), dz = std::sin(el);
           double r = 1e9;
-          for (const double d : {dx > 0 ? 5.0 / dx : -5.0 / dx, dy > 0 ? 4.0 / dy : -4.0 / dy,
-                                 dz > 0 ? 2.0 / dz : -1.0 / dz}) {
+          for (const double d :
+               {dx > 0 ? 5.0 / dx : -5.0 / dx, dy > 0 ? 4.0 / dy : -4.0 / dy, dz > 0 ? 2.0 / dz : -1.0 / dz}) {
             if (d > 0 && d < r) r = d;
           }
           liuw::LidarPoint p;

@@ -118,7 +118,11 @@ class McapBuilder {
       for (const Chunk& c : chunks_) {
         Bytes ci;
         ci.put<uint64_t>(c.start).put<uint64_t>(c.end).put<uint64_t>(c.offset).put<uint64_t>(c.length);
-        ci.put<uint32_t>(0).put<uint64_t>(0).str(c.compression).put<uint64_t>(c.compressed).put<uint64_t>(c.uncompressed);
+        ci.put<uint32_t>(0)
+            .put<uint64_t>(0)
+            .str(c.compression)
+            .put<uint64_t>(c.compressed)
+            .put<uint64_t>(c.uncompressed);
         add(0x08, ci);
       }
     }
@@ -134,8 +138,8 @@ class McapBuilder {
   }
 
   static void save(const std::vector<uint8_t>& bytes, const std::string& path) {
-    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                                static_cast<std::streamsize>(bytes.size()));
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   }
 
  private:

@@ -21,7 +21,9 @@ using test::McapBuilder;
 
 constexpr uint64_t kT0 = 1700000000000000000ull;
 
-bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 /// A PointCloud2 of 100 points on a circle with x, y, z float32 and, if `time_field`, a uint32 field holding
 /// `time_value` for every point.
@@ -65,8 +67,7 @@ TEST(Inspect, ImuInGWithKnownNoiseAndCloudsWithoutUsableTime) {
   McapBuilder m;
   Bytes r;
   auto schema = [&](uint16_t id, const char* type) {
-    McapBuilder::record(r, 0x03,
-                        McapBuilder::schema(id, type, "ros2msg", detail::definition_of(type, Wire::kCdr)));
+    McapBuilder::record(r, 0x03, McapBuilder::schema(id, type, "ros2msg", detail::definition_of(type, Wire::kCdr)));
   };
   schema(1, "sensor_msgs/msg/Imu");
   schema(2, "sensor_msgs/msg/PointCloud2");
@@ -116,8 +117,8 @@ TEST(Inspect, ImuInGWithKnownNoiseAndCloudsWithoutUsableTime) {
   EXPECT_EQ(imu.unit, "g");
   EXPECT_NEAR(imu.gravity, 1.0, 0.001);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(imu.gyro_std[k], 0.002, 0.0004) << k;  // 100 samples: ~7 % spread
-  EXPECT_NEAR(imu.gyro_density, 0.002 / 10.0, 0.00003);                           // std / sqrt(100 Hz)
-  EXPECT_NEAR(imu.accel_std, 0.001 * 9.80665, 0.0025);  // |a| std in m/s^2 is the z noise
+  EXPECT_NEAR(imu.gyro_density, 0.002 / 10.0, 0.00003);                          // std / sqrt(100 Hz)
+  EXPECT_NEAR(imu.accel_std, 0.001 * 9.80665, 0.0025);                           // |a| std in m/s^2 is the z noise
   ASSERT_EQ(ins.clouds.size(), 2u);
   const CloudStats& old_cloud = ins.clouds[0].topic == "/old/points" ? ins.clouds[0] : ins.clouds[1];
   const CloudStats& ouster = ins.clouds[0].topic == "/ouster/points" ? ins.clouds[0] : ins.clouds[1];

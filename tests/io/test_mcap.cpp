@@ -34,9 +34,9 @@ std::vector<uint8_t> imu_cdr(uint64_t ns, Wire wire = Wire::kCdr) {
 
 Bytes imu_schema_and_channel() {
   Bytes b;
-  McapBuilder::record(b, 0x03,
-                      McapBuilder::schema(1, "sensor_msgs/msg/Imu", "ros2msg",
-                                          detail::definition_of("sensor_msgs/Imu", Wire::kCdr)));
+  McapBuilder::record(
+      b, 0x03,
+      McapBuilder::schema(1, "sensor_msgs/msg/Imu", "ros2msg", detail::definition_of("sensor_msgs/Imu", Wire::kCdr)));
   McapBuilder::record(b, 0x04, McapBuilder::channel(1, 1, "/imu/data", "cdr"));
   return b;
 }
@@ -51,7 +51,9 @@ Bytes imu_messages(int first, int n) {
   return b;
 }
 
-uint64_t at(int i) { return kT0 + 10000000ull * static_cast<uint64_t>(i); }
+uint64_t at(int i) {
+  return kT0 + 10000000ull * static_cast<uint64_t>(i);
+}
 
 /// The accel.x of every message read: the time offset [s] the message was written with, in delivery order.
 std::vector<double> read_offsets(const std::string& path, std::vector<std::string>* warnings = nullptr) {
@@ -78,12 +80,15 @@ void expect_near(const std::vector<double>& a, const std::vector<double>& b) {
   for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-12) << i;
 }
 
-bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 TEST(Mcap, UnchunkedWithoutSummary) {
   test::TempDir dir;
   McapBuilder m;
-  m.add(0x03, McapBuilder::schema(1, "sensor_msgs/msg/Imu", "ros2msg", detail::definition_of("sensor_msgs/Imu", Wire::kCdr)));
+  m.add(0x03,
+        McapBuilder::schema(1, "sensor_msgs/msg/Imu", "ros2msg", detail::definition_of("sensor_msgs/Imu", Wire::kCdr)));
   m.add(0x04, McapBuilder::channel(1, 1, "/imu/data", "cdr"));
   for (int i = 0; i < 3; ++i) m.add(0x05, McapBuilder::message(1, at(i), imu_cdr(at(i))));
   m.data_end();
@@ -253,7 +258,8 @@ TEST(Mcap, Ros1EncodedChannels) {
   Bytes first;
   McapBuilder::record(first, 0x03, McapBuilder::schema(1, "sensor_msgs/Imu", "ros1msg", "Header header\n"));
   McapBuilder::record(first, 0x04, McapBuilder::channel(1, 1, "/imu/data", "ros1"));
-  for (int i = 0; i < 2; ++i) McapBuilder::record(first, 0x05, McapBuilder::message(1, at(i), imu_cdr(at(i), Wire::kRos1)));
+  for (int i = 0; i < 2; ++i)
+    McapBuilder::record(first, 0x05, McapBuilder::message(1, at(i), imu_cdr(at(i), Wire::kRos1)));
   m.chunk(first, at(0), at(1), "lz4");
   m.data_end();
   McapBuilder::save(m.finish(), dir.file("g.mcap"));
@@ -276,7 +282,8 @@ std::string small_bag(const test::TempDir& dir, const std::vector<std::vector<ui
   detail::WireWriter w(Wire::kCdr);
   detail::encode_cloud(w, scan, CloudLayout::kRobosense, 0, "rslidar");
   McapBuilder::record(first, 0x05, McapBuilder::message(2, at(0), w.bytes()));
-  for (size_t i = 0; i < imu.size(); ++i) McapBuilder::record(first, 0x05, McapBuilder::message(1, at(1 + static_cast<int>(i)), imu[i]));
+  for (size_t i = 0; i < imu.size(); ++i)
+    McapBuilder::record(first, 0x05, McapBuilder::message(1, at(1 + static_cast<int>(i)), imu[i]));
   m.chunk(first, at(0), at(static_cast<int>(imu.size())), "zstd");
   m.data_end();
   McapBuilder::save(m.finish(), dir.file("s.mcap"));

@@ -18,7 +18,9 @@ using namespace liuw::test;  // datatype codes
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Point i of the test sweeps: distinct coordinates, intensity and ring.
-std::vector<double> xyz_of(int i) { return {1.0 + i, -2.0 + 0.5 * i, 0.25 * i}; }
+std::vector<double> xyz_of(int i) {
+  return {1.0 + i, -2.0 + 0.5 * i, 0.25 * i};
+}
 
 void expect_point(const LidarPoint& p, int i, double dt, uint16_t ring, double intensity, double dt_tol = 1e-7) {
   SCOPED_TRACE("point " + std::to_string(i));

@@ -14,7 +14,9 @@ namespace {
 
 const std::string kData = std::string(LIUW_SOURCE_DIR) + "/tests/data/";
 
-bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 std::string run_error(const std::string& path, const TopicsConfig& topics) {
   try {
@@ -29,7 +31,7 @@ TEST(RealData, NebulaVlp32Rosbag2OfVelodynePackets) {
   const std::string folder = kData + "nebula/vlp32";
   const Inspection ins = inspect_bag(folder);
   EXPECT_EQ(ins.source.format, "rosbag2 sqlite3");
-  EXPECT_TRUE(has(ins.source.details, "schema version 3, written by ROS 2 humble")) << ins.source.details;
+  EXPECT_TRUE(has(ins.source.details, "schema version 3, ros_distro humble")) << ins.source.details;
   EXPECT_TRUE(has(ins.source.details, "no message definitions stored")) << ins.source.details;
   ASSERT_EQ(ins.topics.size(), 1u);
   EXPECT_EQ(ins.topics[0].info.name, "/sensing/lidar/front/velodyne_packets");
@@ -44,7 +46,8 @@ TEST(RealData, NebulaVlp32Rosbag2OfVelodynePackets) {
   TopicsConfig t;
   t.lidar = "/sensing/lidar/front/velodyne_packets";
   const std::string err = run_error(folder, t);
-  EXPECT_TRUE(has(err, "(topics.lidar) has type velodyne_msgs/msg/VelodyneScan: raw Velodyne packets, not points")) << err;
+  EXPECT_TRUE(has(err, "(topics.lidar) has type velodyne_msgs/msg/VelodyneScan: raw Velodyne packets, not points"))
+      << err;
   EXPECT_TRUE(has(err, "velodyne_pointcloud")) << err;
   // With the default topics, the packets are named as what the bag holds instead of a cloud.
   const std::string err2 = run_error(folder, TopicsConfig{});

@@ -19,7 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
@@ -192,10 +194,10 @@ void rewrite_messages(const std::string& db3, const std::string& topic,
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(db3.c_str(), &db), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db,
-                               "SELECT m.id, m.data FROM messages m JOIN topics t ON m.topic_id = t.id WHERE t.name = ?",
-                               -1, &q, nullptr),
-            SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_prepare_v2(db, "SELECT m.id, m.data FROM messages m JOIN topics t ON m.topic_id = t.id WHERE t.name = ?",
+                         -1, &q, nullptr),
+      SQLITE_OK);
   sqlite3_bind_text(q, 1, topic.c_str(), -1, SQLITE_TRANSIENT);
   std::vector<std::pair<int64_t, std::vector<uint8_t>>> rows;
   while (sqlite3_step(q) == SQLITE_ROW) {

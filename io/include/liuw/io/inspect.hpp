@@ -15,55 +15,55 @@
 namespace liuw::io {
 
 struct InspectOptions {
-  size_t max_clouds = 200;    ///< clouds decoded per topic, spread over the bag (every cloud is counted)
-  double max_seconds = 0.0;   ///< > 0: read only the first seconds of the bag
+  size_t max_clouds = 200;   ///< clouds decoded per topic, spread over the bag (every cloud is counted)
+  double max_seconds = 0.0;  ///< > 0: read only the first seconds of the bag
 };
 
 /// Messages seen on one topic during the read.
 struct TopicStats {
-  TopicInfo info;             ///< as the container lists it
-  size_t seen = 0;            ///< messages read
+  TopicInfo info;                      ///< as the container lists it
+  size_t seen = 0;                     ///< messages read
   double t_first = 0.0, t_last = 0.0;  ///< bag times [s] of the first and last message read
-  double rate_hz = 0.0;       ///< (seen - 1) / (t_last - t_first)
-  std::string note;           ///< for types liuw does not read: what they are (packets, 2D scans, ...)
+  double rate_hz = 0.0;                ///< (seen - 1) / (t_last - t_first)
+  std::string note;                    ///< for types liuw does not read: what they are (packets, 2D scans, ...)
 };
 
 struct CloudStats {
   std::string topic, type;
   bool livox = false;
-  std::string fields;         ///< "x:float32@0 y:float32@4 ..." (Livox: the point type's fields)
+  std::string fields;  ///< "x:float32@0 y:float32@4 ..." (Livox: the point type's fields)
   uint32_t point_step = 0;
   bool big_endian = false;
   std::string frame_id;
-  TimeFieldInfo time;         ///< the per-point time liuw takes (present = false: none)
-  bool time_constant = false; ///< the time field holds one value per cloud (liuw needs time_policy: uniform)
+  TimeFieldInfo time;            ///< the per-point time liuw takes (present = false: none)
+  bool time_constant = false;    ///< the time field holds one value per cloud (liuw needs time_policy: uniform)
   std::string livox_definition;  ///< "the bag's" or "built in"
   bool livox_timebase_on_header_clock = true;
   size_t decoded = 0, failed = 0;  ///< clouds decoded with time_policy require, and those that failed
   std::string first_error;
   double points_median = 0, points_min = 0, points_max = 0;  ///< finite points per cloud
   double sweep_median = 0, sweep_min = 0, sweep_max = 0;     ///< t_end - t_start [s]
-  double period = 0;          ///< median time between clouds [s]
-  size_t ordered = 0;         ///< decoded clouds whose point times never decrease
-  double backward_median = 0; ///< per cloud, the number of points earlier than the point before them
-  std::string stamp_at;       ///< where header.stamp lies in the sweep: "start", "end", "middle", "before", "after"
+  double period = 0;                                         ///< median time between clouds [s]
+  size_t ordered = 0;                                        ///< decoded clouds whose point times never decrease
+  double backward_median = 0;  ///< per cloud, the number of points earlier than the point before them
+  std::string stamp_at;        ///< where header.stamp lies in the sweep: "start", "end", "middle", "before", "after"
 };
 
 struct ImuStats {
   std::string topic;
   size_t samples = 0, failed = 0;
   double rate_hz = 0.0;
-  size_t backwards = 0;       ///< stamps not after the one before
-  double max_gap = 0.0;       ///< [s]
-  bool rest_found = false;    ///< a still window was found (else the stillest window is used)
+  size_t backwards = 0;     ///< stamps not after the one before
+  double max_gap = 0.0;     ///< [s]
+  bool rest_found = false;  ///< a still window was found (else the stillest window is used)
   double rest_t0 = 0.0, rest_t1 = 0.0;
-  double gravity = 0.0;       ///< mean |accel| over the rest window, in the IMU's own unit
-  std::string unit;           ///< "m/s^2", "g" or "unknown"
-  double gyro_std[3] = {0, 0, 0};     ///< [rad/s] over the rest window
-  double gyro_mean[3] = {0, 0, 0};    ///< [rad/s] (the gyro bias at rest)
-  double gyro_density = 0.0;  ///< mean of the three stds / sqrt(rate) [rad/s/sqrt(Hz)]
-  double accel_std = 0.0;     ///< std of |accel| over the rest window, in m/s^2
-  double accel_density = 0.0; ///< [m/s^2/sqrt(Hz)]
+  double gravity = 0.0;             ///< mean |accel| over the rest window, in the IMU's own unit
+  std::string unit;                 ///< "m/s^2", "g" or "unknown"
+  double gyro_std[3] = {0, 0, 0};   ///< [rad/s] over the rest window
+  double gyro_mean[3] = {0, 0, 0};  ///< [rad/s] (the gyro bias at rest)
+  double gyro_density = 0.0;        ///< mean of the three stds / sqrt(rate) [rad/s/sqrt(Hz)]
+  double accel_std = 0.0;           ///< std of |accel| over the rest window, in m/s^2
+  double accel_density = 0.0;       ///< [m/s^2/sqrt(Hz)]
 };
 
 struct UwbRangeStats {
@@ -79,7 +79,7 @@ struct WheelStats {
   std::string topic, type;
   size_t samples = 0, failed = 0;
   double rate_hz = 0;
-  double max_speed = 0;       ///< max |v_W.x| [m/s]
+  double max_speed = 0;  ///< max |v_W.x| [m/s]
 };
 
 struct Inspection {
@@ -90,7 +90,7 @@ struct Inspection {
   std::vector<UwbRangeStats> uwb_ranges;
   std::vector<WheelStats> wheels;
   std::vector<std::string> uwb_positions;  ///< geometry_msgs/PointStamped topics
-  std::string read_error;     ///< the read ended early with this error; the figures cover what was read
+  std::string read_error;                  ///< the read ended early with this error; the figures cover what was read
   std::vector<std::string> warnings;
   double seconds_read = 0.0;  ///< bag time covered
 };

@@ -59,7 +59,8 @@ struct TimeFieldInfo {
   std::string reference;  ///< "absolute" or "relative to header.stamp"
   std::string unit;       ///< "s", "ns" or "s + ns"
 };
-/// Throws DecodeError for a layout without x, y, z or with a bad field; a cloud without time field gives present = false.
+/// Throws DecodeError for a layout without x, y, z or with a bad field; a cloud without time field gives present =
+/// false.
 TimeFieldInfo describe_time_field(const PointCloud2View& cloud);
 /// "float32" for sensor_msgs/PointField::FLOAT32 (7), ...; "unknown" for other codes.
 const char* datatype_name(uint8_t datatype);

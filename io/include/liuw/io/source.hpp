@@ -52,10 +52,10 @@ struct TopicInfo {
 /// What a bag is and holds, from its index or summary (or a scan of the file when it has none).
 struct SourceInfo {
   std::string path;
-  std::string format;     ///< "ROS1 bag", "MCAP" or "rosbag2 sqlite3"
-  std::string details;    ///< e.g. "version 2.0, chunks: lz4 x 3" or "summary with chunk index, chunks: zstd x 40"
-  bool indexed = true;    ///< the container's index / summary was used (false: the file was scanned)
-  bool truncated = false; ///< the file ends before its end record; `truncation` says where
+  std::string format;      ///< "ROS1 bag", "MCAP" or "rosbag2 sqlite3"
+  std::string details;     ///< e.g. "version 2.0, chunks: lz4 x 3" or "summary with chunk index, chunks: zstd x 40"
+  bool indexed = true;     ///< the container's index / summary was used (false: the file was scanned)
+  bool truncated = false;  ///< the file ends before its end record; `truncation` says where
   std::string truncation;
   double t_begin = 0.0, t_end = 0.0;  ///< first and last message time [s]
   std::vector<TopicInfo> topics;      ///< sorted by topic name
