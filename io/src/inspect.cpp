@@ -634,7 +634,12 @@ std::string starter_config(const Inspection& ins, std::vector<std::string>* chos
   }
 
   y << "init:\n"
-    << "  # GIVE: p_G_I: [x, y, z] and yaw_deg: the surveyed start of the IMU in G (absent: the start is the origin)\n";
+    << "  # GIVE: p_G_I: [x, y, z] and yaw_deg: the surveyed start of the IMU in G (absent: the start is the origin)\n"
+    << "  # GIVE: pos_std [m], yaw_std [rad]: how well that start is known; rot_std [rad]: roll/pitch from gravity\n"
+    << "  #       (about accel_bias_std / g); gyro_bias_std [rad/s], accel_bias_std [m/s^2]: the IMU's turn-on bias\n"
+    << "  #       from its datasheet (liuw's defaults: " << num(Config{}.init.pos_std, 3) << ", "
+    << num(Config{}.init.yaw_std, 3) << ", " << num(Config{}.init.rot_std, 3) << ", "
+    << num(Config{}.init.gyro_bias_std, 3) << ", " << num(Config{}.init.accel_bias_std, 3) << ")\n";
   if (imu && imu->rest_found) {
     y << "  # the IMU is still from t = " << fixed(imu->rest_t0 - ins.source.t_begin, 2)
       << " s: stationary_time (default 1 s) of rest is there for the initialisation\n";

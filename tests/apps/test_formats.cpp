@@ -155,7 +155,7 @@ TEST_F(Formats, StarterConfigOfARenamedBagCompletedByHandGivesTheHandWrittenTraj
   EXPECT_TRUE(has(ins.output, "from 4 anchors: 100 (")) << ins.output;
 
   const std::string text = read_file(starter);
-  for (const char* give : {"GIVE: T_I_L", "GIVE: p_G_I", "GIVE: anchors", "GIVE: gyro_noise", "GIVE: noise_std"}) {
+  for (const char* give : {"GIVE: T_I_L", "GIVE: p_G_I", "GIVE: pos_std", "GIVE: anchors", "GIVE: gyro_noise", "GIVE: noise_std"}) {
     EXPECT_TRUE(has(text, give)) << give << "\n" << text;
   }
   EXPECT_TRUE(has(text, "#   - {id: 103, position: [x, y, z]}")) << text;
@@ -174,6 +174,11 @@ TEST_F(Formats, StarterConfigOfARenamedBagCompletedByHandGivesTheHandWrittenTraj
   completed.T_I_W = hand.T_I_W;
   completed.init.p_G_I = hand.init.p_G_I;
   completed.init.yaw_deg = hand.init.yaw_deg;
+  completed.init.pos_std = hand.init.pos_std;
+  completed.init.yaw_std = hand.init.yaw_std;
+  completed.init.rot_std = hand.init.rot_std;
+  completed.init.gyro_bias_std = hand.init.gyro_bias_std;
+  completed.init.accel_bias_std = hand.init.accel_bias_std;
   completed.uwb.enabled = hand.uwb.enabled;
   completed.uwb.anchors = hand.uwb.anchors;
   completed.uwb.range_std = hand.uwb.range_std;
