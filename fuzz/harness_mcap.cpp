@@ -27,7 +27,7 @@ void run_mcap(const uint8_t* data, size_t size) {
     size_t listed = 0;
     for (const auto& t : c->info().topics) listed += t.count;
     (void)listed;
-    c->read({}, [&](const io::detail::RawMessage& m) {
+    c->read({}, io::detail::TimeWindow{}, [&](const io::detail::RawMessage& m) {
       if (m.topic == nullptr || (m.size > 0 && m.data == nullptr) || !std::isfinite(m.t)) std::abort();
       volatile uint8_t sink = 0;
       for (size_t i = 0; i < m.size; ++i) sink = static_cast<uint8_t>(sink ^ m.data[i]);  // ASan checks bounds

@@ -5,6 +5,7 @@
 
 #include <rosbag/view.h>
 
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <vector>
@@ -151,10 +152,6 @@ BagReader::~BagReader() {
   delete impl_;
 }
 
-double BagReader::duration() const {
-  return impl_->bag.info.t_end - impl_->bag.info.t_begin;
-}
-
 const SourceInfo& BagReader::info() const {
   return impl_->bag.info;
 }
@@ -166,11 +163,12 @@ BagSummary BagReader::read(const BagVisitor& visitor) {
   BagSummary sum;
   sum.t_begin = im.bag.info.t_begin;
   sum.t_end = im.bag.info.t_end;
-  const double span = sum.t_end - sum.t_begin;
-  double next_progress = 0.0;
-  double t_last = sum.t_begin;
+  const detail::TimeWindow window{visitor.t_from, visitor.t_to};
+  detail::ReadProgress progress(visitor, im.bag.info);
+  double t_last = std::max(visitor.t_from, sum.t_begin);
   // One message: decode and deliver, or skip it with a warning.
   auto step = [&](const auto& source, const std::string& topic, double t) {
+    if (!window.contains(t)) return;  // outside the window (the index's margin, or an unindexed bag)
     t_last = t;
     const auto it = im.topics.find(topic);
     if (it == im.topics.end()) return;
@@ -184,11 +182,7 @@ BagSummary BagReader::read(const BagVisitor& visitor) {
       warn.skipped(topic,
                    im.path() + ": " + topic + " at t=" + detail::fmt_time(t) + ": skipped, malformed: ", e.what());
     }
-    const double fraction = span > 0.0 ? (t - sum.t_begin) / span : 1.0;
-    if (visitor.on_progress && fraction >= next_progress) {
-      visitor.on_progress(fraction);
-      next_progress = fraction + 0.01;
-    }
+    progress.at(t);
   };
   if (im.bag.salvage) {
     im.bag.salvage->for_each([&](const detail::SalvagedMessage& m) { step(BytesSource{m}, *m.topic, m.t); });
@@ -198,18 +192,22 @@ BagSummary BagReader::read(const BagVisitor& visitor) {
                    std::to_string(sum.imu + sum.scans + sum.wheel + sum.uwb_ranges + sum.uwb_positions + sum.skipped) +
                    " messages up to t=" + detail::fmt_time(t_last) + reason);
   }
+  if (progress.empty()) {  // the window lies outside the bag
+    progress.done();
+    return sum;
+  }
   std::vector<std::string> names;
   for (const auto& kv : im.topics) names.push_back(kv.first);
   try {
-    rosbag::View view(im.bag.bag, rosbag::TopicQuery(names));
-    for (const rosbag::MessageInstance& m : view) step(InstanceSource{m}, m.getTopic(), m.getTime().toSec());
+    const auto view = detail::ros1_view(im.bag.bag, names, window, im.bag.info);
+    for (const rosbag::MessageInstance& m : *view) step(InstanceSource{m}, m.getTopic(), m.getTime().toSec());
   } catch (const ros::Exception& e) {  // rosbag::BagException and serialisation errors of the container
     warn.finish();
     throw BagError(im.path() + ": read failed after t=" + detail::fmt_time(t_last) +
                    " (truncated or corrupt bag: " + e.what() + ")");
   }
   warn.finish();
-  if (visitor.on_progress) visitor.on_progress(1.0);
+  progress.done();
   return sum;
 }
 

@@ -3,9 +3,12 @@
 // Internal to io/.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,13 +30,55 @@ struct RawMessage {
   int file = 0;  ///< index of the file of a split rosbag2 bag
 };
 
+/// Bag times [s] a read is limited to, both ends included; by default the whole bag.
+struct TimeWindow {
+  double from = -std::numeric_limits<double>::infinity();
+  double to = std::numeric_limits<double>::infinity();
+  bool contains(double t) const { return t >= from && t <= to; }
+  bool bounded() const { return std::isfinite(from) || std::isfinite(to); }
+};
+
+/// How much wider than a window a container's index is queried [s]. Indexes hold integer nanoseconds; a window
+/// is in double seconds (near 1.7e9 s a double resolves ~0.2 us), so the index query takes this margin and the
+/// exact test is TimeWindow::contains on the message time in seconds, which every reader computes the same way
+/// (seconds + 1e-9 * nanoseconds), so that every container delivers the same messages for the same window.
+constexpr double kSeekMargin = 1e-6;
+
+/// A read's progress through the visitor's window (clamped to the bag's span) for BagVisitor::on_progress:
+/// at most one call per percent, and 1.0 at the end.
+class ReadProgress {
+ public:
+  ReadProgress(const BagVisitor& v, const SourceInfo& in)
+      : on_progress_(v.on_progress), from_(std::max(v.t_from, in.t_begin)), to_(std::min(v.t_to, in.t_end)) {}
+  /// The window holds no part of the bag.
+  bool empty() const { return !(from_ <= to_); }
+  void at(double t) {
+    if (!on_progress_) return;
+    const double fraction = to_ > from_ ? (t - from_) / (to_ - from_) : 1.0;
+    if (fraction < next_) return;
+    on_progress_(fraction);
+    next_ = fraction + 0.01;
+  }
+  void done() const {
+    if (on_progress_) on_progress_(1.0);
+  }
+
+ private:
+  const std::function<void(double)>& on_progress_;
+  double from_, to_;
+  double next_ = 0.0;
+};
+
 class Container {
  public:
   virtual ~Container() = default;
   const SourceInfo& info() const { return info_; }
-  /// Calls `fn` for every message on `topics` (every topic when empty) in bag-time order. A truncated or corrupt
-  /// container ends with a BagError naming the file and record, after every message before it was delivered.
-  virtual void read(const std::vector<std::string>& topics, const std::function<void(const RawMessage&)>& fn) = 0;
+  /// Calls `fn` for every message on `topics` (every topic when empty) whose bag time lies in `window`, in
+  /// bag-time order; an index (when the container has one) skips what lies outside the window. A truncated or
+  /// corrupt container ends with a BagError naming the file and record, after every message before it was
+  /// delivered.
+  virtual void read(const std::vector<std::string>& topics, const TimeWindow& window,
+                    const std::function<void(const RawMessage&)>& fn) = 0;
   /// "record at byte 1234", "message 5 of the chunk at byte 1234", "messages row 17 of a_0.db3", ...
   virtual std::string describe(const RawMessage& m) const = 0;
 

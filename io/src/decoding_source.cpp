@@ -40,7 +40,6 @@ class DecodingSource : public Source {
     }
   }
 
-  double duration() const override { return info().t_end - info().t_begin; }
   const SourceInfo& info() const override { return c_->info(); }
 
   BagSummary read(const BagVisitor& v) override {
@@ -51,12 +50,11 @@ class DecodingSource : public Source {
     const SourceInfo& in = info();
     sum.t_begin = in.t_begin;
     sum.t_end = in.t_end;
-    const double span = in.t_end - in.t_begin;
-    double next_progress = 0.0;
+    ReadProgress progress(v, in);
     std::vector<std::string> names;
     for (const auto& kv : kinds_) names.push_back(kv.first);
     try {
-      c_->read(names, [&](const RawMessage& m) {
+      c_->read(names, TimeWindow{v.t_from, v.t_to}, [&](const RawMessage& m) {
         const auto it = kinds_.find(m.topic->name);
         if (it == kinds_.end()) return;
         try {
@@ -68,11 +66,7 @@ class DecodingSource : public Source {
               in.path + ": " + m.topic->name + " at t=" + fmt_time(m.t) + " (" + c_->describe(m) + "): skipped: ",
               e.what());
         }
-        const double fraction = span > 0.0 ? (m.t - in.t_begin) / span : 1.0;
-        if (v.on_progress && fraction >= next_progress) {
-          v.on_progress(fraction);
-          next_progress = fraction + 0.01;
-        }
+        progress.at(m.t);
       });
     } catch (...) {
       warn.finish();
@@ -81,7 +75,7 @@ class DecodingSource : public Source {
     }
     warn.finish();
     c_->on_warning = nullptr;
-    if (v.on_progress) v.on_progress(1.0);
+    progress.done();
     return sum;
   }
 

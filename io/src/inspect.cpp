@@ -258,7 +258,7 @@ Inspection inspect_bag(const std::string& path, const InspectOptions& opt) {
   const double t_begin = c->info().t_begin;
   double t_max = t_begin;
   try {
-    c->read({}, [&](const detail::RawMessage& m) {
+    c->read({}, detail::TimeWindow{}, [&](const detail::RawMessage& m) {
       if (opt.max_seconds > 0.0 && m.t > t_begin + opt.max_seconds) throw StopReading{};
       t_max = std::max(t_max, m.t);
       TopicStats& ts = ins.topics[topic_index.at(m.topic)];

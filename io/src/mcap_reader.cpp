@@ -2,8 +2,11 @@
 // uncompressed, zstd or lz4 frames; CRCs checked when the writer gave them), delivering messages in log-time
 // order: messages wait in a heap until the next chunk's message_start_time shows nothing earlier can follow.
 // The summary (statistics, channels, chunk index) is used when present; without one the file is scanned once at
-// open to list its topics. Records are read within their own length, so padding and fields added by later
-// versions of the format are skipped; attachments, metadata and index records between chunks are ignored.
+// open to list its topics. A read of a time window skips the chunks outside it unread (by their headers) and, with
+// a chunk index, reads only the part of the data section between the first and the last chunk that overlaps the
+// window (as indexed MCAP readers do, it then expects every message in a chunk). Records are read within their own
+// length, so padding and fields added by later versions of the format are skipped; attachments, metadata and index
+// records between chunks are ignored.
 #include <fcntl.h>
 #include <lz4frame.h>
 #include <sys/mman.h>
@@ -14,6 +17,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <queue>
@@ -70,6 +74,13 @@ uint64_t g_max_chunk_bytes = uint64_t{1} << 30;
 
 double ns_to_sec(uint64_t ns) {
   return static_cast<double>(ns / 1000000000ull) + 1e-9 * static_cast<double>(ns % 1000000000ull);
+}
+
+/// Seconds -> nanoseconds, clamped to what a log time can hold.
+uint64_t sec_to_ns(double s) {
+  if (!(s > 0.0)) return 0;
+  if (s >= 1.8e10) return UINT64_MAX;
+  return static_cast<uint64_t>(s * 1e9);
 }
 
 uint64_t u64_at(const uint8_t* p) {
@@ -173,13 +184,22 @@ class McapContainer : public Container {
     open();
   }
 
-  void read(const std::vector<std::string>& topics, const std::function<void(const RawMessage&)>& fn) override {
+  void read(const std::vector<std::string>& topics, const TimeWindow& window,
+            const std::function<void(const RawMessage&)>& fn) override {
     std::set<std::string> wanted(topics.begin(), topics.end());
     wanted_all_ = wanted.empty();
     wanted_topics_ = std::move(wanted);
+    window_ = window;
+    from_ns_ = window.bounded() ? sec_to_ns(window.from - kSeekMargin) : 0;
+    to_ns_ = window.bounded() && std::isfinite(window.to) ? sec_to_ns(window.to + kSeekMargin) : UINT64_MAX;
+    uint64_t begin = 8, end = data_end_;
+    if (window.bounded() && !chunks_in_window(begin, end)) return;
     deliver_ = &fn;
-    const PassResult r = pass(true);
+    const PassResult r = pass(true, begin, end);
     deliver_ = nullptr;
+    window_ = TimeWindow{};
+    from_ns_ = 0;
+    to_ns_ = UINT64_MAX;
     if (!r.stop.empty()) throw BagError(path_ + ": " + r.stop);
   }
 
@@ -218,6 +238,10 @@ class McapContainer : public Container {
   struct Counter {
     size_t count = 0;
     uint64_t first = 0, last = 0;
+  };
+  /// A chunk as the chunk index lists it.
+  struct ChunkRef {
+    uint64_t start_time, end_time, offset, length;
   };
 
   [[noreturn]] void fail(const std::string& why) const { throw BagError(path_ + ": " + why); }
@@ -281,6 +305,7 @@ class McapContainer : public Container {
     const uint8_t* p = file_.data();
     std::map<uint16_t, uint64_t> counts;
     bool have_stats = false;
+    bool refs_ok = true;
     uint64_t t0 = 0, t1 = 0;
     for (uint64_t pos = start; pos < end;) {
       if (end - pos < fmt::kRecordHeader) break;
@@ -313,7 +338,11 @@ class McapContainer : public Container {
           have_stats = !counts.empty();
         }
       } else if (op == fmt::kChunkIndex) {
-        c.skip(32);
+        ChunkRef ref{};
+        ref.start_time = c.get<uint64_t>();
+        ref.end_time = c.get<uint64_t>();
+        ref.offset = c.get<uint64_t>();
+        ref.length = c.get<uint64_t>();
         uint64_t map_bytes = 0;
         c.bytes(map_bytes);
         c.get<uint64_t>();
@@ -321,10 +350,19 @@ class McapContainer : public Container {
         if (c.ok()) {
           ++compressions_[compression];
           ++chunk_index_count_;
+          chunk_refs_.push_back(ref);
+        } else {
+          refs_ok = false;
         }
       }
       pos += fmt::kRecordHeader + len;
     }
+    // Usable for seeking only when every entry points at a chunk record inside the data section.
+    for (const ChunkRef& ref : chunk_refs_) {
+      refs_ok = refs_ok && ref.offset >= 8 && ref.offset < data_end_ && ref.length <= data_end_ - ref.offset &&
+                ref.length >= fmt::kRecordHeader && p[ref.offset] == fmt::kChunk;
+    }
+    chunk_refs_ok_ = refs_ok && !chunk_refs_.empty();
     if (!have_stats) return false;
     // Topics from the channels and their counts.
     std::map<std::pair<std::string, std::string>, TopicInfo> topics;
@@ -448,7 +486,7 @@ class McapContainer : public Container {
       ++k.count;
       return;
     }
-    if (!wanted(it->second)) return;
+    if (!wanted(it->second) || !window_.contains(ns_to_sec(log_time))) return;
     heap_.push({log_time, order_++, channel, c.here(), static_cast<size_t>(c.left()), where_a, where_b, chunk});
     if (chunk >= 0) ++live_[chunk].remaining;
   }
@@ -499,7 +537,9 @@ class McapContainer : public Container {
       fail("chunk at byte " + std::to_string(pos) + " is compressed with '" + compression +
            "', which liuw cannot read (it reads zstd, lz4 and uncompressed chunks)");
     }
-    if (!counting_ && deliver_ && (start_time != 0 || end_time != 0)) flush(start_time, r);
+    const bool timed = start_time != 0 || end_time != 0;
+    if (!counting_ && timed && (end_time < from_ns_ || start_time > to_ns_)) return;  // outside the read's window
+    if (!counting_ && deliver_ && timed) flush(start_time, r);
     const uint8_t* data = records;
     int id = -1;
     if (!compression.empty()) {
@@ -563,22 +603,40 @@ class McapContainer : public Container {
     return static_cast<uint32_t>(crc);
   }
 
-  /// The linear pass over the data section: counting (open without summary) or delivering (read).
-  PassResult pass(bool deliver) {
+  /// The part [begin, end) of the data section that holds the chunks overlapping the read's window, from the
+  /// chunk index (unchanged when there is no usable index); false when no chunk overlaps it.
+  bool chunks_in_window(uint64_t& begin, uint64_t& end) const {
+    if (!chunk_refs_ok_) return true;
+    uint64_t first = UINT64_MAX, last = 0;
+    for (const ChunkRef& ref : chunk_refs_) {
+      if (ref.end_time < from_ns_ || ref.start_time > to_ns_) continue;
+      first = std::min(first, ref.offset);
+      last = std::max(last, ref.offset + ref.length);
+    }
+    if (first == UINT64_MAX) return false;
+    begin = first;
+    end = last;
+    return true;
+  }
+
+  /// The linear pass over the data section, or its part [begin, end) (record boundaries): counting (open without
+  /// summary) or delivering (read).
+  PassResult pass(bool deliver, uint64_t begin = 8, uint64_t end = 0) {
     PassResult r;
     const uint8_t* p = file_.data();
     order_ = 0;
-    for (uint64_t pos = 8; pos < data_end_;) {
-      if (data_end_ - pos < fmt::kRecordHeader) {
+    const uint64_t data_end = end > 0 ? end : data_end_;
+    for (uint64_t pos = begin; pos < data_end;) {
+      if (data_end - pos < fmt::kRecordHeader) {
         r.stop = "truncated MCAP: cut inside the record header at byte " + std::to_string(pos);
         break;
       }
       const uint8_t op = p[pos];
       const uint64_t len = u64_at(p + pos + 1);
-      if (len > data_end_ - pos - fmt::kRecordHeader) {
+      if (len > data_end - pos - fmt::kRecordHeader) {
         r.stop = "truncated MCAP: the " + std::string(fmt::op_name(op)) + " record at byte " + std::to_string(pos) +
                  " needs " + std::to_string(len) + " bytes, the file ends " +
-                 std::to_string(data_end_ - pos - fmt::kRecordHeader) + " bytes after its header";
+                 std::to_string(data_end - pos - fmt::kRecordHeader) + " bytes after its header";
         break;
       }
       Cursor c(p + pos + fmt::kRecordHeader, len);
@@ -624,6 +682,8 @@ class McapContainer : public Container {
   std::map<uint16_t, Counter> per_channel_;
   std::map<std::string, size_t> compressions_;
   size_t chunk_index_count_ = 0;
+  std::vector<ChunkRef> chunk_refs_;
+  bool chunk_refs_ok_ = false;  ///< chunk_refs_ lists every chunk and may be used to seek
   uint64_t attachments_ = 0, metadata_ = 0;
   bool counting_ = false;
   bool check_crc_ = true;
@@ -631,6 +691,8 @@ class McapContainer : public Container {
   bool wanted_all_ = true;
   std::set<std::string> wanted_topics_;
   const std::function<void(const RawMessage&)>* deliver_ = nullptr;
+  TimeWindow window_;                          ///< of the read under way
+  uint64_t from_ns_ = 0, to_ns_ = UINT64_MAX;  ///< the window widened by kSeekMargin [ns]
   std::priority_queue<Pending, std::vector<Pending>, std::greater<Pending>> heap_;
   uint64_t order_ = 0;
   std::map<int, Live> live_;

@@ -2,6 +2,7 @@
 
 #include <rosbag/view.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 
@@ -80,6 +81,18 @@ Ros1Bag::Ros1Bag(const std::string& p) : path(p) {
     }
   }
   for (auto& kv : topics) info.topics.push_back(kv.second);
+}
+
+std::unique_ptr<rosbag::View> ros1_view(rosbag::Bag& bag, const std::vector<std::string>& topics,
+                                        const TimeWindow& window, const SourceInfo& info) {
+  if (!window.bounded()) {
+    return topics.empty() ? std::make_unique<rosbag::View>(bag)
+                          : std::make_unique<rosbag::View>(bag, rosbag::TopicQuery(topics));
+  }
+  const ros::Time from(std::max(0.0, std::max(window.from, info.t_begin) - kSeekMargin));
+  const ros::Time to(std::max(0.0, std::min(window.to, info.t_end) + kSeekMargin));
+  return topics.empty() ? std::make_unique<rosbag::View>(bag, from, to)
+                        : std::make_unique<rosbag::View>(bag, rosbag::TopicQuery(topics), from, to);
 }
 
 }  // namespace liuw::io::detail

@@ -4,11 +4,14 @@
 #pragma once
 
 #include <rosbag/bag.h>
+#include <rosbag/view.h>
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bag_salvage.hpp"
+#include "container.hpp"
 #include "liuw/io/source.hpp"
 
 namespace liuw::io::detail {
@@ -22,5 +25,10 @@ struct Ros1Bag {
   std::unique_ptr<BagSalvage> salvage;  ///< set when the bag has no index
   SourceInfo info;
 };
+
+/// A view of `topics` (every topic when empty) of an indexed bag, seeked through its index to `window` (clamped
+/// to the bag's span and widened by kSeekMargin: the caller applies the exact TimeWindow::contains).
+std::unique_ptr<rosbag::View> ros1_view(rosbag::Bag& bag, const std::vector<std::string>& topics,
+                                        const TimeWindow& window, const SourceInfo& info);
 
 }  // namespace liuw::io::detail

@@ -1,6 +1,7 @@
 // ROS1 bags for `liuw inspect` (raw messages through librosbag-storage) and the ROS1 Source (BagReader).
 #include <rosbag/view.h>
 
+#include <algorithm>
 #include <map>
 
 #include "container.hpp"
@@ -14,7 +15,8 @@ class Ros1Container : public Container {
  public:
   explicit Ros1Container(const std::string& path) : bag_(path) { info_ = bag_.info; }
 
-  void read(const std::vector<std::string>& topics, const std::function<void(const RawMessage&)>& fn) override {
+  void read(const std::vector<std::string>& topics, const TimeWindow& window,
+            const std::function<void(const RawMessage&)>& fn) override {
     std::map<std::string, const TopicInfo*> by_topic;  // salvaged bags have one type per topic
     std::map<std::pair<std::string, std::string>, const TopicInfo*> by_pair;
     for (const TopicInfo& t : info_.topics) {
@@ -27,6 +29,7 @@ class Ros1Container : public Container {
       bag_.salvage->for_each([&](const SalvagedMessage& m) {
         ++index;
         t_last = m.t;
+        if (!window.contains(m.t)) return;
         if (!topics.empty() && std::find(topics.begin(), topics.end(), *m.topic) == topics.end()) return;
         RawMessage r;
         r.topic = by_topic.at(*m.topic);
@@ -42,12 +45,12 @@ class Ros1Container : public Container {
                      (bag_.salvage->stop_reason().empty() ? "" : "; " + bag_.salvage->stop_reason()));
     }
     try {
-      std::unique_ptr<rosbag::View> view = topics.empty()
-                                               ? std::make_unique<rosbag::View>(bag_.bag)
-                                               : std::make_unique<rosbag::View>(bag_.bag, rosbag::TopicQuery(topics));
+      if (window.from > info_.t_end || window.to < info_.t_begin) return;  // the window lies outside the bag
+      const std::unique_ptr<rosbag::View> view = ros1_view(bag_.bag, topics, window, info_);
       for (const rosbag::MessageInstance& m : *view) {
         ++index;
         t_last = m.getTime().toSec();
+        if (!window.contains(t_last)) continue;
         buffer_.resize(m.size());
         ros::serialization::OStream out(buffer_.data(), static_cast<uint32_t>(buffer_.size()));
         m.write(out);
@@ -69,6 +72,7 @@ class Ros1Container : public Container {
   }
 
   std::string describe(const RawMessage& m) const override {
+    // A read of a window counts from the window's first message.
     return "message " + std::to_string(m.where_a) + " of the bag";
   }
 

@@ -1,13 +1,16 @@
 // rosbag2 bags without ROS 2: a folder with metadata.yaml and its storage files (sqlite3 .db3, or .mcap, which
 // the MCAP reader reads), or one .db3 file. The .db3 is read with libsqlite3: topics(id, name, type,
 // serialization_format, ...), messages(id, topic_id, timestamp, data) in timestamp order, and, from ROS 2 Iron on,
-// message_definitions(topic_type, encoding, encoded_message_definition). Messages compressed one by one
+// message_definitions(topic_type, encoding, encoded_message_definition). A time window is a range query on the
+// timestamp index (rosbag2 creates it; without it SQLite scans the table). Messages compressed one by one
 // (compression_mode MESSAGE, zstd) are decompressed; whole-file compression is refused with a hint.
 #include <sqlite3.h>
 #include <yaml-cpp/yaml.h>
 #include <zstd.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -23,6 +26,13 @@ double ns_to_sec(int64_t ns) {
   if (ns < 0) return static_cast<double>(ns) * 1e-9;
   const auto u = static_cast<uint64_t>(ns);
   return static_cast<double>(u / 1000000000ull) + 1e-9 * static_cast<double>(u % 1000000000ull);
+}
+
+/// Seconds -> nanoseconds, clamped to int64 (a window's infinite ends included).
+int64_t sec_to_ns(double s) {
+  if (!(s > -9.2e9)) return INT64_MIN;
+  if (!(s < 9.2e9)) return INT64_MAX;
+  return static_cast<int64_t>(std::floor(s * 1e9));
 }
 
 /// What metadata.yaml says (the parts liuw uses).
@@ -171,7 +181,8 @@ class Db3Container : public Container {
     sqlite3_close(db_);
   }
 
-  void read(const std::vector<std::string>& topics, const std::function<void(const RawMessage&)>& fn) override {
+  void read(const std::vector<std::string>& topics, const TimeWindow& window,
+            const std::function<void(const RawMessage&)>& fn) override {
     std::string ids;
     for (const auto& kv : topic_of_id_) {
       const TopicInfo& t = info_.topics[kv.second];
@@ -179,11 +190,16 @@ class Db3Container : public Container {
       ids += (ids.empty() ? "" : ",") + std::to_string(kv.first);
     }
     if (ids.empty()) return;
-    // The timestamp index (rosbag2 creates it) gives time order; ties keep the order of recording (id).
-    Statement q(
-        db_,
-        "SELECT id, topic_id, timestamp, data FROM messages WHERE topic_id IN (" + ids + ") ORDER BY timestamp, id",
-        path_);
+    // The timestamp index (rosbag2 creates it) gives time order and the window's range; ties keep the order of
+    // recording (id).
+    const std::string range = window.bounded()
+                                  ? " AND timestamp BETWEEN " + std::to_string(sec_to_ns(window.from - kSeekMargin)) +
+                                        " AND " + std::to_string(sec_to_ns(window.to + kSeekMargin))
+                                  : "";
+    Statement q(db_,
+                "SELECT id, topic_id, timestamp, data FROM messages WHERE topic_id IN (" + ids + ")" + range +
+                    " ORDER BY timestamp, id",
+                path_);
     int64_t last_id = 0;
     double last_t = 0.0;
     std::vector<uint8_t> buffer;
@@ -197,6 +213,7 @@ class Db3Container : public Container {
         RawMessage m;
         m.topic = &info_.topics[it->second];
         m.t = ns_to_sec(sqlite3_column_int64(s, 2));
+        if (!window.contains(m.t)) continue;
         m.data = static_cast<const uint8_t*>(sqlite3_column_blob(s, 3));
         m.size = static_cast<size_t>(sqlite3_column_bytes(s, 3));
         m.wire = Wire::kCdr;
@@ -377,10 +394,13 @@ class ChainContainer : public Container {
     info_.details = std::to_string(parts_.size()) + " files; first: " + parts_.front()->info().details;
   }
 
-  void read(const std::vector<std::string>& topics, const std::function<void(const RawMessage&)>& fn) override {
+  void read(const std::vector<std::string>& topics, const TimeWindow& window,
+            const std::function<void(const RawMessage&)>& fn) override {
     for (size_t i = 0; i < parts_.size(); ++i) {
+      const SourceInfo& in = parts_[i]->info();
+      if (window.bounded() && !in.topics.empty() && (in.t_end < window.from || in.t_begin > window.to)) continue;
       parts_[i]->on_warning = on_warning;
-      parts_[i]->read(topics, [&](const RawMessage& m) {
+      parts_[i]->read(topics, window, [&](const RawMessage& m) {
         RawMessage out = m;
         out.file = static_cast<int>(i);
         out.topic = mine(*m.topic);

@@ -7,3 +7,6 @@ endif()
 liuw_add_test(test_apps_formats SOURCES test_formats.cpp LIBS liuw_io LABEL e2e)
 target_include_directories(test_apps_formats PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
 add_dependencies(test_apps_formats liuw)
+
+# What `liuw run` and liuw_node share (apps/liuw_app_support): progress lines, rest test, output folder.
+liuw_add_test(test_apps_support SOURCES test_app_support.cpp LIBS liuw_app_support liuw_eval LABEL unit)

@@ -1,8 +1,9 @@
 // One simulated drive (8 s of scenarios/test_short.yaml) in every container `liuw sim` writes (ROS1, MCAP with
 // zstd, lz4 and uncompressed chunks, rosbag2 db3; PointCloud2 and Livox CustomMsg) through `liuw run`: the
 // trajectories are byte-identical, because every container carries the same message bytes and every decoder
-// gives the same structs. Then `liuw inspect --write-config` on a copy whose topics are renamed, completed with
-// what the hand-written config knows and the bag cannot tell, gives the same trajectory again; and bad bags fail
+// gives the same structs; `liuw run --start S --duration D` on every container gives the trajectory of a run on a
+// copy of the bag cut to that window. Then `liuw inspect --write-config` on a copy whose topics are renamed, completed
+// with what the hand-written config knows and the bag cannot tell, gives the same trajectory again; and bad bags fail
 // cleanly through `liuw run` and `liuw inspect`.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -64,9 +65,10 @@ class Formats : public ::testing::Test {
     fs::remove_all(*dir_);
     delete dir_;
   }
-  /// Simulates 8 s of test_short into dir/name with extra `liuw sim` flags; returns the bag path.
+  /// Simulates 8 s of test_short into dir/name with extra `liuw sim` flags (once per name); returns the bag path.
   static std::string sim(const std::string& name, const std::string& flags, const std::string& bag) {
     const fs::path out = *dir_ / name;
+    if (fs::exists(out / bag)) return (out / bag).string();
     const Result r = sh(kLiuw + " sim test_short --duration 8 --quiet --out " + out.string() + " " + flags);
     EXPECT_EQ(r.code, 0) << r.output;
     return (out / bag).string();
@@ -111,21 +113,78 @@ TEST_F(Formats, TheSameDriveGivesTheSameTrajectoryFromEveryContainer) {
   }
 }
 
-/// Copies every message of `in` into the MCAP `out` unchanged, under new topic names.
-void rename_topics(const std::string& in, const std::string& out, const std::map<std::string, std::string>& names) {
+/// Copies every message of `in` whose bag time lies in [from, to] into the MCAP `out` unchanged, under new topic
+/// names. The container is read whole and filtered here, independently of the readers' time windows.
+void copy_bag(const std::string& in, const std::string& out, const std::map<std::string, std::string>& names,
+              double from = -1e300, double to = 1e300) {
   using namespace liuw::io;
   auto c = detail::open_container(in);
   auto sink = detail::open_mcap_sink(out, McapCompression::kLz4, 1u << 20);
   std::map<std::string, int> ids;
-  c->read({}, [&](const detail::RawMessage& m) {
+  c->read({}, detail::TimeWindow{}, [&](const detail::RawMessage& m) {
     auto it = ids.find(m.topic->name);
     if (it == ids.end()) {
       const std::string name = names.count(m.topic->name) ? names.at(m.topic->name) : m.topic->name;
       it = ids.emplace(m.topic->name, sink->add_topic(name, m.topic->type, m.topic->definition)).first;
     }
-    sink->write(it->second, static_cast<uint64_t>(std::llround(m.t * 1e9)), m.data, m.size);
+    if (m.t >= from && m.t <= to)
+      sink->write(it->second, static_cast<uint64_t>(std::llround(m.t * 1e9)), m.data, m.size);
   });
   sink->close();
+}
+
+// The window of main's RunShort test (tests/apps/test_run.cpp) on every container, on the 8 s drive (still for
+// 3 s, then driving): S and D lie between message stamps (IMU 200 Hz, wheel 50 Hz, LiDAR 10 Hz).
+TEST_F(Formats, TheSameWindowGivesTheSameTrajectoryFromEveryContainer) {
+  using namespace liuw;
+  struct Case {
+    std::string name, flags, bag;
+  };
+  std::vector<Case> cases = {{"mcap_zstd", "--format mcap --compression zstd", "data.mcap"},
+                             {"mcap_none", "--format mcap --compression none", "data.mcap"},
+                             {"db3", "--format db3", "data"},
+                             {"db3", "--format db3", "data/data_0.db3"}};
+  if (io::ros1_supported()) cases.insert(cases.begin(), {"ros1", "--format ros1", "data.bag"});
+  const std::string start = "1.0013", duration = "5.0017";
+  // The reference: a run on a copy of the MCAP (CDR) bag cut to the window, with what --start > 0 turns off (the
+  // surveyed start pose, the UWB) turned off in its config.
+  const std::string full = sim("mcap_zstd", "--format mcap --compression zstd", "data.mcap");
+  const double t0 = io::detail::open_container(full)->info().t_begin;
+  const std::string cut = (*dir_ / "window_cut.mcap").string();
+  copy_bag(full, cut, {}, t0 + std::stod(start), t0 + std::stod(start) + std::stod(duration));
+  Config cfg = io::load_config((*dir_ / "mcap_zstd/config.yaml").string());
+  ASSERT_TRUE(cfg.init.p_G_I.has_value());
+  cfg.init.p_G_I.reset();
+  cfg.init.yaw_deg.reset();
+  cfg.uwb.enabled = false;
+  const fs::path cut_cfg = *dir_ / "window_cut.yaml";
+  io::save_config(cfg, cut_cfg.string());
+  const std::string reference = run(cut, "window_cut_out", cut_cfg.string());
+  ASSERT_GT(std::count(reference.begin(), reference.end(), '\n'), 25) << reference.substr(0, 500);
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
+    SCOPED_TRACE(c.bag + " of " + c.name);
+    const std::string bag = sim(c.name, c.flags, c.bag);
+    const fs::path out = *dir_ / ("window_" + std::to_string(i));
+    const Result r = sh(kLiuw + " run " + bag + " -c " + (*dir_ / c.name / "config.yaml").string() + " --no-map -o " +
+                        out.string() + " --start " + start + " --duration " + duration);
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_TRUE(has(r.output, "window 1.001 .. 6.003 s")) << r.output;
+    EXPECT_TRUE(has(r.output, "UWB not used")) << r.output;
+    EXPECT_EQ(read_file(out / "trajectory.tum"), reference);
+    // scans.csv counts t_rel from the full bag's first message.
+    std::ifstream csv(out / "scans.csv");
+    std::string line;
+    std::getline(csv, line);
+    ASSERT_EQ(line.rfind("t,t_rel,mode,", 0), 0u) << line;
+    ASSERT_TRUE(std::getline(csv, line));
+    EXPECT_NEAR(std::stod(line.substr(line.find(',') + 1)), std::stod(line) - t0, 2e-6) << line;
+  }
+  // A window that does not begin at rest is refused on these containers too (the rest check reads them).
+  const Result moving = sh(kLiuw + " run " + full + " -o " + (*dir_ / "window_moving").string() + " --start 5");
+  EXPECT_EQ(moving.code, 1) << moving.output;
+  EXPECT_TRUE(has(moving.output, "the robot is not at rest there")) << moving.output;
+  EXPECT_TRUE(has(moving.output, "The nearest rest is 0.00 .. ")) << moving.output;
 }
 
 TEST_F(Formats, StarterConfigOfARenamedBagCompletedByHandGivesTheHandWrittenTrajectory) {
@@ -133,12 +192,12 @@ TEST_F(Formats, StarterConfigOfARenamedBagCompletedByHandGivesTheHandWrittenTraj
   const std::string bag = sim("named", "--format mcap", "data.mcap");
   const fs::path hand_cfg = *dir_ / "named/config.yaml";
   const std::string renamed = (*dir_ / "renamed.mcap").string();
-  rename_topics(bag, renamed,
-                {{"/imu/data", "/robot/imu"},
-                 {"/rslidar_points", "/robot/lidar/points"},
-                 {"/odom", "/robot/wheel_odom"},
-                 {"/uwb/range", "/robot/uwb/ranges"},
-                 {"/uwb/position", "/robot/uwb/fix"}});
+  copy_bag(bag, renamed,
+           {{"/imu/data", "/robot/imu"},
+            {"/rslidar_points", "/robot/lidar/points"},
+            {"/odom", "/robot/wheel_odom"},
+            {"/uwb/range", "/robot/uwb/ranges"},
+            {"/uwb/position", "/robot/uwb/fix"}});
   const fs::path starter = *dir_ / "starter.yaml";
   const Result ins = sh(kLiuw + " inspect " + renamed + " --write-config " + starter.string());
   ASSERT_EQ(ins.code, 0) << ins.output;
@@ -155,7 +214,8 @@ TEST_F(Formats, StarterConfigOfARenamedBagCompletedByHandGivesTheHandWrittenTraj
   EXPECT_TRUE(has(ins.output, "from 4 anchors: 100 (")) << ins.output;
 
   const std::string text = read_file(starter);
-  for (const char* give : {"GIVE: T_I_L", "GIVE: p_G_I", "GIVE: pos_std", "GIVE: anchors", "GIVE: gyro_noise", "GIVE: noise_std"}) {
+  for (const char* give :
+       {"GIVE: T_I_L", "GIVE: p_G_I", "GIVE: pos_std", "GIVE: anchors", "GIVE: gyro_noise", "GIVE: noise_std"}) {
     EXPECT_TRUE(has(text, give)) << give << "\n" << text;
   }
   EXPECT_TRUE(has(text, "#   - {id: 103, position: [x, y, z]}")) << text;

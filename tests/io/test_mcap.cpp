@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -56,13 +57,14 @@ uint64_t at(int i) {
 }
 
 /// The accel.x of every message read: the time offset [s] the message was written with, in delivery order.
-std::vector<double> read_offsets(const std::string& path, std::vector<std::string>* warnings = nullptr) {
+std::vector<double> read_offsets(const std::string& path, std::vector<std::string>* warnings = nullptr,
+                                 const detail::TimeWindow& window = {}) {
   std::vector<double> out;
   auto c = detail::open_mcap(path);
   c->on_warning = [&](const std::string& w) {
     if (warnings) warnings->push_back(w);
   };
-  c->read({}, [&](const detail::RawMessage& m) {
+  c->read({}, window, [&](const detail::RawMessage& m) {
     detail::WireReader r = detail::WireReader::make(m.wire, m.data, m.size);
     out.push_back(detail::decode_imu(r).accel.x());
   });
@@ -194,7 +196,7 @@ TEST(Mcap, CutAnywhereDeliversWhatCameBeforeThenFailsNamingTheFile) {
     try {
       auto c = detail::open_mcap(path);
       ++opened;
-      c->read({}, [&](const detail::RawMessage& msg) {
+      c->read({}, detail::TimeWindow{}, [&](const detail::RawMessage& msg) {
         detail::WireReader r = detail::WireReader::make(msg.wire, msg.data, msg.size);
         got.push_back(detail::decode_imu(r).accel.x());
       });
@@ -222,7 +224,7 @@ TEST(Mcap, UnknownCompressionNamesTheChunk) {
   std::vector<double> got;
   try {
     auto c = detail::open_mcap(dir.file("e.mcap"));
-    c->read({}, [&](const detail::RawMessage&) { got.push_back(0); });
+    c->read({}, detail::TimeWindow{}, [&](const detail::RawMessage&) { got.push_back(0); });
     ADD_FAILURE() << "no error";
   } catch (const BagError& e) {
     EXPECT_TRUE(has(e.what(), dir.file("e.mcap"))) << e.what();
@@ -250,6 +252,49 @@ TEST(Mcap, ChunkFailingItsCrcIsSkippedWithAWarning) {
   bool named = false;
   for (const auto& w : warnings) named = named || (has(w, "chunk at byte " + std::to_string(bad)) && has(w, "CRC"));
   EXPECT_TRUE(named);
+}
+
+// A time window: with a chunk index only the chunks overlapping it are read (a corrupt chunk outside it is never
+// decompressed, so it gives no warning); without one the file is read and filtered. Both ends are included.
+TEST(Mcap, TimeWindowReadsOnlyTheChunksAndMessagesInIt) {
+  test::TempDir dir;
+  auto build = [&](bool summary) {
+    McapBuilder m;
+    Bytes first = imu_schema_and_channel();
+    first.raw(imu_messages(0, 3).b);
+    m.chunk(first, at(0), at(2), "");
+    m.chunk(imu_messages(3, 3), at(3), at(5), "zstd");
+    const uint64_t bad = m.chunk(imu_messages(6, 3), at(6), at(8), "lz4", 1);  // fails its CRC
+    m.data_end();
+    const std::map<uint16_t, uint64_t> counts = {{1, 9}};
+    if (summary) m.summary(imu_schema_and_channel(), &counts, true, at(0), at(8));
+    McapBuilder::save(m.finish(), dir.file(summary ? "indexed.mcap" : "plain.mcap"));
+    return bad;
+  };
+  const auto sec = [](uint64_t ns) {  // as every reader computes a message's time
+    return static_cast<double>(ns / 1000000000ull) + 1e-9 * static_cast<double>(ns % 1000000000ull);
+  };
+  const uint64_t bad = build(true);
+  build(false);
+  auto crc_warned = [&](const std::vector<std::string>& w) {
+    return std::any_of(w.begin(), w.end(), [&](const std::string& s) {
+      return has(s, "chunk at byte " + std::to_string(bad)) && has(s, "CRC");
+    });
+  };
+  std::vector<std::string> warnings;
+  const std::vector<double> all = read_offsets(dir.file("indexed.mcap"), &warnings);
+  expect_near(all, offsets(0, 6));
+  EXPECT_TRUE(crc_warned(warnings));  // the whole file: the corrupt chunk is found
+  warnings.clear();
+  const detail::TimeWindow window{sec(at(1)), sec(at(4))};
+  expect_near(read_offsets(dir.file("indexed.mcap"), &warnings, window), offsets(1, 4));
+  EXPECT_FALSE(crc_warned(warnings)) << "the chunk outside the window was read";
+  // Without a summary the file was scanned at open (which found the corrupt chunk); the read filters.
+  expect_near(read_offsets(dir.file("plain.mcap"), nullptr, window), offsets(1, 4));
+  // A window holding no message, and one past the end.
+  EXPECT_TRUE(read_offsets(dir.file("indexed.mcap"), nullptr, {sec(at(2)) + 0.001, sec(at(3)) - 0.001}).empty());
+  EXPECT_TRUE(read_offsets(dir.file("indexed.mcap"), nullptr, {sec(at(9)), sec(at(9)) + 1.0}).empty());
+  EXPECT_TRUE(read_offsets(dir.file("plain.mcap"), nullptr, {sec(at(9)), sec(at(9)) + 1.0}).empty());
 }
 
 TEST(Mcap, Ros1EncodedChannels) {

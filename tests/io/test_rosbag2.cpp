@@ -127,6 +127,52 @@ TEST(Rosbag2, WriterFolderAndItsDb3ReadTheSame) {
   }
 }
 
+// A time window is a range query on the timestamp index: exactly the messages whose bag time lies in it (both
+// ends included, at the times the reader gives them), progress from the window's start to its end.
+TEST(Rosbag2, TimeWindowReadsOnlyItsMessages) {
+  test::TempDir dir;
+  const std::string folder = write_bag(dir);
+  std::vector<double> t_imu;
+  {
+    auto src = open_source(folder, topics_without_wheel(), LidarConfig{});
+    BagVisitor all;
+    all.on_imu = [&](const ImuSample& s) { t_imu.push_back(s.t); };
+    src->read(all);
+  }
+  ASSERT_EQ(t_imu.size(), 20u);
+  auto src = open_source(folder, topics_without_wheel(), LidarConfig{});
+  EXPECT_EQ(src->t_begin(), t_imu.front());
+  EXPECT_EQ(src->t_end(), t_imu.back());
+  std::vector<double> accel_x, progress;
+  size_t scans = 0, ranges = 0;
+  BagVisitor v;
+  v.on_imu = [&](const ImuSample& s) { accel_x.push_back(s.accel.x()); };
+  v.on_scan = [&](LidarScan&&) { ++scans; };
+  v.on_uwb_range = [&](const UwbRange&) { ++ranges; };
+  v.on_progress = [&](double f) { progress.push_back(f); };
+  v.t_from = t_imu[3];
+  v.t_to = t_imu[12];
+  const BagSummary sum = src->read(v);
+  ASSERT_EQ(accel_x.size(), 10u);  // samples 3 .. 12
+  for (size_t i = 0; i < accel_x.size(); ++i) EXPECT_EQ(accel_x[i], 0.1 * static_cast<double>(i + 3));
+  EXPECT_EQ(scans, 1u);   // the scan at sample 10
+  EXPECT_EQ(ranges, 2u);  // the ranges at samples 5 and 10
+  EXPECT_EQ(sum.imu, 10u);
+  EXPECT_EQ(sum.t_begin, t_imu.front());  // the summary keeps the bag's span
+  ASSERT_FALSE(progress.empty());
+  EXPECT_NEAR(progress.front(), 0.0, 1e-6);
+  EXPECT_EQ(progress.back(), 1.0);
+  // A window past the end reads nothing and ends the progress.
+  progress.clear();
+  accel_x.clear();
+  v.t_from = t_imu.back() + 1.0;
+  v.t_to = t_imu.back() + 2.0;
+  src->read(v);
+  EXPECT_TRUE(accel_x.empty());
+  ASSERT_EQ(progress.size(), 1u);
+  EXPECT_EQ(progress.back(), 1.0);
+}
+
 TEST(Rosbag2, Db3WithoutMetadataYamlIsReadFolderWithoutOneIsNot) {
   test::TempDir dir;
   const std::string folder = write_bag(dir);

@@ -18,11 +18,11 @@ class BagReader : public Source {
   BagReader(const BagReader&) = delete;
   BagReader& operator=(const BagReader&) = delete;
 
-  /// Reads the whole bag. A message that fails to decode is skipped and reported via on_warning
-  /// (topic, time, reason); a truncated bag ends the read with a BagError after delivering what was read.
+  /// Reads the bag, or the visitor's window of it (through the bag's index; an unindexed bag is filtered). A
+  /// message that fails to decode is skipped and reported via on_warning (topic, time, reason); a truncated bag
+  /// ends the read with a BagError after delivering what was read.
   BagSummary read(const BagVisitor& visitor) override;
 
-  double duration() const override;
   const SourceInfo& info() const override;
 
  private:

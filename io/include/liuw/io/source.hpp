@@ -8,6 +8,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -29,8 +30,14 @@ struct BagVisitor {
   std::function<void(const WheelSample&)> on_wheel;
   std::function<void(const UwbRange&)> on_uwb_range;
   std::function<void(const UwbPosition&)> on_uwb_position;
-  /// Called now and then with the fraction of the bag's time span read so far.
+  /// Called now and then with the fraction of the bag's time span (of the window, when set) read so far.
   std::function<void(double fraction)> on_progress;
+  /// Time window: only messages whose bag time lies in [t_from, t_to] (absolute seconds, both inclusive) are
+  /// read. An indexed container is seeked through its index (a ROS1 bag's index, an MCAP chunk index, the
+  /// timestamp index of a rosbag2 .db3), so nothing outside the window is decoded; an unindexed one is read
+  /// from its start and filtered.
+  double t_from = -std::numeric_limits<double>::infinity();
+  double t_to = std::numeric_limits<double>::infinity();
 };
 
 struct BagSummary {
@@ -66,11 +73,14 @@ struct SourceInfo {
 class Source {
  public:
   virtual ~Source() = default;
-  /// Reads the whole bag (see the file comment for what is skipped and what ends the read).
+  /// Reads the bag, or the visitor's time window of it (see the file comment for what is skipped and what ends
+  /// the read).
   virtual BagSummary read(const BagVisitor& visitor) = 0;
-  /// Time span of the bag [s].
-  virtual double duration() const = 0;
   virtual const SourceInfo& info() const = 0;
+  /// Bag time of the first and of the last message (any topic) [s]; duration() = t_end() - t_begin().
+  double t_begin() const { return info().t_begin; }
+  double t_end() const { return info().t_end; }
+  double duration() const { return t_end() - t_begin(); }
   std::function<void(const std::string&)> on_warning;
 };
 
