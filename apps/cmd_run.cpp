@@ -1,8 +1,8 @@
-// `liuw run BAG --config CFG --out DIR`: the odometry offline on a ROS1 bag, as fast as the CPU allows.
-// Writes DIR/trajectory.tum, DIR/scans.csv, DIR/map.pcd and DIR/run_info.json (apps/run_output.hpp); every
-// trajectory and CSV row is flushed as it is computed, so a run that fails part-way keeps what it had computed.
-// `--start S --duration D` processes part of the bag (apps/run_window.hpp). Times in the log are seconds after
-// the bag's first message (t0, printed once in full).
+// `liuw run BAG --config CFG --out DIR`: the odometry offline on a bag (ROS1, MCAP, rosbag2), as fast as the CPU
+// allows. Writes DIR/trajectory.tum, DIR/scans.csv, DIR/map.pcd and DIR/run_info.json (apps/run_output.hpp);
+// every trajectory and CSV row is flushed as it is computed, so a run that fails part-way keeps what it had
+// computed. `--start S --duration D` processes part of the bag (apps/run_window.hpp), on every container. Times
+// in the log are seconds after the bag's first message (t0, printed once in full).
 #include <unistd.h>
 
 #include <chrono>
@@ -19,7 +19,7 @@
 #include "run_output.hpp"
 #include "run_window.hpp"
 #include "liuw/core/pipeline.hpp"
-#include "liuw/io/bag_reader.hpp"
+#include "liuw/io/source.hpp"
 #include "liuw/io/config_yaml.hpp"
 #include "liuw/io/pointcloud2.hpp"
 #include "liuw/io/writers.hpp"
@@ -66,9 +66,9 @@ int run(const RunOptions& o) {
   };
   if (!load_run_config(cfg_path, "run", overrides, cfg)) return 1;
 
-  std::unique_ptr<io::BagReader> reader;
+  std::unique_ptr<io::Source> reader;
   try {
-    reader = std::make_unique<io::BagReader>(o.bag, cfg.topics, cfg.lidar);
+    reader = io::open_source(o.bag, cfg.topics, cfg.lidar);
   } catch (const std::exception& e) {
     std::cerr << "liuw run: error: " << e.what() << "\n";
     return 1;
@@ -181,8 +181,8 @@ int run(const RunOptions& o) {
 
 void add_run_command(CLI::App& app, int& exit_code) {
   auto opt = std::make_shared<RunOptions>();
-  auto* cmd = app.add_subcommand("run", "Run the odometry offline on a ROS1 bag");
-  cmd->add_option("bag", opt->bag, "Input bag (ROS1)")->required();
+  auto* cmd = app.add_subcommand("run", "Run the odometry offline on a bag (ROS1, ROS 2 / rosbag2, MCAP)");
+  cmd->add_option("bag", opt->bag, "Input bag: ROS1 .bag, .mcap, rosbag2 folder or .db3")->required();
   cmd->add_option("--config,-c", opt->config, "YAML config (default: config.yaml next to the bag)");
   cmd->add_option("--out,-o", opt->out, "Output folder")->required();
   cmd->add_flag("--no-uwb", opt->no_uwb, "Ablation: do not use UWB");

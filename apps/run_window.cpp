@@ -4,8 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <memory>
 
-#include "liuw/io/bag_reader.hpp"
+#include "liuw/io/source.hpp"
 #include "rest_check.hpp"
 
 namespace liuw::apps {
@@ -24,7 +25,7 @@ Motion read_motion(const std::string& bag, const Config& cfg, const TopicsConfig
   only.lidar.clear();
   only.uwb_range.clear();
   only.uwb_position.clear();
-  io::BagReader reader(bag, only, cfg.lidar);
+  const std::unique_ptr<io::Source> reader = io::open_source(bag, only, cfg.lidar);
   Motion m;
   io::BagVisitor v;
   v.on_imu = [&m](const ImuSample& s) { m.imu.push_back(s); };
@@ -32,7 +33,7 @@ Motion read_motion(const std::string& bag, const Config& cfg, const TopicsConfig
   v.t_from = from;
   v.t_to = to;
   try {
-    reader.read(v);
+    reader->read(v);
   } catch (const io::BagError&) {
     // A truncated bag: what was read up to the cut is delivered; the run itself reports the truncation.
   }
