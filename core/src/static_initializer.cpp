@@ -11,14 +11,27 @@ namespace {
 void set_block_var(StateMat& P, int i, double std) { P.block<3, 3>(i, i) = Eigen::Matrix3d::Identity() * std * std; }
 
 /// The prior of eq. (3) at the start: init stds, and the stds of the extrinsics that are estimated.
-StateMat initial_covariance(const Config& cfg) {
+/// f_I: the mean specific force at rest (body frame). Roll and pitch come from it, so a horizontal accelerometer
+/// bias b (estimated as zero) shows as tilt: R = R_hat Exp(dtheta) with hat(f_I) dtheta = -db_a. The prior keeps
+/// that correlation (dtheta_tilt = J db_a, J = hat(f_I) / |f_I|^2), so that standing still, which observes only
+/// g x dtheta + db_a, cannot shrink the tilt's variance below the bias's; rot_std beyond accel_bias_std / g is
+/// added as independent tilt, yaw_std about f_I.
+StateMat initial_covariance(const Config& cfg, const Eigen::Vector3d& f_I) {
   StateMat P = StateMat::Zero();
-  set_block_var(P, idx::kRot, cfg.init.rot_std);
-  P(idx::kRot + 2, idx::kRot + 2) = cfg.init.yaw_std * cfg.init.yaw_std;
+  const Eigen::Vector3d u = f_I.normalized();
+  const Eigen::Matrix3d tilt_plane = Eigen::Matrix3d::Identity() - u * u.transpose();
+  const Eigen::Matrix3d J = so3::hat(f_I) / f_I.squaredNorm();
+  const double var_b = cfg.init.accel_bias_std * cfg.init.accel_bias_std;
+  const double var_tilt_from_bias = var_b / f_I.squaredNorm();
+  const double var_tilt_extra = std::max(0.0, cfg.init.rot_std * cfg.init.rot_std - var_tilt_from_bias);
+  P.block<3, 3>(idx::kRot, idx::kRot) = var_b * J * J.transpose() + var_tilt_extra * tilt_plane +
+                                        cfg.init.yaw_std * cfg.init.yaw_std * u * u.transpose();
   set_block_var(P, idx::kPos, cfg.init.pos_std);
   set_block_var(P, idx::kVel, cfg.init.vel_std);
   set_block_var(P, idx::kBg, cfg.init.gyro_bias_std);
   set_block_var(P, idx::kBa, cfg.init.accel_bias_std);
+  P.block<3, 3>(idx::kRot, idx::kBa) = var_b * J;
+  P.block<3, 3>(idx::kBa, idx::kRot) = var_b * J.transpose();
   set_block_var(P, idx::kGrav, cfg.init.gravity_std);
   if (cfg.T_I_L.estimate) {
     set_block_var(P, idx::kRotIL, cfg.T_I_L.rot_std);
@@ -92,7 +105,7 @@ StaticInitializer::Status StaticInitializer::try_init() {
   x.p_I_U = cfg_.T_I_U.p_I_X;
   x.R_I_W = cfg_.T_I_W.q_I_X.toRotationMatrix();
   x.p_I_W = cfg_.T_I_W.p_I_X;
-  result_.P = initial_covariance(cfg_);
+  result_.P = initial_covariance(cfg_, acc);
   anchor_map_to_start(result_);
   result_.t = window_.back().t;
   last_sample_ = window_.back();

@@ -9,6 +9,8 @@
 #include "liuw/core/imu_propagator.hpp"
 #include "liuw/core/so3.hpp"
 #include "liuw/core/state.hpp"
+#include "liuw/core/static_initializer.hpp"
+#include "liuw/core/config.hpp"
 
 using namespace liuw;
 
@@ -168,4 +170,51 @@ TEST(ImuPropagation, StationaryLevelImuStaysPut) {
   // The covariance grows (random walk of the accel noise) and stays symmetric.
   EXPECT_GT(P(idx::kPos, idx::kPos), 1e-6);
   EXPECT_NEAR((P - P.transpose()).norm(), 0.0, 1e-12);
+}
+
+// The initial belief at rest: roll and pitch come from gravity, so a horizontal accelerometer bias is tilt. The
+// prior must say so (hat(f_I) dtheta + db_a has no variance), or standing still would shrink the tilt's variance
+// below the bias's while the true tilt error is the bias over g (test against the closed form of that relation).
+TEST(StaticInitializerPrior, TiltAndAccelBiasAreOneUncertainty) {
+  Config cfg;
+  cfg.init.accel_bias_std = 0.02;
+  cfg.init.rot_std = 0.001;  // below accel_bias_std / g: the bias sets the tilt's std
+  cfg.init.yaw_std = 0.005;
+  StaticInitializer init(cfg);
+  const Eigen::Vector3d f_I = so3::Exp(Eigen::Vector3d(0.03, -0.02, 0.4)).transpose() * Eigen::Vector3d(0, 0, 9.81);
+  ImuSample s;
+  s.gyro.setZero();
+  s.accel = f_I;
+  StaticInitializer::Status st = StaticInitializer::Status::kWaiting;
+  for (int k = 0; k < 400 && st != StaticInitializer::Status::kDone; ++k) {
+    s.t = 0.005 * k;
+    st = init.add(s);
+  }
+  ASSERT_EQ(st, StaticInitializer::Status::kDone);
+  const StateMat& P = init.result().P;
+  // C = (I - u u^T) [hat(f_I), I] maps [dtheta, db_a] to the horizontal specific force that rest observes; its
+  // variance is zero (along gravity the bias is the norm's residual, not tilt).
+  const Eigen::Vector3d u_f = f_I.normalized();
+  const Eigen::Matrix3d Ph = Eigen::Matrix3d::Identity() - u_f * u_f.transpose();
+  Eigen::Matrix<double, 3, 6> C;
+  C << Ph * so3::hat(f_I), Ph;
+  Eigen::Matrix<double, 6, 6> Prb;
+  Prb << P.block<3, 3>(idx::kRot, idx::kRot), P.block<3, 3>(idx::kRot, idx::kBa),
+      P.block<3, 3>(idx::kBa, idx::kRot), P.block<3, 3>(idx::kBa, idx::kBa);
+  EXPECT_LT((C * Prb * C.transpose()).norm(), 1e-12);
+  // Marginals: tilt std = accel_bias_std / g on both horizontal axes, yaw_std about gravity.
+  const Eigen::Vector3d u = f_I.normalized();
+  const Eigen::Vector3d h = u.cross(Eigen::Vector3d::UnitX()).normalized();
+  EXPECT_NEAR(std::sqrt(h.dot(P.block<3, 3>(idx::kRot, idx::kRot) * h)), 0.02 / 9.81, 1e-9);
+  EXPECT_NEAR(std::sqrt(u.dot(P.block<3, 3>(idx::kRot, idx::kRot) * u)), 0.005, 1e-9);
+  // With rot_std above accel_bias_std / g, the rest is independent tilt.
+  cfg.init.rot_std = 0.004;
+  StaticInitializer init2(cfg);
+  st = StaticInitializer::Status::kWaiting;
+  for (int k = 0; k < 400 && st != StaticInitializer::Status::kDone; ++k) {
+    s.t = 0.005 * k;
+    st = init2.add(s);
+  }
+  ASSERT_EQ(st, StaticInitializer::Status::kDone);
+  EXPECT_NEAR(std::sqrt(h.dot(init2.result().P.block<3, 3>(idx::kRot, idx::kRot) * h)), 0.004, 1e-9);
 }
