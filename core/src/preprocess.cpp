@@ -3,43 +3,140 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <unordered_map>
+
+#include "floor_int.hpp"
 
 namespace liuw {
+namespace {
 
-std::vector<LidarPoint> preprocess_scan(const LidarScan& scan, const LidarConfig& cfg) {
+/// The voxel cells of one scan: an open-addressing table (linear probing, at most half full) from a cell key to
+/// the index of its kept point, kept per thread across scans. Entries of earlier scans are told apart by a
+/// generation number, so that a new scan needs no clearing; the table grows (never shrinks) to the largest scan's
+/// cell count.
+class CellTable {
+ public:
+  void begin() {
+    if (entries_.empty()) resize(4096);
+    used_ = 0;
+    if (++gen_ == 0) {  // wrapped: clear once every 2^32 scans
+      std::fill(entries_.begin(), entries_.end(), Entry{});
+      gen_ = 1;
+    }
+  }
+  /// The index stored for key; `fresh` tells whether the key was just added (then the caller sets the index).
+  uint32_t& find_or_add(uint64_t key, bool& fresh) {
+    for (size_t i = slot_of(key);; i = (i + 1) & mask_) {
+      Entry& e = entries_[i];
+      if (e.gen != gen_) {
+        if (2 * (used_ + 1) > entries_.size()) {
+          grow();
+          return find_or_add(key, fresh);
+        }
+        e = {key, 0, gen_};
+        ++used_;
+        fresh = true;
+        return e.index;
+      }
+      if (e.key == key) {
+        fresh = false;
+        return e.index;
+      }
+    }
+  }
+
+ private:
+  struct Entry {
+    uint64_t key = 0;
+    uint32_t index = 0;
+    uint32_t gen = 0;
+  };
+  size_t slot_of(uint64_t key) const { return static_cast<size_t>((key * 0x9E3779B97F4A7C15ULL) >> shift_); }
+  void resize(size_t n) {
+    entries_.assign(n, Entry{});
+    mask_ = n - 1;
+    shift_ = 64;
+    for (size_t s = n; s > 1; s >>= 1) --shift_;
+  }
+  void grow() {
+    std::vector<Entry> old;
+    old.swap(entries_);
+    resize(2 * old.size());
+    for (const Entry& e : old) {
+      if (e.gen != gen_) continue;
+      size_t i = slot_of(e.key);
+      while (entries_[i].gen == gen_) i = (i + 1) & mask_;
+      entries_[i] = e;
+    }
+  }
+  std::vector<Entry> entries_;
+  size_t mask_ = 0, used_ = 0;
+  int shift_ = 64;
+  uint32_t gen_ = 0;
+};
+
+/// The calling thread's cell table and per-cell distances, reused across scans. Reached through a function that
+/// is not inlined, so that the loop holds a plain pointer (a thread_local in a shared library costs a
+/// __tls_get_addr call per access otherwise).
+struct Workspace {
+  CellTable cells;
+  std::vector<float> best_d2;
+};
+[[gnu::noinline]] Workspace& workspace() {
+  static thread_local Workspace ws;
+  return ws;
+}
+
+}  // namespace
+
+void preprocess_scan(const LidarScan& scan, const LidarConfig& cfg, std::vector<LidarPoint>& out) {
   const float blind2 = static_cast<float>(cfg.blind * cfg.blind);
   const float max2 = static_cast<float>(cfg.max_range * cfg.max_range);
   const size_t stride = static_cast<size_t>(std::max(1, cfg.point_stride));
   const float inv = cfg.voxel_size > 0.0 ? static_cast<float>(1.0 / cfg.voxel_size) : 0.0f;
-  std::vector<LidarPoint> out;
-  out.reserve(scan.points.size() / stride / 2 + 16);
-  // key -> index in out; the kept point is the one nearest the voxel centre.
-  std::unordered_map<uint64_t, uint32_t> cells;
-  cells.reserve(scan.points.size() / stride);
+  out.clear();
+  const size_t candidates = (scan.points.size() + stride - 1) / stride;
+  if (inv == 0.0f) {
+    out.reserve(candidates);
+    for (size_t i = 0; i < scan.points.size(); i += stride) {
+      const LidarPoint& pt = scan.points[i];
+      const float r2 = pt.p_L.squaredNorm();
+      if (r2 >= blind2 && r2 <= max2) out.push_back(pt);  // also drops NaN
+    }
+    return;
+  }
+  // key -> index in out; the kept point is the one nearest the voxel centre (best_d2: its squared distance to
+  // the centre, in voxel units).
+  Workspace& ws = workspace();
+  CellTable& cells = ws.cells;
+  std::vector<float>& best_d2 = ws.best_d2;
+  cells.begin();
+  best_d2.clear();
   for (size_t i = 0; i < scan.points.size(); i += stride) {
     const LidarPoint& pt = scan.points[i];
     const float r2 = pt.p_L.squaredNorm();
     if (!(r2 >= blind2 && r2 <= max2)) continue;  // also drops NaN
-    if (inv == 0.0f) {
-      out.push_back(pt);
-      continue;
-    }
     const Eigen::Vector3f f = pt.p_L * inv;
-    const int64_t kx = static_cast<int64_t>(std::floor(f.x())), ky = static_cast<int64_t>(std::floor(f.y())),
-                  kz = static_cast<int64_t>(std::floor(f.z()));
+    const int64_t kx = detail::floor_int(f.x()), ky = detail::floor_int(f.y()), kz = detail::floor_int(f.z());
     const uint64_t key = (static_cast<uint64_t>(kx & 0x1FFFFF) << 42) | (static_cast<uint64_t>(ky & 0x1FFFFF) << 21) |
                          static_cast<uint64_t>(kz & 0x1FFFFF);
     const Eigen::Vector3f c(static_cast<float>(kx) + 0.5f, static_cast<float>(ky) + 0.5f, static_cast<float>(kz) + 0.5f);
     const float d = (f - c).squaredNorm();
-    auto [it, inserted] = cells.try_emplace(key, static_cast<uint32_t>(out.size()));
-    if (inserted) {
+    bool fresh = false;
+    uint32_t& index = cells.find_or_add(key, fresh);
+    if (fresh) {
+      index = static_cast<uint32_t>(out.size());
       out.push_back(pt);
-    } else {
-      LidarPoint& kept = out[it->second];
-      if ((kept.p_L * inv - c).squaredNorm() > d) kept = pt;
+      best_d2.push_back(d);
+    } else if (best_d2[index] > d) {
+      out[index] = pt;
+      best_d2[index] = d;
     }
   }
+}
+
+std::vector<LidarPoint> preprocess_scan(const LidarScan& scan, const LidarConfig& cfg) {
+  std::vector<LidarPoint> out;
+  preprocess_scan(scan, cfg, out);
   return out;
 }
 

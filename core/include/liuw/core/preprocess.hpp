@@ -9,7 +9,11 @@
 
 namespace liuw {
 
-/// Filtered and downsampled copy of scan.points.
+/// Filtered and downsampled copy of scan.points, written into `out` (its capacity is reused: no allocation per
+/// scan once it and the calling thread's cell table are large enough). Kept points are in the order of the first
+/// point of their voxel.
+void preprocess_scan(const LidarScan& scan, const LidarConfig& config, std::vector<LidarPoint>& out);
+/// The same, returned by value.
 std::vector<LidarPoint> preprocess_scan(const LidarScan& scan, const LidarConfig& config);
 
 }  // namespace liuw
