@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "liuw/core/parallel.hpp"
 #include "liuw/core/so3.hpp"
 
 namespace liuw {
@@ -28,26 +29,33 @@ void ImuTrajectory::relative(double t_ref, double t, Eigen::Matrix3d& dR, Eigen:
   dv = v1 - v0;
 }
 
-std::vector<Eigen::Vector3f> deskew(const std::vector<LidarPoint>& points, double t_start, double t_end,
-                                    const ImuTrajectory& traj, const Eigen::Matrix3d& R_I_L,
-                                    const Eigen::Vector3d& p_I_L) {
-  std::vector<Eigen::Vector3f> out(points.size());
+void deskew(const std::vector<LidarPoint>& points, double t_start, double t_end, const ImuTrajectory& traj,
+            const Eigen::Matrix3d& R_I_L, const Eigen::Vector3d& p_I_L, std::vector<Eigen::Vector3f>& out,
+            int threads) {
+  out.resize(points.size());
   if (traj.empty()) {
     for (size_t i = 0; i < points.size(); ++i) out[i] = points[i].p_L;
-    return out;
+    return;
   }
   Eigen::Matrix3d R_end;
   Eigen::Vector3d p_end, v_end;
   traj.at(t_end, R_end, p_end, v_end);
   const Eigen::Matrix3d R_L_I = R_I_L.transpose();
-  for (size_t i = 0; i < points.size(); ++i) {
+  parallel_for(points.size(), threads, [&](size_t i) {
     Eigen::Matrix3d R;
     Eigen::Vector3d p, v;
     traj.at(t_start + static_cast<double>(points[i].dt), R, p, v);
     const Eigen::Vector3d p_I = R_I_L * points[i].p_L.cast<double>() + p_I_L;
     const Eigen::Vector3d p_Iend = R_end.transpose() * (R * p_I + p - p_end);
     out[i] = (R_L_I * (p_Iend - p_I_L)).cast<float>();
-  }
+  });
+}
+
+std::vector<Eigen::Vector3f> deskew(const std::vector<LidarPoint>& points, double t_start, double t_end,
+                                    const ImuTrajectory& traj, const Eigen::Matrix3d& R_I_L,
+                                    const Eigen::Vector3d& p_I_L) {
+  std::vector<Eigen::Vector3f> out;
+  deskew(points, t_start, t_end, traj, R_I_L, p_I_L, out);
   return out;
 }
 

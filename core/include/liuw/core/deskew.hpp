@@ -36,7 +36,13 @@ class ImuTrajectory {
 };
 
 /// Moves each point (in L at its own time t_start + dt) into L at t_end using the IMU trajectory and the
-/// extrinsic T_I_L: p_L_end = T_I_L^{-1} T_G_I(t_end)^{-1} T_G_I(t) T_I_L p_L.
+/// extrinsic T_I_L: p_L_end = T_I_L^{-1} T_G_I(t_end)^{-1} T_G_I(t) T_I_L p_L. Writes into `points_L_end`
+/// (resized to points.size(); its capacity is reused). With threads != 1 the points are split over threads
+/// (as parallel_for; the result does not depend on the thread count).
+void deskew(const std::vector<LidarPoint>& points, double t_start, double t_end, const ImuTrajectory& trajectory,
+            const Eigen::Matrix3d& R_I_L, const Eigen::Vector3d& p_I_L, std::vector<Eigen::Vector3f>& points_L_end,
+            int threads = 1);
+/// The same, returned by value.
 std::vector<Eigen::Vector3f> deskew(const std::vector<LidarPoint>& points, double t_start, double t_end,
                                     const ImuTrajectory& trajectory, const Eigen::Matrix3d& R_I_L,
                                     const Eigen::Vector3d& p_I_L);
