@@ -42,6 +42,34 @@ double point_to_plane(const State& x, const Eigen::Vector3d& p_L, const Plane& p
   return plane.n.dot(p_G) + plane.d;
 }
 
+namespace {
+
+/// so3::hat, inlined.
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return S;
+}
+
+/// point_to_plane for the accumulation loop: inlined, and the extrinsic columns (6-11) only when they are
+/// estimated. The same expressions as point_to_plane, so the same values bit for bit.
+template <bool kExtrinsic>
+inline double point_to_plane_row(const State& x, const Eigen::Vector3d& p_L, const Plane& plane,
+                                 Eigen::Matrix<double, 1, 12>& H) {
+  const Eigen::Vector3d p_I = x.R_I_L * p_L + x.p_I_L;
+  const Eigen::Vector3d p_G = x.R_G_I * p_I + x.p_G_I;
+  const Eigen::RowVector3d nR = plane.n.transpose() * x.R_G_I;
+  H.segment<3>(0) = -nR * skew(p_I);
+  H.segment<3>(3) = plane.n.transpose();
+  if (kExtrinsic) {
+    H.segment<3>(6) = -nR * x.R_I_L * skew(p_L);
+    H.segment<3>(9) = nR;
+  }
+  return plane.n.dot(p_G) + plane.d;
+}
+
+}  // namespace
+
 LidarModel::LidarModel(const LidarConfig& config, const VoxelMap& map, bool estimate_extrinsic, int threads)
     : cfg_(config), map_(map), estimate_extrinsic_(estimate_extrinsic), threads_(threads) {}
 
@@ -95,12 +123,15 @@ void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEq
   Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
   double cost = 0.0;
   int m = 0;
-  Eigen::Matrix<double, 1, 12> H;
+  Eigen::Matrix<double, 1, 12> H = Eigen::Matrix<double, 1, 12>::Zero();  // columns 6-11 stay 0 without extrinsic
+  const int nc = estimate_extrinsic_ ? 12 : 6;
   const bool project = degenerate_dir_.squaredNorm() > 0.5;
   const Eigen::Matrix3d Pi = Eigen::Matrix3d::Identity() - degenerate_dir_ * degenerate_dir_.transpose();
   for (size_t i = 0; i < points_L_->size(); ++i) {
     if (!valid_[i]) continue;
-    const double h = point_to_plane(x, (*points_L_)[i].cast<double>(), planes_[i], &H);
+    const Eigen::Vector3d p_L = (*points_L_)[i].cast<double>();
+    const double h = estimate_extrinsic_ ? point_to_plane_row<true>(x, p_L, planes_[i], H)
+                                         : point_to_plane_row<false>(x, p_L, planes_[i], H);
     if (project) H.segment<3>(3) = H.segment<3>(3) * Pi;
     const double r = -h;  // z = 0
     // Once the first iteration has pulled the scan in, a row far beyond the noise is a wrong association (a point
@@ -109,10 +140,11 @@ void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEq
     // Robust weight (iteratively reweighted): thin structure and mixed neighbourhoods do not bias the pose.
     const double u2 = (r / c_kernel) * (r / c_kernel);
     const double wi = gm ? w / ((1.0 + u2) * (1.0 + u2)) : w / (1.0 + u2);
-    if (estimate_extrinsic_) {
-      A.selfadjointView<Eigen::Upper>().rankUpdate(H.transpose(), wi);
-    } else {
-      A.topLeftCorner<6, 6>().selfadjointView<Eigen::Upper>().rankUpdate(H.leftCols<6>().transpose(), wi);
+    // The upper triangle of A += wi H^T H, written out (Eigen's rankUpdate goes through a generic BLAS-like kernel
+    // per row); the products are formed as rankUpdate forms them, (wi H_c) H_j, so the sums are bit-identical.
+    for (int c = 0; c < nc; ++c) {
+      const double s = wi * H(c);
+      for (int j = 0; j <= c; ++j) A(j, c) += s * H(j);
     }
     b += H.transpose() * (wi * r);
     cost += wi * r * r;

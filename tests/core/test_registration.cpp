@@ -168,3 +168,72 @@ TEST(Registration, FirstIterationKernelIsNotMistakenForConvergence) {
   EXPECT_LT(std::abs(dz_gm), 0.003);
   EXPECT_NEAR(dz_gm, dz_gm_tight, 0.001);
 }
+
+// LidarModel's normal equations (its per-row accumulation, with and without the extrinsic columns) against an
+// independent accumulation of point_to_plane rows (whose Jacobian test_models checks by finite differences) over
+// the same associations (VoxelMap::knn and fit_plane, as documented for eq. 14), at the first iteration's Cauchy
+// weight (3 sigma).
+TEST(Registration, NormalEquationsEqualThoseOfPointToPlaneRows) {
+  const VoxelMap map = dense_scene_map();
+  State x;
+  x.R_G_I = so3::Exp(Eigen::Vector3d(0.01, -0.02, 0.2));
+  x.p_G_I = Eigen::Vector3d(1.4, 0.35, 1.05);
+  x.R_I_L = so3::Exp(Eigen::Vector3d(0.0, 0.02, 0.01));
+  x.p_I_L = Eigen::Vector3d(0.1, 0.0, 0.3);
+  const Eigen::Matrix3d R_G_L = x.R_G_I * x.R_I_L;
+  const Eigen::Vector3d p_G_L = x.R_G_I * x.p_I_L + x.p_G_I;
+  // The scene seen from a pose 3 cm and 0.5 deg away from x.
+  const Eigen::Matrix3d R_true = R_G_L * so3::Exp(Eigen::Vector3d(0.0, 0.0, 0.0087));
+  const Eigen::Vector3d p_true = p_G_L + Eigen::Vector3d(0.03, -0.01, 0.01);
+  std::vector<Eigen::Vector3f> scan_L;
+  for (const auto& p : scene(0.23)) scan_L.push_back((R_true.transpose() * (p.cast<double>() - p_true)).cast<float>());
+  const LidarConfig lcfg;
+  const double w = 1.0 / (lcfg.noise_std * lcfg.noise_std), c = 3.0 * lcfg.noise_std;
+  const float max_d2 = static_cast<float>(lcfg.max_neighbor_dist * lcfg.max_neighbor_dist);
+  for (const bool extrinsic : {false, true}) {
+    SCOPED_TRACE(extrinsic ? "with extrinsic" : "pose only");
+    LidarModel model(lcfg, map, extrinsic, 1);
+    model.set_points(&scan_L);
+    NormalEquations ne;
+    LinearizeContext ctx;
+    ctx.iteration = 0;
+    model.linearize(x, ctx, ne);
+
+    Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
+    Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
+    double cost = 0.0;
+    int m = 0;
+    for (const auto& p : scan_L) {
+      const Eigen::Vector3d p_G = R_G_L * p.cast<double>() + p_G_L;
+      Eigen::Vector3f nn[16];
+      float d2[16];
+      const int found = map.knn(p_G.cast<float>(), lcfg.num_neighbors, max_d2, nn, d2);
+      Plane pl;
+      if (found < lcfg.num_neighbors || !fit_plane(nn, found, lcfg.plane_threshold, pl)) continue;
+      if (std::abs(pl.n.dot(p_G) + pl.d) > lcfg.max_residual) continue;
+      Eigen::Matrix<double, 1, 12> H;
+      const double r = -point_to_plane(x, p.cast<double>(), pl, &H);
+      const double wi = w / (1.0 + (r / c) * (r / c));
+      A += wi * H.transpose() * H;
+      b += wi * r * H.transpose();
+      cost += wi * r * r;
+      ++m;
+    }
+    ASSERT_GT(m, 500);
+    EXPECT_EQ(model.matched(), m);
+    EXPECT_EQ(ne.rows, m);
+    EXPECT_NEAR(ne.cost, cost, 1e-9 * cost);
+    const int blocks[] = {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL};
+    const int nb = extrinsic ? 4 : 2;
+    const double scale = A.topLeftCorner<6, 6>().cwiseAbs().maxCoeff();
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) {
+        const Eigen::Matrix3d want = (i < nb && j < nb) ? Eigen::Matrix3d(A.block<3, 3>(3 * i, 3 * j))
+                                                        : Eigen::Matrix3d::Zero();
+        EXPECT_LT((ne.HtWH.block<3, 3>(blocks[i], blocks[j]) - want).cwiseAbs().maxCoeff(), 1e-9 * scale) << i << j;
+      }
+      const Eigen::Vector3d want_b = i < nb ? Eigen::Vector3d(b.segment<3>(3 * i)) : Eigen::Vector3d::Zero();
+      EXPECT_LT((ne.HtWr.segment<3>(blocks[i]) - want_b).cwiseAbs().maxCoeff(), 1e-9 * b.cwiseAbs().maxCoeff()) << i;
+    }
+  }
+}
