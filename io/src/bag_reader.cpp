@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bag_salvage.hpp"
+#include "pointcloud2_wire.hpp"
 #include "liuw/io/ros_convert.hpp"
 
 namespace liuw::io {
@@ -168,7 +169,8 @@ struct BagReader::Impl {
         break;
       }
       case Kind::kLidar: {
-        LidarScan scan = to_scan(*m.template get<sensor_msgs::PointCloud2>(), lidar);
+        // Decoded in place from the bag's buffer (pointcloud2_wire.hpp): no copy of the cloud's data first.
+        LidarScan scan = to_scan(m.template get<detail::PointCloud2Wire>()->view, lidar);
         ++sum.scans;
         if (v.on_scan) v.on_scan(std::move(scan));
         break;

@@ -54,7 +54,7 @@ bool host_is_big_endian() {
 }
 
 template <class T>
-T load(const uint8_t* p, bool swap) {
+[[gnu::always_inline]] inline T load(const uint8_t* p, bool swap) {
   uint8_t bytes[sizeof(T)];
   std::memcpy(bytes, p, sizeof(T));
   if (swap) std::reverse(bytes, bytes + sizeof(T));
@@ -63,7 +63,9 @@ T load(const uint8_t* p, bool swap) {
   return v;
 }
 
-double read_value(const uint8_t* p, uint8_t type, bool swap) {
+/// One value of any datatype as double: inlined into the per-point loop, where its switch on the (loop-invariant)
+/// type is a well-predicted branch rather than a call per field and point.
+[[gnu::always_inline]] inline double read_value(const uint8_t* p, uint8_t type, bool swap) {
   switch (type) {
     case kInt8:
       return load<int8_t>(p, false);
@@ -177,7 +179,7 @@ bool to_float(double v, float& out) {
 uint16_t to_ring(double v) { return (v >= 0.0 && v <= 65535.0) ? static_cast<uint16_t>(v) : uint16_t{0}; }
 
 /// Reads x, y, z; false when a coordinate is not finite.
-bool read_xyz(const uint8_t* p, const Layout& l, Eigen::Vector3f& out) {
+[[gnu::always_inline]] inline bool read_xyz(const uint8_t* p, const Layout& l, Eigen::Vector3f& out) {
   if (l.xyz_float32) {
     std::memcpy(&out[0], p + l.x.offset, 4);
     std::memcpy(&out[1], p + l.y.offset, 4);
@@ -217,11 +219,15 @@ struct DecodeState {
   float max_dt = -std::numeric_limits<float>::infinity();
 };
 
-bool decode_point(const uint8_t* p, const PointCloud2View& cloud, const Layout& l, const DecodeOptions& options,
-                  DecodeState& s, LidarPoint& out) {
+/// Decodes one point; time_value(p) reads the raw time field (a typed load in the common layouts, read_value
+/// otherwise). False when the point is dropped (non-finite).
+template <class TimeValue>
+[[gnu::always_inline]] inline bool decode_point(const uint8_t* p, const PointCloud2View& cloud, const Layout& l,
+                                                const DecodeOptions& options, DecodeState& s, LidarPoint& out,
+                                                TimeValue time_value) {
   if (!read_xyz(p, l, out.p_L)) return false;
   if (l.time.present) {
-    const double value = read_value(p + l.time.offset, l.time.type, l.swap);
+    const double value = time_value(p + l.time.offset);
     if (!std::isfinite(value)) return false;
     if (!s.have_ref) {
       s.scale = time_scale(l, value);
@@ -248,10 +254,13 @@ bool decode_point(const uint8_t* p, const PointCloud2View& cloud, const Layout& 
     out.dt = uniform_dt(out.p_L, s.azimuth0, options.scan_period);
   }
   out.intensity = 0.0f;
-  if (l.intensity.present && !to_float(read_value(p + l.intensity.offset, l.intensity.type, l.swap), out.intensity)) {
-    out.intensity = 0.0f;
+  out.ring = 0;
+  if (options.intensity_and_ring) {
+    if (l.intensity.present && !to_float(read_value(p + l.intensity.offset, l.intensity.type, l.swap), out.intensity)) {
+      out.intensity = 0.0f;
+    }
+    if (l.ring.present) out.ring = to_ring(read_value(p + l.ring.offset, l.ring.type, l.swap));
   }
-  out.ring = l.ring.present ? to_ring(read_value(p + l.ring.offset, l.ring.type, l.swap)) : uint16_t{0};
   s.min_dt = std::min(s.min_dt, out.dt);
   s.max_dt = std::max(s.max_dt, out.dt);
   return true;
@@ -282,14 +291,27 @@ void decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& optio
   scan.points.reserve(uint64_t{cloud.width} * cloud.height);  // bounded by data_size (check_sizes)
   DecodeState state;
   LidarPoint point;
-  try {
+  // One loop per time datatype of the common layouts (host byte order), so that the time field is a typed load.
+  auto decode_all = [&](auto time_value) {
     for (uint32_t r = 0; r < cloud.height; ++r) {
       const uint8_t* row = cloud.data + uint64_t{r} * cloud.row_step;
       for (uint32_t c = 0; c < cloud.width; ++c) {
-        if (decode_point(row + uint64_t{c} * cloud.point_step, cloud, layout, options, state, point)) {
+        if (decode_point(row + uint64_t{c} * cloud.point_step, cloud, layout, options, state, point, time_value)) {
           scan.points.push_back(point);
         }
       }
+    }
+  };
+  try {
+    const uint8_t time_type = (layout.time.present && !layout.swap) ? layout.time.type : 0;
+    if (time_type == kFloat64) {
+      decode_all([](const uint8_t* p) { return load<double>(p, false); });  // RoboSense, Hesai, Livox
+    } else if (time_type == kFloat32) {
+      decode_all([](const uint8_t* p) { return static_cast<double>(load<float>(p, false)); });  // Velodyne
+    } else if (time_type == kUint32) {
+      decode_all([](const uint8_t* p) { return static_cast<double>(load<uint32_t>(p, false)); });  // Ouster
+    } else {
+      decode_all([&layout](const uint8_t* p) { return read_value(p, layout.time.type, layout.swap); });
     }
   } catch (const DecodeError&) {
     scan.points.clear();

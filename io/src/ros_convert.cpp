@@ -93,10 +93,15 @@ PointCloud2View view_of(const sensor_msgs::PointCloud2& msg) {
 }
 
 LidarScan to_scan(const sensor_msgs::PointCloud2& msg, const LidarConfig& config) {
+  return to_scan(view_of(msg), config);
+}
+
+LidarScan to_scan(const PointCloud2View& cloud, const LidarConfig& config) {
   DecodeOptions options;
   options.uniform_time_if_missing = config.time_policy == "uniform";
   options.scan_period = config.scan_period;
-  return decode_pointcloud2(view_of(msg), options);
+  options.intensity_and_ring = false;  // decode only what the odometry uses: position and time
+  return decode_pointcloud2(cloud, options);
 }
 
 }  // namespace liuw::io

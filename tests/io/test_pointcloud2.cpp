@@ -51,6 +51,19 @@ TEST(PointCloud2, RoboSenseAbsoluteTimestamp) {
   EXPECT_NEAR(s.t_start, 1650000000.01, 1e-6);
   EXPECT_NEAR(s.t_end, 1650000000.09, 1e-6);
   for (int i = 0; i < 4; ++i) expect_point(s.points[i], i, times[i] - 1650000000.01, uint16_t(i + 3), 10.0 * i);
+  // Position and time only (what the bag reader decodes for the odometry): the same points, no intensity/ring.
+  DecodeOptions xyzt;
+  xyzt.intensity_and_ring = false;
+  const LidarScan s2 = decode_pointcloud2(b.view(1650000000.1), xyzt);
+  ASSERT_EQ(s2.points.size(), 4u);
+  EXPECT_EQ(s2.t_start, s.t_start);
+  EXPECT_EQ(s2.t_end, s.t_end);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(s2.points[i].p_L, s.points[i].p_L);
+    EXPECT_EQ(s2.points[i].dt, s.points[i].dt);
+    EXPECT_EQ(s2.points[i].ring, 0);
+    EXPECT_EQ(s2.points[i].intensity, 0.0f);
+  }
 }
 
 TEST(PointCloud2, VelodyneRelativeSeconds) {

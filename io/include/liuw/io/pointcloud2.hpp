@@ -39,6 +39,8 @@ struct PointCloud2View {
 struct DecodeOptions {
   bool uniform_time_if_missing = false;  ///< LidarConfig::time_policy == "uniform"
   double scan_period = 0.1;              ///< used with uniform_time_if_missing
+  /// false: LidarPoint::intensity and ring are left 0 (the odometry uses neither; a third less decoding work).
+  bool intensity_and_ring = true;
 };
 
 /// Decodes to a LidarScan: t_start = earliest point time (header stamp for relative layouts), each point's dt

@@ -24,6 +24,9 @@ WheelSample to_wheel(const geometry_msgs::TwistStamped& msg);
 UwbRange to_uwb_range(const sensor_msgs::Range& msg);
 UwbPosition to_uwb_position(const geometry_msgs::PointStamped& msg);
 PointCloud2View view_of(const sensor_msgs::PointCloud2& msg);
+/// The scan for the odometry: positions and times (decode options from the LiDAR config: time_policy,
+/// scan_period); intensity and ring, which the core does not use, are not decoded (left 0).
 LidarScan to_scan(const sensor_msgs::PointCloud2& msg, const LidarConfig& config);
+LidarScan to_scan(const PointCloud2View& cloud, const LidarConfig& config);
 
 }  // namespace liuw::io
