@@ -22,6 +22,7 @@
 #include "liuw/io/bag_reader.hpp"
 #include "liuw/io/config_yaml.hpp"
 #include "liuw/io/pointcloud2.hpp"
+#include "liuw/io/read_ahead.hpp"
 #include "liuw/io/writers.hpp"
 
 namespace liuw::apps {
@@ -31,7 +32,7 @@ namespace fs = std::filesystem;
 
 struct RunOptions {
   std::string bag, config, out, label;
-  bool no_uwb = false, no_wheel = false, quiet = false, no_map = false;
+  bool no_uwb = false, no_wheel = false, quiet = false, no_map = false, no_read_ahead = false;
   int threads = -1;
 };
 
@@ -164,7 +165,8 @@ int run(const RunOptions& o) {
   int rc = 0;
   io::BagSummary summary;
   try {
-    summary = reader->read(vis);
+    // Read-ahead: the bag is read and decoded on a second thread (same messages, same order, same output).
+    summary = o.no_read_ahead ? reader->read(vis) : io::read_ahead(*reader, vis);
     pipe.finish();
   } catch (const std::exception& e) {
     if (tty) std::fprintf(stderr, "\n");
@@ -233,6 +235,8 @@ void add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--threads,-j", opt->threads, "Worker threads for per-point loops (0 = all cores)");
   cmd->add_flag("--quiet,-q", opt->quiet, "No progress bar and no info messages");
   cmd->add_flag("--no-map", opt->no_map, "Do not write map.pcd");
+  cmd->add_flag("--no-read-ahead", opt->no_read_ahead,
+               "Read and decode the bag on the odometry's thread (sequential) instead of a second thread");
   cmd->callback([opt, &exit_code]() { exit_code = run(*opt); });
 }
 
