@@ -1,6 +1,7 @@
 #include "liuw/core/ieskf.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 
 namespace liuw {
@@ -27,6 +28,31 @@ void NormalEquations::add_reduced(const Eigen::Ref<const Eigen::MatrixXd>& A, co
   }
   cost += cost_k;
   rows += rows_k;
+}
+
+IekfOptions make_iekf_options(const Config& c) {
+  IekfOptions o;
+  o.max_iterations = c.iekf.max_iterations;
+  o.convergence_eps = c.iekf.convergence_eps;
+  auto set_active = [&](int i, bool on) {
+    for (int k = 0; k < 3; ++k) o.active[static_cast<size_t>(i + k)] = on;
+  };
+  set_active(idx::kGrav, c.init.gravity_std > 0.0);
+  set_active(idx::kRotIL, c.T_I_L.estimate);
+  set_active(idx::kPosIL, c.T_I_L.estimate);
+  set_active(idx::kRotIU, false);
+  set_active(idx::kPosIU, c.T_I_U.estimate);
+  set_active(idx::kRotIW, c.T_I_W.estimate);
+  set_active(idx::kPosIW, c.T_I_W.estimate);
+  return o;
+}
+
+RowCounts counts_of(const UpdateResult& update, const std::vector<MeasurementModel*>& models,
+                    const MeasurementModel* model) {
+  const auto it = std::find(models.begin(), models.end(), model);
+  const size_t i = static_cast<size_t>(it - models.begin());
+  if (model == nullptr || it == models.end() || i >= update.counts.size()) return {};
+  return update.counts[i];
 }
 
 UpdateResult iterated_update(State& x, StateMat& P, const std::vector<MeasurementModel*>& models,
@@ -57,7 +83,8 @@ UpdateResult iterated_update(State& x, StateMat& P, const std::vector<Measuremen
   for (int it = 0; it < opt.max_iterations; ++it) {
     ctx.iteration = it;
     ne.clear();
-    for (auto* m : models) m->linearize(x, ctx, ne);
+    res.counts.resize(models.size());
+    for (size_t i = 0; i < models.size(); ++i) res.counts[i] = models[i]->linearize(x, ctx, ne);
     const StateVec e_full = x.boxminus(x_prior);
     const StateMat J_full = boxminus_jacobian(e_full);
     const Eigen::MatrixXd J = J_full(act, act);

@@ -81,7 +81,7 @@ bool LidarModel::wants_another_iteration(const State& x, const LinearizeContext&
 }
 
 void LidarModel::associate(const State& x) {
-  const size_t n = points_L_->size();
+  const size_t n = points_L_.size();
   planes_.resize(n);
   valid_.assign(n, 0);
   R_assoc_ = x.R_G_I;
@@ -93,7 +93,7 @@ void LidarModel::associate(const State& x) {
   parallel_for(n, threads_, [&](size_t i) {
     Eigen::Vector3f nn[16];
     float d2[16];
-    const Eigen::Vector3d p_G = R_G_L * (*points_L_)[i].cast<double>() + p_G_L;
+    const Eigen::Vector3d p_G = R_G_L * points_L_[i].cast<double>() + p_G_L;
     const int found = map_.knn(p_G.cast<float>(), k, max_d2, nn, d2);
     if (found < k) return;
     Plane pl;
@@ -105,8 +105,7 @@ void LidarModel::associate(const State& x) {
   });
 }
 
-void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
-  if (!points_L_) return;
+RowCounts LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
   if (ctx.iteration == 0 || search_next_) {
     associate(x);
     search_next_ = false;
@@ -118,7 +117,7 @@ void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEq
   constexpr double kFirstIterationCauchyScale = 3.0;
   const bool first = ctx.iteration == 0;
   const double c_kernel = (first ? kFirstIterationCauchyScale : cfg_.kernel_scale) * cfg_.noise_std;
-  const bool gm = !first && cfg_.kernel == "gm";
+  const bool gm = !first && cfg_.kernel == RobustKernel::kGemanMcClure;
   Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
   Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
   double cost = 0.0;
@@ -127,9 +126,9 @@ void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEq
   const int nc = estimate_extrinsic_ ? 12 : 6;
   const bool project = degenerate_dir_.squaredNorm() > 0.5;
   const Eigen::Matrix3d Pi = Eigen::Matrix3d::Identity() - degenerate_dir_ * degenerate_dir_.transpose();
-  for (size_t i = 0; i < points_L_->size(); ++i) {
+  for (size_t i = 0; i < points_L_.size(); ++i) {
     if (!valid_[i]) continue;
-    const Eigen::Vector3d p_L = (*points_L_)[i].cast<double>();
+    const Eigen::Vector3d p_L = points_L_[i].cast<double>();
     const double h = estimate_extrinsic_ ? point_to_plane_row<true>(x, p_L, planes_[i], H)
                                          : point_to_plane_row<false>(x, p_L, planes_[i], H);
     if (project) H.segment<3>(3) = H.segment<3>(3) * Pi;
@@ -150,14 +149,15 @@ void LidarModel::linearize(const State& x, const LinearizeContext& ctx, NormalEq
     cost += wi * r * r;
     ++m;
   }
-  matched_ = m;
-  if (m < cfg_.min_matches) return;
+  const RowCounts counts{m, static_cast<int>(points_L_.size()) - m};
+  if (m < cfg_.min_matches) return counts;
   A.triangularView<Eigen::StrictlyLower>() = A.transpose();
   if (estimate_extrinsic_) {
     ne.add_reduced(A, b, cost, m, {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL});
   } else {
     ne.add_reduced(A.topLeftCorner<6, 6>(), b.head<6>(), cost, m, {idx::kRot, idx::kPos});
   }
+  return counts;
 }
 
 }  // namespace liuw

@@ -98,7 +98,7 @@ LidarScan to_scan(const sensor_msgs::PointCloud2& msg, const LidarConfig& config
 
 LidarScan to_scan(const PointCloud2View& cloud, const LidarConfig& config) {
   DecodeOptions options;
-  options.uniform_time_if_missing = config.time_policy == "uniform";
+  options.uniform_time_if_missing = config.time_policy == TimePolicy::kUniform;
   options.scan_period = config.scan_period;
   options.intensity_and_ring = false;  // decode only what the odometry uses: position and time
   return decode_pointcloud2(cloud, options);

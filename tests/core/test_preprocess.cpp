@@ -1,9 +1,8 @@
-// Scan preprocessing (stride, blind / max range, voxel downsampling) against a plain reference written with
-// std::map: per voxel the point nearest its centre, voxels in the order of their first point.
+// preprocess_scan against a brute-force reference: stride, blind and maximum range, and one point per voxel (the
+// one nearest the voxel centre, the first of equals), each keeping its own firing time.
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 #include <map>
 #include <random>
 #include <tuple>
@@ -15,116 +14,98 @@ using namespace liuw;
 
 namespace {
 
-std::vector<LidarPoint> reference(const LidarScan& scan, const LidarConfig& cfg) {
-  const size_t stride = static_cast<size_t>(std::max(1, cfg.point_stride));
-  std::vector<LidarPoint> out;
-  std::map<std::tuple<long, long, long>, size_t> index;
-  for (size_t i = 0; i < scan.points.size(); i += stride) {
-    const LidarPoint& p = scan.points[i];
-    const double r = p.p_L.cast<double>().norm();
-    if (!(r >= cfg.blind && r <= cfg.max_range)) continue;
-    if (cfg.voxel_size <= 0.0) {
-      out.push_back(p);
-      continue;
-    }
-    const Eigen::Vector3d f = p.p_L.cast<double>() / cfg.voxel_size;
-    const auto key = std::make_tuple(static_cast<long>(std::floor(f.x())), static_cast<long>(std::floor(f.y())),
-                                     static_cast<long>(std::floor(f.z())));
-    const Eigen::Vector3d c(std::get<0>(key) + 0.5, std::get<1>(key) + 0.5, std::get<2>(key) + 0.5);
-    auto it = index.find(key);
-    if (it == index.end()) {
-      index[key] = out.size();
-      out.push_back(p);
-    } else {
-      const Eigen::Vector3d kept = out[it->second].p_L.cast<double>() / cfg.voxel_size;
-      if ((f - c).squaredNorm() < (kept - c).squaredNorm()) out[it->second] = p;
-    }
-  }
-  return out;
-}
-
-LidarScan random_scan(std::mt19937& rng, size_t n, float extent) {
-  std::uniform_real_distribution<float> u(-extent, extent), t(0.0f, 0.1f);
+LidarScan random_scan(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-30.0f, 30.0f);
   LidarScan scan;
-  for (size_t i = 0; i < n; ++i) {
+  for (int i = 0; i < n; ++i) {
     LidarPoint p;
-    p.p_L = Eigen::Vector3f(u(rng), u(rng), 0.3f * u(rng));
-    p.dt = t(rng);
+    p.p_L = Eigen::Vector3f(u(rng), u(rng), 0.2f * u(rng));
+    if (i % 50 == 0) p.p_L *= 0.01f;  // inside the blind radius
+    if (i % 97 == 0) p.p_L.x() = std::nanf("");
+    p.dt = 1e-5f * static_cast<float>(i);
     p.ring = static_cast<uint16_t>(i % 32);
     scan.points.push_back(p);
   }
   return scan;
 }
 
-void expect_same(const std::vector<LidarPoint>& got, const std::vector<LidarPoint>& want) {
-  ASSERT_EQ(got.size(), want.size());
-  for (size_t i = 0; i < got.size(); ++i) {
-    EXPECT_EQ(got[i].p_L, want[i].p_L) << i;
-    EXPECT_EQ(got[i].dt, want[i].dt) << i;
-    EXPECT_EQ(got[i].ring, want[i].ring) << i;
+/// The reference: a map from voxel to the kept point, by plain loops.
+std::vector<LidarPoint> brute_force(const LidarScan& scan, const LidarConfig& c) {
+  std::map<std::tuple<long, long, long>, LidarPoint> best;
+  std::vector<std::tuple<long, long, long>> order;
+  for (size_t i = 0; i < scan.points.size(); i += static_cast<size_t>(c.point_stride)) {
+    const LidarPoint& p = scan.points[i];
+    const double r = p.p_L.cast<double>().norm();
+    if (!(r >= c.blind && r <= c.max_range)) continue;
+    // Distances in voxel units, in float as the points are (so that near-ties resolve as in the code).
+    const float inv = static_cast<float>(1.0 / c.voxel_size);
+    const Eigen::Vector3f f = p.p_L * inv;
+    const auto key = std::make_tuple(static_cast<long>(std::floor(f.x())), static_cast<long>(std::floor(f.y())),
+                                     static_cast<long>(std::floor(f.z())));
+    const Eigen::Vector3f centre(std::get<0>(key) + 0.5f, std::get<1>(key) + 0.5f, std::get<2>(key) + 0.5f);
+    auto it = best.find(key);
+    if (it == best.end()) {
+      best[key] = p;
+      order.push_back(key);
+    } else if ((it->second.p_L * inv - centre).squaredNorm() > (f - centre).squaredNorm()) {
+      it->second = p;
+    }
   }
+  std::vector<LidarPoint> out;
+  for (const auto& k : order) out.push_back(best[k]);
+  return out;
 }
 
 }  // namespace
 
-TEST(Preprocess, MatchesReferenceOverScansOfDifferentSizes) {
-  std::mt19937 rng(3);
-  LidarConfig cfg;  // stride 2, blind 0.5, max range 100, 0.4 m voxels
-  std::vector<LidarPoint> out;
-  // One buffer and the thread's cell table reused over scans of very different cell counts (the table grows, and
-  // cells of an earlier scan must not leak into the next one).
-  for (const auto& [n, extent] : {std::pair<size_t, float>{3000, 5.0f}, {60000, 60.0f}, {500, 2.0f}, {28000, 20.0f}}) {
-    const LidarScan scan = random_scan(rng, n, extent);
-    const std::vector<LidarPoint> want = reference(scan, cfg);
-    preprocess_scan(scan, cfg, out);
-    expect_same(out, want);
-    expect_same(preprocess_scan(scan, cfg), want);
+TEST(Preprocess, MatchesBruteForceVoxelSelection) {
+  const LidarScan scan = random_scan(20000, 4);
+  LidarConfig c;
+  c.point_stride = 3;
+  c.blind = 0.5;
+  c.max_range = 35.0;
+  c.voxel_size = 1.3;
+  const std::vector<LidarPoint> got = preprocess_scan(scan, c);
+  const std::vector<LidarPoint> want = brute_force(scan, c);
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].p_L, want[i].p_L) << i;
+    EXPECT_EQ(got[i].dt, want[i].dt) << "each kept point keeps its own firing time";
+    EXPECT_EQ(got[i].ring, want[i].ring);
   }
 }
 
-TEST(Preprocess, StrideRangeLimitsNonFiniteAndNoVoxelFilter) {
-  LidarConfig cfg;
-  cfg.point_stride = 1;
-  cfg.voxel_size = 0.0;
-  cfg.blind = 1.0;
-  cfg.max_range = 10.0;
-  LidarScan scan;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (const Eigen::Vector3f& p : {Eigen::Vector3f(0.5f, 0, 0), Eigen::Vector3f(2, 0, 0), Eigen::Vector3f(nan, 0, 0),
-                                   Eigen::Vector3f(20, 0, 0), Eigen::Vector3f(0, 3, 0), Eigen::Vector3f(0, 0, 9.9f)}) {
-    LidarPoint lp;
-    lp.p_L = p;
-    scan.points.push_back(lp);
+TEST(Preprocess, NoVoxelKeepsEveryStridedPointInRange) {
+  const LidarScan scan = random_scan(1000, 5);
+  LidarConfig c;
+  c.point_stride = 2;
+  c.voxel_size = 0.0;
+  size_t expected = 0;
+  for (size_t i = 0; i < scan.points.size(); i += 2) {
+    const float r = scan.points[i].p_L.norm();
+    expected += (r >= c.blind && r <= c.max_range) ? 1 : 0;
   }
-  std::vector<LidarPoint> out = preprocess_scan(scan, cfg);
-  ASSERT_EQ(out.size(), 3u);
-  EXPECT_EQ(out[0].p_L, Eigen::Vector3f(2, 0, 0));
-  EXPECT_EQ(out[1].p_L, Eigen::Vector3f(0, 3, 0));
-  EXPECT_EQ(out[2].p_L, Eigen::Vector3f(0, 0, 9.9f));
-  cfg.point_stride = 2;  // indices 0, 2, 4: only (0, 3, 0) survives
-  out = preprocess_scan(scan, cfg);
-  ASSERT_EQ(out.size(), 1u);
-  EXPECT_EQ(out[0].p_L, Eigen::Vector3f(0, 3, 0));
+  const auto got = preprocess_scan(scan, c);
+  EXPECT_EQ(got.size(), expected);
+  for (const auto& p : got) EXPECT_TRUE(p.p_L.allFinite());
 }
 
-TEST(Preprocess, KeepsThePointNearestTheVoxelCentre) {
-  LidarConfig cfg;
-  cfg.point_stride = 1;
-  cfg.voxel_size = 1.0;
-  cfg.blind = 0.0;
-  LidarScan scan;
-  for (const Eigen::Vector3f& p : {Eigen::Vector3f(5.9f, 0.1f, 0.1f), Eigen::Vector3f(5.4f, 0.6f, 0.5f),
-                                   Eigen::Vector3f(7.5f, 0.5f, 0.5f), Eigen::Vector3f(5.5f, 0.5f, 0.9f)}) {
-    LidarPoint lp;
-    lp.p_L = p;
-    lp.dt = p.x();
-    scan.points.push_back(lp);
+// One output buffer and the thread's reused cell table over scans of very different cell counts: the table grows,
+// and cells of an earlier scan must not leak into the next one.
+TEST(Preprocess, ReusedBufferAndCellTableOverScansOfDifferentSizes) {
+  LidarConfig c;  // stride 2, 0.4 m voxels
+  std::vector<LidarPoint> out(5);
+  for (const auto& [n, seed] : {std::pair<int, unsigned>{3000, 7}, {60000, 8}, {500, 9}, {28000, 10}}) {
+    const LidarScan scan = random_scan(n, seed);
+    const std::vector<LidarPoint> want = brute_force(scan, c);
+    preprocess_scan(scan, c, out);
+    ASSERT_EQ(out.size(), want.size()) << n;
+    for (size_t i = 0; i < out.size(); ++i) {
+      ASSERT_EQ(out[i].p_L, want[i].p_L) << n << " " << i;
+      ASSERT_EQ(out[i].dt, want[i].dt) << n << " " << i;
+    }
   }
-  const std::vector<LidarPoint> out = preprocess_scan(scan, cfg);
-  ASSERT_EQ(out.size(), 2u);
-  EXPECT_EQ(out[0].p_L, Eigen::Vector3f(5.4f, 0.6f, 0.5f));  // the first voxel's point nearest (5.5, 0.5, 0.5)
-  EXPECT_EQ(out[0].dt, 5.4f);                                 // with its own time
-  EXPECT_EQ(out[1].p_L, Eigen::Vector3f(7.5f, 0.5f, 0.5f));
 }
 
 TEST(Preprocess, IntegerFloorEqualsStdFloor) {
