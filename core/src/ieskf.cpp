@@ -13,15 +13,32 @@ void NormalEquations::clear() {
   rows = 0;
 }
 
+namespace {
+
+// Matrices of at most the state's size on the stack (the update's temporaries: no heap allocation per iteration
+// or per measurement).
+using MatS = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kStateDim, kStateDim>;
+using VecS = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kStateDim, 1>;
+
+}  // namespace
+
 void NormalEquations::add(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& r,
-                          const Eigen::Ref<const Eigen::MatrixXd>& W, const std::vector<int>& cols) {
+                          const Eigen::Ref<const Eigen::MatrixXd>& W, const BlockList& cols) {
+  if (H.rows() <= kStateDim && H.cols() <= kStateDim) {
+    const MatS HtW = H.transpose() * W;
+    const MatS A = HtW * H;
+    const VecS b = HtW * r;
+    const VecS Wr = W * r;
+    add_reduced(A, b, r.dot(Wr), static_cast<int>(r.size()), cols);
+    return;
+  }
   const Eigen::MatrixXd HtW = H.transpose() * W;
   add_reduced(HtW * H, HtW * r, r.dot(W * r), static_cast<int>(r.size()), cols);
 }
 
 void NormalEquations::add_reduced(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b,
-                                  double cost_k, int rows_k, const std::vector<int>& cols) {
-  const int nb = static_cast<int>(cols.size());
+                                  double cost_k, int rows_k, const BlockList& cols) {
+  const int nb = cols.size();
   for (int i = 0; i < nb; ++i) {
     HtWr.segment<3>(cols[i]) += b.segment<3>(3 * i);
     for (int j = 0; j < nb; ++j) HtWH.block<3, 3>(cols[i], cols[j]) += A.block<3, 3>(3 * i, 3 * j);
@@ -66,20 +83,20 @@ UpdateResult iterated_update(State& x, StateMat& P, const std::vector<Measuremen
   const int na = static_cast<int>(act.size());
 
   // Prior information on the active block.
-  const Eigen::MatrixXd Pa = P_prior(act, act);
-  Eigen::LDLT<Eigen::MatrixXd> ldlt_prior(Pa);
+  const MatS Pa = P_prior(act, act);
+  Eigen::LDLT<MatS> ldlt_prior(Pa);
   if (ldlt_prior.info() != Eigen::Success) {
     res.ok = false;
     return res;
   }
-  Eigen::MatrixXd Pinv = ldlt_prior.solve(Eigen::MatrixXd::Identity(na, na));
+  MatS Pinv = ldlt_prior.solve(MatS::Identity(na, na));
   Pinv = 0.5 * (Pinv + Pinv.transpose()).eval();
 
   NormalEquations ne;
   LinearizeContext ctx;
   ctx.x_prior = &x_prior;
   ctx.P_prior = &P_prior;
-  Eigen::MatrixXd Lambda(na, na);
+  MatS Lambda(na, na);
   for (int it = 0; it < opt.max_iterations; ++it) {
     ctx.iteration = it;
     ne.clear();
@@ -87,21 +104,21 @@ UpdateResult iterated_update(State& x, StateMat& P, const std::vector<Measuremen
     for (size_t i = 0; i < models.size(); ++i) res.counts[i] = models[i]->linearize(x, ctx, ne);
     const StateVec e_full = x.boxminus(x_prior);
     const StateMat J_full = boxminus_jacobian(e_full);
-    const Eigen::MatrixXd J = J_full(act, act);
-    const Eigen::VectorXd e = e_full(act);
-    const Eigen::MatrixXd JtPinv = J.transpose() * Pinv;
+    const MatS J = J_full(act, act);
+    const VecS e = e_full(act);
+    const MatS JtPinv = J.transpose() * Pinv;
     Lambda = JtPinv * J + ne.HtWH(act, act);
-    const Eigen::VectorXd b = ne.HtWr(act) - JtPinv * e;
+    const VecS b = ne.HtWr(act) - JtPinv * e;
     const double prior_cost = e.dot(Pinv * e);
     if (it == 0) res.cost_before = prior_cost + ne.cost;
     res.cost_after = prior_cost + ne.cost;
     res.rows = ne.rows;
-    Eigen::LDLT<Eigen::MatrixXd> ldlt(Lambda);
+    Eigen::LDLT<MatS> ldlt(Lambda);
     if (ldlt.info() != Eigen::Success || ldlt.isNegative()) {
       res.ok = false;
       break;
     }
-    const Eigen::VectorXd delta = ldlt.solve(b);
+    const VecS delta = ldlt.solve(b);
     if (!delta.allFinite()) {
       res.ok = false;
       break;
@@ -126,7 +143,7 @@ UpdateResult iterated_update(State& x, StateMat& P, const std::vector<Measuremen
     return res;
   }
   // Posterior covariance: inverse of the Gauss-Newton Hessian at the last linearisation point.
-  Eigen::MatrixXd Pa_post = Lambda.ldlt().solve(Eigen::MatrixXd::Identity(na, na));
+  MatS Pa_post = Lambda.ldlt().solve(MatS::Identity(na, na));
   Pa_post = 0.5 * (Pa_post + Pa_post.transpose()).eval();
   StateMat Pp = P_prior;
   for (int i = 0; i < na; ++i)

@@ -1,5 +1,6 @@
 #include "liuw/core/lidar_updater.hpp"
 
+#include "liuw/core/parallel.hpp"
 #include "liuw/core/preprocess.hpp"
 
 namespace liuw {
@@ -9,10 +10,11 @@ LidarUpdater::LidarUpdater(const Config& config)
 
 size_t LidarUpdater::collect(const LidarScan& scan, double t_k, const ImuTrajectory& traj, const State& x, Mode mode,
                              const DegeneracyResult& degeneracy, std::vector<MeasurementModel*>& models) {
-  const std::vector<LidarPoint> pts = preprocess_scan(scan, cfg_.lidar);
+  std::vector<LidarPoint>& pts = kept_;  // buffers reused across scans: no allocation per scan
+  preprocess_scan(scan, cfg_.lidar, pts);
   std::vector<Eigen::Vector3f>& points_L = model_.points_L();
   if (cfg_.lidar.deskew) {
-    points_L = deskew(pts, scan.t_start, t_k, traj, x.R_I_L, x.p_I_L);  // backward propagation
+    deskew(pts, scan.t_start, t_k, traj, x.R_I_L, x.p_I_L, points_L, cfg_.pipeline.threads);  // backward propagation
   } else {
     points_L.resize(pts.size());
     for (size_t i = 0; i < pts.size(); ++i) points_L[i] = pts[i].p_L;
@@ -35,8 +37,8 @@ void LidarUpdater::insert(const State& x, size_t matched) {
   const Eigen::Matrix3d R_G_L = x.R_G_I * x.R_I_L;
   const Eigen::Vector3d p_G_L = x.R_G_I * x.p_I_L + x.p_G_I;
   last_scan_G_.resize(points_L.size());
-  for (size_t i = 0; i < points_L.size(); ++i)
-    last_scan_G_[i] = (R_G_L * points_L[i].cast<double>() + p_G_L).cast<float>();
+  parallel_for(points_L.size(), cfg_.pipeline.threads,
+               [&](size_t i) { last_scan_G_[i] = (R_G_L * points_L[i].cast<double>() + p_G_L).cast<float>(); });
   if (first_scan_ || matched >= static_cast<size_t>(cfg_.lidar.min_matches)) map_.insert(last_scan_G_);
   if (++scans_ % 10 == 0) map_.remove_far(x.p_G_I, cfg_.map.local_radius);
 }

@@ -38,8 +38,8 @@ UwbRangeModel::UwbRangeModel(const UwbConfig& config, bool estimate_lever_arm, s
     : cfg_(config), estimate_lever_arm_(estimate_lever_arm), ranges_(std::move(ranges)), ok_(ranges_.size(), 1) {}
 
 RowCounts UwbRangeModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
-  const std::vector<int> cols = {idx::kRot, idx::kPos, idx::kPosIU};
   const int nc = estimate_lever_arm_ ? 9 : 6;
+  const BlockList cols = BlockList{idx::kRot, idx::kPos, idx::kPosIU}.prefix(nc / 3);
   Eigen::Matrix<double, 9, 9> Pk;
   if (ctx.iteration == 0 && ctx.P_prior) Pk = pose_lever_cov(*ctx.P_prior);
   if (ctx.iteration == 0) gate_ = RowCounts{};
@@ -56,8 +56,7 @@ RowCounts UwbRangeModel::linearize(const State& x, const LinearizeContext& ctx, 
     if (!ok_[i]) continue;
     Eigen::Matrix<double, 9, 9> A = wr * H.transpose() * H;
     Eigen::Matrix<double, 9, 1> b = wr * r * H.transpose();
-    ne.add_reduced(A.topLeftCorner(nc, nc), b.head(nc), wr * r * r, 1,
-                   std::vector<int>(cols.begin(), cols.begin() + nc / 3));
+    ne.add_reduced(A.topLeftCorner(nc, nc), b.head(nc), wr * r * r, 1, cols);
   }
   return gate_;
 }
@@ -67,8 +66,8 @@ UwbPositionModel::UwbPositionModel(const UwbConfig& config, bool estimate_lever_
     : cfg_(config), estimate_lever_arm_(estimate_lever_arm), positions_(std::move(positions)), ok_(positions_.size(), 1) {}
 
 RowCounts UwbPositionModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
-  const std::vector<int> cols = {idx::kRot, idx::kPos, idx::kPosIU};
   const int nc = estimate_lever_arm_ ? 9 : 6;
+  const BlockList cols = BlockList{idx::kRot, idx::kPos, idx::kPosIU}.prefix(nc / 3);
   Eigen::Matrix<double, 9, 9> Pk;
   if (ctx.iteration == 0 && ctx.P_prior) Pk = pose_lever_cov(*ctx.P_prior);
   if (ctx.iteration == 0) gate_ = RowCounts{};
@@ -86,8 +85,7 @@ RowCounts UwbPositionModel::linearize(const State& x, const LinearizeContext& ct
     if (!ok_[i]) continue;
     const Eigen::Matrix<double, 9, 9> A = H.transpose() * W * H;
     const Eigen::Matrix<double, 9, 1> b = H.transpose() * W * r;
-    ne.add_reduced(A.topLeftCorner(nc, nc), b.head(nc), r.dot(W * r), 3,
-                   std::vector<int>(cols.begin(), cols.begin() + nc / 3));
+    ne.add_reduced(A.topLeftCorner(nc, nc), b.head(nc), r.dot(W * r), 3, cols);
   }
   return gate_;
 }

@@ -25,16 +25,14 @@ WheelModel::WheelModel(const WheelConfig& config, bool estimate_extrinsic, std::
     : cfg_(config), estimate_extrinsic_(estimate_extrinsic), meas_(std::move(meas)) {}
 
 RowCounts WheelModel::linearize(const State& x, const LinearizeContext&, NormalEquations& ne) {
-  const std::vector<int> cols_full = {idx::kRot, idx::kVel, idx::kBg, idx::kRotIW, idx::kPosIW};
   const int nc = estimate_extrinsic_ ? 15 : 9;
-  const std::vector<int> cols(cols_full.begin(), cols_full.begin() + nc / 3);
+  const BlockList cols = BlockList{idx::kRot, idx::kVel, idx::kBg, idx::kRotIW, idx::kPosIW}.prefix(nc / 3);
   for (const auto& m : meas_) {
     Eigen::Matrix<double, 3, 15> H;
     const Eigen::Vector3d r = m.v_W - predicted_wheel_velocity(x, m, &H);  // eq. (13)
     const Eigen::Vector3d var = cfg_.noise_std.cwiseProduct(cfg_.noise_std) + m.extra_var;
     const Eigen::Matrix3d W = var.cwiseInverse().asDiagonal();
-    const Eigen::MatrixXd Hk = H.leftCols(nc);
-    ne.add(Hk, r, W, cols);
+    ne.add(H.leftCols(nc), r, W, cols);  // a view of H, no copy
   }
   return {static_cast<int>(meas_.size()), 0};
 }

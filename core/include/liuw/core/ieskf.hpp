@@ -6,12 +6,38 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <initializer_list>
 #include <vector>
 
 #include "liuw/core/config.hpp"
 #include "liuw/core/state.hpp"
 
 namespace liuw {
+
+/// Start indices of the 3-column state blocks a contribution touches, held in place (no allocation per row):
+/// `{idx::kRot, idx::kPos}`, or a std::vector<int>.
+class BlockList {
+ public:
+  BlockList(std::initializer_list<int> starts) { assign(starts.begin(), starts.end()); }
+  BlockList(const std::vector<int>& starts) { assign(starts.begin(), starts.end()); }  // NOLINT: implicit on purpose
+  /// The first n blocks.
+  BlockList prefix(int n) const {
+    BlockList b = *this;
+    b.n_ = n < n_ ? (n < 0 ? 0 : n) : n_;
+    return b;
+  }
+  int size() const { return n_; }
+  int operator[](int i) const { return start_[static_cast<size_t>(i)]; }
+
+ private:
+  template <class It>
+  void assign(It b, It e) {
+    for (; b != e && n_ < kStateDim / 3; ++b) start_[static_cast<size_t>(n_++)] = *b;
+  }
+  std::array<int, kStateDim / 3> start_{};
+  int n_ = 0;
+};
 
 /// Accumulated Gauss-Newton normal equations of the measurement terms.
 /// Convention: residual r = z - h(x), H = dh/d(dx), so r(x (+) dx) ~ r - H dx.
@@ -24,10 +50,10 @@ struct NormalEquations {
   /// Adds rows touching the state blocks whose start indices are `cols` (3 columns each):
   /// H is m x (3 * cols.size()), W is the m x m information matrix.
   void add(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& r,
-           const Eigen::Ref<const Eigen::MatrixXd>& W, const std::vector<int>& cols);
+           const Eigen::Ref<const Eigen::MatrixXd>& W, const BlockList& cols);
   /// Adds an already reduced contribution (HtWH over the listed 3-blocks, HtWr, cost).
   void add_reduced(const Eigen::Ref<const Eigen::MatrixXd>& HtWH_k, const Eigen::Ref<const Eigen::VectorXd>& HtWr_k,
-                   double cost_k, int rows_k, const std::vector<int>& cols);
+                   double cost_k, int rows_k, const BlockList& cols);
 };
 
 struct LinearizeContext {

@@ -38,6 +38,7 @@ class LidarUpdater {
   LidarModel model_;
   bool first_scan_ = true;
   long scans_ = 0;
+  std::vector<LidarPoint> kept_;  ///< the preprocessed scan (reused buffer)
   std::vector<Eigen::Vector3f> last_scan_G_;
 };
 
