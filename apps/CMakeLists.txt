@@ -1,4 +1,4 @@
-add_executable(liuw main.cpp run_common.cpp cmd_run.cpp cmd_sim.cpp cmd_eval.cpp cmd_report.cpp cmd_bench.cpp cmd_config.cpp)
+add_executable(liuw main.cpp run_common.cpp global_map.cpp cmd_run.cpp cmd_sim.cpp cmd_eval.cpp cmd_report.cpp cmd_bench.cpp cmd_config.cpp)
 target_include_directories(liuw PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(liuw PRIVATE liuw_core liuw_io liuw_sim liuw_eval CLI11::CLI11 Threads::Threads)
 target_compile_definitions(liuw PRIVATE LIUW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

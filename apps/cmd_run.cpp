@@ -13,9 +13,9 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
-#include <unordered_set>
 
 #include "commands.hpp"
+#include "global_map.hpp"
 #include "run_common.hpp"
 #include "liuw/core/pipeline.hpp"
 #include "liuw/eval/json_text.hpp"
@@ -60,27 +60,6 @@ std::vector<std::string> scan_row(const EpochResult& r) {
           C::cell(r.ms_preprocess), C::cell(r.ms_update), C::cell(r.ms_map), C::cell(r.ms_total), r.event};
 }
 
-/// Downsampled global map for map.pcd: one point per output_resolution cell.
-class GlobalMap {
- public:
-  explicit GlobalMap(double res) : inv_(1.0 / res) {}
-  void add(const std::vector<Eigen::Vector3f>& pts) {
-    for (const auto& p : pts) {
-      const int64_t kx = static_cast<int64_t>(std::floor(p.x() * inv_)), ky = static_cast<int64_t>(std::floor(p.y() * inv_)),
-                    kz = static_cast<int64_t>(std::floor(p.z() * inv_));
-      const uint64_t key = (static_cast<uint64_t>(kx & 0x1FFFFF) << 42) | (static_cast<uint64_t>(ky & 0x1FFFFF) << 21) |
-                           static_cast<uint64_t>(kz & 0x1FFFFF);
-      if (cells_.insert(key).second) points_.push_back(p);
-    }
-  }
-  const std::vector<Eigen::Vector3f>& points() const { return points_; }
-
- private:
-  double inv_;
-  std::unordered_set<uint64_t> cells_;
-  std::vector<Eigen::Vector3f> points_;
-};
-
 int run(const RunOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
   if (!fs::exists(o.bag)) {
@@ -120,7 +99,7 @@ int run(const RunOptions& o) {
 
   io::TumWriter tum((fs::path(o.out) / "trajectory.tum").string());
   io::CsvWriter csv((fs::path(o.out) / "scans.csv").string(), kScanColumns);
-  GlobalMap gmap(cfg.map.output_resolution);
+  GlobalMap gmap(cfg.map.output_resolution, o.no_map ? "" : (fs::path(o.out) / "map.pcd").string());
   std::vector<double> ms;
   size_t epochs = 0;
   std::map<std::string, int> mode_changes;
@@ -176,7 +155,7 @@ int run(const RunOptions& o) {
   if (tty) std::fprintf(stderr, "\n");
   if (!o.no_map) {
     try {
-      io::write_pcd((fs::path(o.out) / "map.pcd").string(), gmap.points());
+      gmap.finish();
     } catch (const std::exception& e) {
       std::cerr << "liuw run: error: " << e.what() << "\n";
       rc = 1;

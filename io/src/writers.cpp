@@ -99,17 +99,52 @@ std::string CsvWriter::cell(double value) {
   return buf;
 }
 
-void write_pcd(const std::string& path, const std::vector<Eigen::Vector3f>& points) {
-  std::ofstream out = open_for_writing(path);
+namespace {
+
+void write_pcd_header(std::ostream& out, size_t points) {
   out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n"
          "COUNT 1 1 1\nWIDTH "
-      << points.size() << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << points.size() << "\nDATA binary\n";
+      << points << "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " << points << "\nDATA binary\n";
+}
+
+}  // namespace
+
+void write_pcd(const std::string& path, const std::vector<Eigen::Vector3f>& points) {
+  std::ofstream out = open_for_writing(path);
+  write_pcd_header(out, points.size());
   std::vector<float> block;
   block.reserve(points.size() * 3);
   for (const auto& p : points) block.insert(block.end(), {p.x(), p.y(), p.z()});  // little-endian host
   out.write(reinterpret_cast<const char*>(block.data()), static_cast<std::streamsize>(block.size() * sizeof(float)));
   out.flush();
   check_written(out, path);
+}
+
+PcdStreamWriter::PcdStreamWriter(const std::string& path)
+    : path_(path), part_(path + ".part"), out_(open_for_writing(path + ".part")) {}
+
+void PcdStreamWriter::add(const Eigen::Vector3f& p) {
+  const float xyz[3] = {p.x(), p.y(), p.z()};  // little-endian host, as write_pcd
+  out_.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
+  ++count_;
+}
+
+void PcdStreamWriter::finish() {
+  if (finished_) return;
+  finished_ = true;
+  out_.flush();
+  check_written(out_, part_);
+  out_.close();
+  std::ofstream out = open_for_writing(path_);
+  write_pcd_header(out, count_);
+  std::ifstream in(part_, std::ios::binary);
+  if (!in) throw FileError(part_ + ": cannot read the streamed points back");
+  if (count_ > 0) out << in.rdbuf();
+  out.flush();
+  check_written(out, path_);
+  in.close();
+  std::error_code ec;
+  std::filesystem::remove(part_, ec);
 }
 
 namespace {

@@ -1,6 +1,7 @@
 // TUM, CSV and PCD files: written, read back (by our readers and by plain text parsing), and flushed per row.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -89,6 +90,26 @@ TEST(Writers, PcdReaderAsciiExtraFieldsAndErrors) {
   EXPECT_THROW(read_pcd(dir.file("t.pcd")), FileError);
   std::ofstream(dir.file("n.pcd")) << "hello\n";
   EXPECT_THROW(read_pcd(dir.file("n.pcd")), FileError);
+}
+
+TEST(Writers, PcdStreamWriterWritesWhatWritePcdWrites) {
+  test::TempDir dir;
+  for (const size_t n : {size_t{0}, size_t{1}, size_t{12345}}) {
+    std::vector<Eigen::Vector3f> pts;
+    for (size_t i = 0; i < n; ++i) pts.emplace_back(0.5f * i, -1.0f * i, 1e3f + i);
+    write_pcd(dir.file("a.pcd"), pts);
+    {
+      PcdStreamWriter w(dir.file("b.pcd"));
+      for (const auto& p : pts) w.add(p);
+      EXPECT_EQ(w.size(), n);
+      EXPECT_TRUE(std::filesystem::exists(dir.file("b.pcd.part")));
+      w.finish();
+    }
+    EXPECT_EQ(slurp(dir.file("b.pcd")), slurp(dir.file("a.pcd"))) << n;
+    EXPECT_FALSE(std::filesystem::exists(dir.file("b.pcd.part")));
+    EXPECT_EQ(read_pcd(dir.file("b.pcd")).size(), n);
+  }
+  EXPECT_THROW(PcdStreamWriter(dir.file("no/such/dir/c.pcd")), FileError);
 }
 
 }  // namespace

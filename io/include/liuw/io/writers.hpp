@@ -62,6 +62,25 @@ class CsvWriter {
 
 /// Binary PCD v0.7 with fields x y z float32 (readable by PCL, CloudCompare, pcl_viewer).
 void write_pcd(const std::string& path, const std::vector<Eigen::Vector3f>& points);
+
+/// The same file written as the points come, in constant memory: they are appended to `path`.part, and finish()
+/// writes `path` (byte for byte what write_pcd writes for the same points) and removes the part file. Without
+/// finish() (the process killed) the part file keeps the raw x y z float32 triples.
+class PcdStreamWriter {
+ public:
+  explicit PcdStreamWriter(const std::string& path);
+  PcdStreamWriter(const PcdStreamWriter&) = delete;
+  PcdStreamWriter& operator=(const PcdStreamWriter&) = delete;
+  void add(const Eigen::Vector3f& p);
+  size_t size() const { return count_; }
+  void finish();
+
+ private:
+  std::string path_, part_;
+  std::ofstream out_;
+  size_t count_ = 0;
+  bool finished_ = false;
+};
 /// Reads a PCD whose first three fields are x y z float32 (DATA binary or ascii); other layouts: FileError.
 std::vector<Eigen::Vector3f> read_pcd(const std::string& path);
 
