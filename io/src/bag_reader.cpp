@@ -11,6 +11,7 @@
 #include <set>
 #include <vector>
 
+#include "bag_index_stream.hpp"
 #include "bag_salvage.hpp"
 #include "pointcloud2_wire.hpp"
 #include "liuw/io/ros_convert.hpp"
@@ -73,6 +74,9 @@ struct BagReader::Impl {
   LidarConfig lidar;
   rosbag::Bag bag;
   std::unique_ptr<detail::BagSalvage> salvage;  ///< set when the bag has no index (cut short)
+  /// Set for an indexed bag read chunk by chunk in View's order without rosbag's in-memory index (whose size grows
+  /// with the messages); otherwise `bag` (rosbag::Bag) is open.
+  std::unique_ptr<detail::BagIndexStream> stream;
   std::map<std::string, Kind> topics;           ///< topic -> how to decode it
   std::vector<std::string> pending_warnings;
   double t_begin = 0.0, t_end = 0.0;
@@ -84,6 +88,12 @@ struct BagReader::Impl {
     if (!std::filesystem::exists(path, ec)) fail("no such file");
     if (std::filesystem::is_directory(path, ec)) fail("is a directory, not a bag file");
     if (std::filesystem::file_size(path, ec) == 0 && !ec) fail("empty file (0 bytes), not a bag");
+    stream = detail::BagIndexStream::open(path);
+    if (stream) return;
+    open_rosbag();
+  }
+
+  void open_rosbag() {
     std::string what;
     try {
       bag.open(path, rosbag::bagmode::Read);
@@ -104,6 +114,7 @@ struct BagReader::Impl {
 
   size_t message_count(const std::string& topic) {
     if (salvage) return salvage->count(topic);
+    if (stream) return stream->count(topic);
     rosbag::View count(bag, rosbag::TopicQuery(topic));
     return count.size();
   }
@@ -142,6 +153,10 @@ struct BagReader::Impl {
       for (const auto& kv : salvage->topic_types()) in_bag[kv.first].insert(kv.second);
       t_begin = salvage->t_begin();
       t_end = salvage->t_end();
+    } else if (stream) {
+      for (const auto& kv : stream->connections()) in_bag[kv.second.topic].insert(kv.second.type);
+      t_begin = stream->t_begin();
+      t_end = stream->t_end();
     } else {
       rosbag::View all(bag);
       for (const rosbag::ConnectionInfo* c : all.getConnections()) in_bag[c->topic].insert(c->datatype);
@@ -156,6 +171,25 @@ struct BagReader::Impl {
                                {"uwb_range", t.uwb_range, {"sensor_msgs/Range"}, false},
                                {"uwb_position", t.uwb_position, {"geometry_msgs/PointStamped"}, false}};
     for (const TopicSpec& spec : specs) check_topic(spec, in_bag);
+  }
+
+  /// With the stream: every connection of a used topic has its type's MD5 sum (rosbag's instantiate checks it per
+  /// message; the stream's bytes are deserialised without that check).
+  bool stream_md5_ok() const {
+    for (const auto& [topic, kind] : topics) {
+      const char* want = nullptr;
+      switch (kind) {
+        case Kind::kImu: want = ros::message_traits::MD5Sum<sensor_msgs::Imu>::value(); break;
+        case Kind::kLidar: want = ros::message_traits::MD5Sum<sensor_msgs::PointCloud2>::value(); break;
+        case Kind::kWheelOdometry: want = ros::message_traits::MD5Sum<nav_msgs::Odometry>::value(); break;
+        case Kind::kWheelTwist: want = ros::message_traits::MD5Sum<geometry_msgs::TwistStamped>::value(); break;
+        case Kind::kUwbRange: want = ros::message_traits::MD5Sum<sensor_msgs::Range>::value(); break;
+        case Kind::kUwbPosition: want = ros::message_traits::MD5Sum<geometry_msgs::PointStamped>::value(); break;
+      }
+      for (const auto& kv : stream->connections())
+        if (kv.second.topic == topic && kv.second.md5sum != want) return false;
+    }
+    return true;
   }
 
   /// Decodes one message and hands it to the visitor; DecodeError when the message is unusable.
@@ -206,6 +240,13 @@ BagReader::BagReader(const std::string& path, const TopicsConfig& topics, const 
   impl_->open();
   try {
     impl_->check_topics(topics);
+    if (impl_->stream && !impl_->stream_md5_ok()) {  // let rosbag report the mismatching messages, as ever
+      impl_->stream.reset();
+      impl_->topics.clear();
+      impl_->pending_warnings.clear();
+      impl_->open_rosbag();
+      impl_->check_topics(topics);
+    }
   } catch (const rosbag::BagException& e) {
     impl_->fail(std::string("corrupt bag (") + e.what() + ")");
   }
@@ -257,6 +298,17 @@ BagSummary BagReader::read(const BagVisitor& visitor) {
   }
   std::vector<std::string> names;
   for (const auto& kv : im.topics) names.push_back(kv.first);
+  if (im.stream) {
+    try {
+      im.stream->for_each(std::set<std::string>(names.begin(), names.end()),
+                          [&](const detail::SalvagedMessage& m) { step(BytesSource{m}, *m.topic, m.t); });
+    } catch (const BagError& e) {  // the stream's own errors (the visitor's pass through)
+      throw BagError(im.path + ": read failed after t=" + fmt_time(t_last) + " (truncated or corrupt bag: " +
+                     e.what() + ")");
+    }
+    if (visitor.on_progress) visitor.on_progress(1.0);
+    return sum;
+  }
   try {
     rosbag::View view(im.bag, rosbag::TopicQuery(names));
     for (const rosbag::MessageInstance& m : view) step(InstanceSource{m}, m.getTopic(), m.getTime().toSec());

@@ -10,3 +10,5 @@ liuw_add_test(test_io_corpus SOURCES test_corpus.cpp ${PROJECT_SOURCE_DIR}/fuzz/
               ${PROJECT_SOURCE_DIR}/fuzz/harness_bag_salvage.cpp LIBS liuw_io)
 target_include_directories(test_io_corpus PRIVATE ${PROJECT_SOURCE_DIR}/fuzz ${PROJECT_SOURCE_DIR}/io/src)
 liuw_add_test(test_io_read_ahead SOURCES test_read_ahead.cpp LIBS liuw_io)
+liuw_add_test(test_io_bag_index_stream SOURCES test_bag_index_stream.cpp LIBS liuw_io)
+target_include_directories(test_io_bag_index_stream PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
