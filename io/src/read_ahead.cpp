@@ -74,8 +74,11 @@ class Channel {
     out = std::move(queue_.front());
     queue_.pop_front();
     queued_bytes_ -= out.bytes;
+    // Wake the reader only once the queue is half empty: it then refills it in one go instead of being woken
+    // (and, on a busy machine, waiting for a CPU) after every batch.
+    const bool wake = 2 * queued_bytes_ <= max_bytes_;
     lk.unlock();
-    not_full_.notify_one();
+    if (wake) not_full_.notify_one();
     return true;
   }
   void cancel() {

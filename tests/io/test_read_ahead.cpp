@@ -119,17 +119,22 @@ TEST(ReadAhead, QueueIsBoundedByBytes) {
   ReadAheadOptions opt;
   opt.max_queued_bytes = 1'200'000;  // two scans
   int consumed = 0, worst_lead = 0;
+  bool ran_ahead = false;
   BagVisitor v;
   v.on_scan = [&](LidarScan&&) {
     ++consumed;
+    if (consumed == 1) {  // wait (at most 20 s) until the reader has filled the queue: it reads ahead
+      for (int i = 0; i < 20000 && src.scans_made.load() - consumed < 2; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      ran_ahead = src.scans_made.load() - consumed >= 2;
+    }
     worst_lead = std::max(worst_lead, src.scans_made.load() - consumed);
-    std::this_thread::sleep_for(std::chrono::microseconds(200));  // a slow consumer: the reader runs ahead
   };
   read_ahead(src, v, opt);
   EXPECT_EQ(consumed, 100);
+  EXPECT_TRUE(ran_ahead);
   // At most two scans queued, one being built by the reader and the one being consumed.
   EXPECT_LE(worst_lead, 3);
-  EXPECT_GE(worst_lead, 1);
 }
 
 TEST(ReadAhead, SourceErrorComesAfterEverythingReadBeforeIt) {
