@@ -11,6 +11,7 @@ option(LIUW_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(LIUW_BUILD_ROS "Build the ROS1 node (needs roscpp from Debian)" ON)
 option(LIUW_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(LIUW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(LIUW_TSAN "Build with ThreadSanitizer (scripts/test.sh: the threaded tests, without TBB)" OFF)
 option(LIUW_WERROR "Treat warnings as errors on liuw's own code" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)

@@ -3,8 +3,11 @@
 #   1. installs the Debian packages (scripts/install-deps.sh),
 #   2. configures and builds everything (Release) in build/, runs ctest (unit, integration, ROS node replay),
 #   3. builds the unit tests again with ASan+UBSan in build-asan/ and runs them,
-#   4. runs each libFuzzer target for a short bounded time (scripts/fuzz.sh).
-# Environment: LIUW_TEST_JOBS (build jobs, default nproc), LIUW_SKIP_ASAN=1, LIUW_SKIP_FUZZ=1, LIUW_FUZZ_SECONDS.
+#   4. builds the threaded tests (parallel_for's pool, deskew on threads, the read-ahead reader) with ThreadSanitizer
+#      in build-tsan/ and runs them,
+#   5. runs each libFuzzer target for a short bounded time (scripts/fuzz.sh).
+# Environment: LIUW_TEST_JOBS (build jobs, default nproc), LIUW_SKIP_ASAN=1, LIUW_SKIP_TSAN=1, LIUW_SKIP_FUZZ=1,
+# LIUW_FUZZ_SECONDS.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -30,6 +33,17 @@ if [ "${LIUW_SKIP_ASAN:-0}" != "1" ]; then
   cmake --build build-asan -j"$JOBS" --target $UNIT_TARGETS
   (cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
      ctest --output-on-failure -j2 --timeout 900 -L unit)
+fi
+
+if [ "${LIUW_SKIP_TSAN:-0}" != "1" ]; then
+  # The threaded code: parallel_for's own thread pool (TBB is left out: its runtime is not instrumented, so TSan
+  # cannot see its synchronisation) and liuw run's read-ahead reader.
+  echo "== threaded tests under ThreadSanitizer in build-tsan/"
+  cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLIUW_TSAN=ON -DCMAKE_DISABLE_FIND_PACKAGE_TBB=ON \
+    -DLIUW_BUILD_ROS=OFF -DLIUW_BUILD_BENCH=OFF -DPYTHON_EXECUTABLE=/usr/bin/python3 >/dev/null
+  cmake --build build-tsan -j"$JOBS" --target test_parallel test_deskew test_io_read_ahead
+  (cd build-tsan && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
+     ctest --output-on-failure -j2 --timeout 900 -R '^(Parallel|Deskew|ReadAhead)\.')
 fi
 
 if [ "${LIUW_SKIP_FUZZ:-0}" != "1" ]; then
