@@ -198,6 +198,42 @@ BENCHMARK(BM_IteratedUpdate_LidarModel)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+/// The two stages of one LidarModel linearisation, apart, on the same map and a 1,400-point scan (the default
+/// bag's downsampled scan size): range(0) = 0: iteration 0, i.e. the k-NN association and plane fits of every
+/// point and then the accumulation; range(0) = 1: a later iteration that keeps the associations, i.e. one
+/// iteration's accumulation of the point-to-plane rows alone (eq. 14 and its normal equations).
+void BM_LidarModel_Linearize(benchmark::State& st) {
+  const Scene& sc = scene();
+  static const VoxelMap map = [] {
+    VoxelMap m{MapConfig{}};
+    std::mt19937 rng(3);
+    m.insert(surface_points(scene().tunnel, 0.22, rng));
+    return m;
+  }();
+  std::mt19937 rng(17);
+  std::vector<Eigen::Vector3f> pts;
+  for (size_t i : random_subset(sc.scan.points.size(), 1400, rng)) pts.push_back(sc.scan.points[i].p_L);
+  static const LidarConfig cfg;  // LidarModel keeps a reference to its config
+  LidarModel model(cfg, map, false, 1);
+  model.points_L() = pts;
+  const State x = perturbed_prior(sc.x_true);
+  LinearizeContext first, later;
+  later.iteration = 1;
+  NormalEquations ne;
+  RowCounts counts = model.linearize(x, first, ne);  // associates
+  const bool associate = st.range(0) == 0;
+  for (auto _ : st) {
+    ne.clear();
+    counts = model.linearize(x, associate ? first : later, ne);
+    benchmark::DoNotOptimize(ne.HtWH.data());
+  }
+  st.counters["points"] = static_cast<double>(pts.size());
+  st.counters["matched"] = counts.used;
+  st.counters["map_points"] = static_cast<double>(map.num_points());
+  st.SetItemsProcessed(st.iterations() * static_cast<int64_t>(pts.size()));
+}
+BENCHMARK(BM_LidarModel_Linearize)->ArgName("accumulate_only")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 /// IMU mean and covariance propagation (eq. 1) for one 200 Hz sample.
 void BM_ImuPropagate(benchmark::State& st) {
   State x0;
@@ -233,13 +269,15 @@ void BM_ImuPropagateMean(benchmark::State& st) {
 }
 BENCHMARK(BM_ImuPropagateMean);
 
-/// preprocess_scan (stride 2, blind, 0.4 m voxel downsampling) on the 28,800-ray RS-32-pattern scan.
+/// preprocess_scan (stride 2, blind, 0.4 m voxel downsampling) on the 28,800-ray RS-32-pattern scan, into a reused
+/// buffer.
 void BM_PreprocessScan(benchmark::State& st) {
   const Scene& sc = scene();
   const LidarConfig cfg;
   size_t out = 0;
+  std::vector<LidarPoint> pts;  // reused, as LidarUpdater does
   for (auto _ : st) {
-    const std::vector<LidarPoint> pts = preprocess_scan(sc.scan, cfg);
+    preprocess_scan(sc.scan, cfg, pts);
     out = pts.size();
     benchmark::DoNotOptimize(pts.data());
   }
@@ -265,9 +303,9 @@ void BM_Deskew(benchmark::State& st) {
     traj.push(s);
   }
   const std::vector<LidarPoint> pts = st.range(0) == 0 ? sc.scan.points : preprocess_scan(sc.scan, LidarConfig{});
+  std::vector<Eigen::Vector3f> out;  // reused, as LidarUpdater does
   for (auto _ : st) {
-    const std::vector<Eigen::Vector3f> out =
-        deskew(pts, sc.scan.t_start, sc.scan.t_end, traj, sc.x_true.R_I_L, sc.x_true.p_I_L);
+    deskew(pts, sc.scan.t_start, sc.scan.t_end, traj, sc.x_true.R_I_L, sc.x_true.p_I_L, out);
     benchmark::DoNotOptimize(out.data());
   }
   st.counters["points"] = static_cast<double>(pts.size());
