@@ -118,29 +118,32 @@ RowCounts LidarModel::linearize(const State& x, const LinearizeContext& ctx, Nor
   const bool first = ctx.iteration == 0;
   const double c_kernel = (first ? kFirstIterationCauchyScale : cfg_.kernel_scale) * cfg_.noise_std;
   const bool gm = !first && cfg_.kernel == RobustKernel::kGemanMcClure;
-  Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
-  Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
-  double cost = 0.0;
-  int m = 0;
-  Eigen::Matrix<double, 1, 12> H = Eigen::Matrix<double, 1, 12>::Zero();  // columns 6-11 stay 0 without extrinsic
   const int nc = estimate_extrinsic_ ? 12 : 6;
   const bool project = degenerate_dir_.squaredNorm() > 0.5;
   const Eigen::Matrix3d Pi = Eigen::Matrix3d::Identity() - degenerate_dir_ * degenerate_dir_.transpose();
-  for (size_t i = 0; i < points_L_.size(); ++i) {
-    if (!valid_[i]) continue;
+  // One row of eq. (14): its Jacobian H, residual r and robust weight wi; false when the row is not used.
+  auto row = [&](size_t i, Eigen::Matrix<double, 1, 12>& H, double& r, double& wi) {
+    if (!valid_[i]) return false;
     const Eigen::Vector3d p_L = points_L_[i].cast<double>();
     const double h = estimate_extrinsic_ ? point_to_plane_row<true>(x, p_L, planes_[i], H)
                                          : point_to_plane_row<false>(x, p_L, planes_[i], H);
     if (project) H.segment<3>(3) = H.segment<3>(3) * Pi;
-    const double r = -h;  // z = 0
+    r = -h;  // z = 0
     // Once the first iteration has pulled the scan in, a row far beyond the noise is a wrong association (a point
     // on a roof matched to the beam under it, a leg's edge): it is dropped rather than merely down-weighted.
-    if (gate > 0.0 && !first && std::abs(r) > gate) continue;
+    if (gate > 0.0 && !first && std::abs(r) > gate) return false;
     // Robust weight (iteratively reweighted): thin structure and mixed neighbourhoods do not bias the pose.
     const double u2 = (r / c_kernel) * (r / c_kernel);
-    const double wi = gm ? w / ((1.0 + u2) * (1.0 + u2)) : w / (1.0 + u2);
-    // The upper triangle of A += wi H^T H, written out (Eigen's rankUpdate goes through a generic BLAS-like kernel
-    // per row); the products are formed as rankUpdate forms them, (wi H_c) H_j, so the sums are bit-identical.
+    wi = gm ? w / ((1.0 + u2) * (1.0 + u2)) : w / (1.0 + u2);
+    return true;
+  };
+  Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
+  Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
+  double cost = 0.0;
+  int m = 0;
+  // The upper triangle of A += wi H^T H, written out (Eigen's rankUpdate goes through a generic BLAS-like kernel
+  // per row); the products are formed as rankUpdate forms them, (wi H_c) H_j, so the sums are bit-identical.
+  auto accumulate = [&](const Eigen::Matrix<double, 1, 12>& H, double r, double wi) {
     for (int c = 0; c < nc; ++c) {
       const double s = wi * H(c);
       for (int j = 0; j <= c; ++j) A(j, c) += s * H(j);
@@ -148,6 +151,22 @@ RowCounts LidarModel::linearize(const State& x, const LinearizeContext& ctx, Nor
     b += H.transpose() * (wi * r);
     cost += wi * r * r;
     ++m;
+  };
+  if (threads_ == 1) {
+    Eigen::Matrix<double, 1, 12> H = Eigen::Matrix<double, 1, 12>::Zero();  // columns 6-11 stay 0 without extrinsic
+    double r = 0.0, wi = 0.0;
+    for (size_t i = 0; i < points_L_.size(); ++i)
+      if (row(i, H, r, wi)) accumulate(H, r, wi);
+  } else {
+    // The rows on the threads, then the same sums in the same (point) order: the same result for any thread count.
+    rows_.resize(points_L_.size());
+    parallel_for(points_L_.size(), threads_, [&](size_t i) {
+      Row& o = rows_[i];
+      o.H.setZero();
+      o.used = row(i, o.H, o.r, o.wi);
+    });
+    for (const Row& o : rows_)
+      if (o.used) accumulate(o.H, o.r, o.wi);
   }
   const RowCounts counts{m, static_cast<int>(points_L_.size()) - m};
   if (m < cfg_.min_matches) return counts;

@@ -11,7 +11,7 @@ LidarUpdater::LidarUpdater(const Config& config)
 size_t LidarUpdater::collect(const LidarScan& scan, double t_k, const ImuTrajectory& traj, const State& x, Mode mode,
                              const DegeneracyResult& degeneracy, std::vector<MeasurementModel*>& models) {
   std::vector<LidarPoint>& pts = kept_;  // buffers reused across scans: no allocation per scan
-  preprocess_scan(scan, cfg_.lidar, pts);
+  preprocess_scan(scan, cfg_.lidar, pts, cfg_.pipeline.threads);
   std::vector<Eigen::Vector3f>& points_L = model_.points_L();
   if (cfg_.lidar.deskew) {
     deskew(pts, scan.t_start, t_k, traj, x.R_I_L, x.p_I_L, points_L, cfg_.pipeline.threads);  // backward propagation

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "floor_int.hpp"
+#include "liuw/core/parallel.hpp"
 
 namespace liuw {
 namespace {
@@ -80,6 +81,8 @@ class CellTable {
 struct Workspace {
   CellTable cells;
   std::vector<float> best_d2;
+  std::vector<uint64_t> keys;  ///< with threads: each candidate's key
+  std::vector<float> dist;     ///< and its distance to the voxel centre
 };
 [[gnu::noinline]] Workspace& workspace() {
   static thread_local Workspace ws;
@@ -88,7 +91,7 @@ struct Workspace {
 
 }  // namespace
 
-void preprocess_scan(const LidarScan& scan, const LidarConfig& cfg, std::vector<LidarPoint>& out) {
+void preprocess_scan(const LidarScan& scan, const LidarConfig& cfg, std::vector<LidarPoint>& out, int threads) {
   const float blind2 = static_cast<float>(cfg.blind * cfg.blind);
   const float max2 = static_cast<float>(cfg.max_range * cfg.max_range);
   const size_t stride = static_cast<size_t>(std::max(1, cfg.point_stride));
@@ -104,23 +107,26 @@ void preprocess_scan(const LidarScan& scan, const LidarConfig& cfg, std::vector<
     }
     return;
   }
-  // key -> index in out; the kept point is the one nearest the voxel centre (best_d2: its squared distance to
-  // the centre, in voxel units).
+  // The voxel key of a candidate and its squared distance to the voxel centre (in voxel units); false when the
+  // point is out of range (also NaN).
+  auto key_of = [&](const LidarPoint& pt, uint64_t& key, float& d) {
+    const float r2 = pt.p_L.squaredNorm();
+    if (!(r2 >= blind2 && r2 <= max2)) return false;
+    const Eigen::Vector3f f = pt.p_L * inv;
+    const int64_t kx = detail::floor_int(f.x()), ky = detail::floor_int(f.y()), kz = detail::floor_int(f.z());
+    key = (static_cast<uint64_t>(kx & 0x1FFFFF) << 42) | (static_cast<uint64_t>(ky & 0x1FFFFF) << 21) |
+          static_cast<uint64_t>(kz & 0x1FFFFF);
+    const Eigen::Vector3f c(static_cast<float>(kx) + 0.5f, static_cast<float>(ky) + 0.5f, static_cast<float>(kz) + 0.5f);
+    d = (f - c).squaredNorm();
+    return true;
+  };
+  // key -> index in out; the kept point is the one nearest the voxel centre (best_d2: its distance).
   Workspace& ws = workspace();
   CellTable& cells = ws.cells;
   std::vector<float>& best_d2 = ws.best_d2;
   cells.begin();
   best_d2.clear();
-  for (size_t i = 0; i < scan.points.size(); i += stride) {
-    const LidarPoint& pt = scan.points[i];
-    const float r2 = pt.p_L.squaredNorm();
-    if (!(r2 >= blind2 && r2 <= max2)) continue;  // also drops NaN
-    const Eigen::Vector3f f = pt.p_L * inv;
-    const int64_t kx = detail::floor_int(f.x()), ky = detail::floor_int(f.y()), kz = detail::floor_int(f.z());
-    const uint64_t key = (static_cast<uint64_t>(kx & 0x1FFFFF) << 42) | (static_cast<uint64_t>(ky & 0x1FFFFF) << 21) |
-                         static_cast<uint64_t>(kz & 0x1FFFFF);
-    const Eigen::Vector3f c(static_cast<float>(kx) + 0.5f, static_cast<float>(ky) + 0.5f, static_cast<float>(kz) + 0.5f);
-    const float d = (f - c).squaredNorm();
+  auto select = [&](const LidarPoint& pt, uint64_t key, float d) {
     bool fresh = false;
     uint32_t& index = cells.find_or_add(key, fresh);
     if (fresh) {
@@ -131,7 +137,24 @@ void preprocess_scan(const LidarScan& scan, const LidarConfig& cfg, std::vector<
       out[index] = pt;
       best_d2[index] = d;
     }
+  };
+  if (threads == 1 || candidates < kParallelMinItems) {
+    for (size_t i = 0; i < scan.points.size(); i += stride) {
+      uint64_t key;
+      float d;
+      if (key_of(scan.points[i], key, d)) select(scan.points[i], key, d);
+    }
+    return;
   }
+  // Keys and distances on the threads, then the same selection in point order.
+  constexpr uint64_t kOut = ~uint64_t{0};  // never a key (keys have 63 bits)
+  ws.keys.resize(candidates);
+  ws.dist.resize(candidates);
+  parallel_for(candidates, threads, [&](size_t c) {
+    if (!key_of(scan.points[c * stride], ws.keys[c], ws.dist[c])) ws.keys[c] = kOut;
+  });
+  for (size_t c = 0; c < candidates; ++c)
+    if (ws.keys[c] != kOut) select(scan.points[c * stride], ws.keys[c], ws.dist[c]);
 }
 
 std::vector<LidarPoint> preprocess_scan(const LidarScan& scan, const LidarConfig& cfg) {

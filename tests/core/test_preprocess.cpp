@@ -93,17 +93,19 @@ TEST(Preprocess, NoVoxelKeepsEveryStridedPointInRange) {
 
 // One output buffer and the thread's reused cell table over scans of very different cell counts: the table grows,
 // and cells of an earlier scan must not leak into the next one.
-TEST(Preprocess, ReusedBufferAndCellTableOverScansOfDifferentSizes) {
+TEST(Preprocess, ReusedBufferAndCellTableOverScansOfDifferentSizesAndThreadCounts) {
   LidarConfig c;  // stride 2, 0.4 m voxels
   std::vector<LidarPoint> out(5);
   for (const auto& [n, seed] : {std::pair<int, unsigned>{3000, 7}, {60000, 8}, {500, 9}, {28000, 10}}) {
     const LidarScan scan = random_scan(n, seed);
     const std::vector<LidarPoint> want = brute_force(scan, c);
-    preprocess_scan(scan, c, out);
-    ASSERT_EQ(out.size(), want.size()) << n;
-    for (size_t i = 0; i < out.size(); ++i) {
-      ASSERT_EQ(out[i].p_L, want[i].p_L) << n << " " << i;
-      ASSERT_EQ(out[i].dt, want[i].dt) << n << " " << i;
+    for (int threads : {1, 2, 0}) {  // the keys on threads, the same selection
+      preprocess_scan(scan, c, out, threads);
+      ASSERT_EQ(out.size(), want.size()) << n;
+      for (size_t i = 0; i < out.size(); ++i) {
+        ASSERT_EQ(out[i].p_L, want[i].p_L) << n << " " << i << " threads " << threads;
+        ASSERT_EQ(out[i].dt, want[i].dt) << n << " " << i;
+      }
     }
   }
 }

@@ -201,6 +201,15 @@ TEST(Registration, NormalEquationsEqualThoseOfPointToPlaneRows) {
     LinearizeContext ctx;
     ctx.iteration = 0;
     const RowCounts counts = model.linearize(x, ctx, ne);
+    {  // the rows computed on two threads and summed in point order: the same sums bit for bit
+      LidarModel model2(lcfg, map, extrinsic, 2);
+      model2.points_L() = scan_L;
+      NormalEquations ne2;
+      model2.linearize(x, ctx, ne2);
+      EXPECT_EQ(ne2.HtWH, ne.HtWH);
+      EXPECT_EQ(ne2.HtWr, ne.HtWr);
+      EXPECT_EQ(ne2.cost, ne.cost);
+    }
 
     Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
     Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();

@@ -54,6 +54,13 @@ class LidarModel : public MeasurementModel {
   std::vector<Eigen::Vector3f> points_L_;
   std::vector<Plane> planes_;
   std::vector<char> valid_;
+  /// With threads: each point's row, computed in parallel and summed in point order.
+  struct Row {
+    Eigen::Matrix<double, 1, 12> H;
+    double r = 0.0, wi = 0.0;
+    bool used = false;
+  };
+  std::vector<Row> rows_;
   bool search_next_ = true;
   Eigen::Matrix3d R_assoc_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p_assoc_ = Eigen::Vector3d::Zero();
