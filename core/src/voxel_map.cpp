@@ -58,14 +58,14 @@ VoxelKey VoxelMap::key_of(const Eigen::Vector3f& p) const {
           static_cast<int32_t>(detail::floor_int(p.z() * inv_size_))};
 }
 
-size_t VoxelMap::home(const VoxelKey& k) const {
+inline size_t VoxelMap::home(const VoxelKey& k) const {
   const uint64_t h = (static_cast<uint64_t>(static_cast<uint32_t>(k.x)) * 73856093ULL) ^
                      (static_cast<uint64_t>(static_cast<uint32_t>(k.y)) * 19349669ULL) ^
                      (static_cast<uint64_t>(static_cast<uint32_t>(k.z)) * 83492791ULL);
   return static_cast<size_t>((h * 0x9E3779B97F4A7C15ULL) >> shift_);  // Fibonacci hashing: the high bits
 }
 
-uint32_t VoxelMap::find(const VoxelKey& k) const {
+inline uint32_t VoxelMap::find(const VoxelKey& k) const {
   for (size_t i = home(k);; i = (i + 1) & mask_) {
     const Entry& e = table_[i];
     if (e.slot == kNone) return kNone;
@@ -179,16 +179,27 @@ int VoxelMap::knn(const Eigen::Vector3f& q, int k, float max_dist2, Eigen::Vecto
     gap[a][0] = g0 * g0;
     gap[a][1] = g1 * g1;
   }
+  // The visit order by box distance: per axis the near voxel (gap 0) and the far one (gap g); with the axes sorted
+  // by g (g1 <= g2 <= g3) the boxes in increasing distance flip {}, {a1}, {a2}, then {a1,a2} and {a3} in the
+  // order of g1 + g2 and g3, then {a1,a3}, {a2,a3}, {a1,a2,a3}.
+  int near[3], ax[3] = {0, 1, 2};
+  float far_gap[3];
+  for (int a = 0; a < 3; ++a) {
+    near[a] = gap[a][0] <= gap[a][1] ? 0 : 1;
+    far_gap[a] = gap[a][1 - near[a]];
+  }
+  if (far_gap[ax[1]] < far_gap[ax[0]]) std::swap(ax[0], ax[1]);
+  if (far_gap[ax[2]] < far_gap[ax[1]]) std::swap(ax[1], ax[2]);
+  if (far_gap[ax[1]] < far_gap[ax[0]]) std::swap(ax[0], ax[1]);
+  const int f1 = 1 << ax[0], f2 = 1 << ax[1], f3 = 1 << ax[2];  // axis a flips bit a
+  const bool pair_first = far_gap[ax[0]] + far_gap[ax[1]] <= far_gap[ax[2]];
+  const int flips[8] = {0, f1, f2, pair_first ? f1 | f2 : f3, pair_first ? f3 : f1 | f2, f1 | f3, f2 | f3, f1 | f2 | f3};
   int order[8];
   float box[8];
-  for (int o = 0; o < 8; ++o) {
-    box[o] = gap[0][o >> 2] + gap[1][(o >> 1) & 1] + gap[2][o & 1];
-    int i = o;  // insertion sort by box distance (ties keep the visit order)
-    while (i > 0 && box[order[i - 1]] > box[o]) {
-      order[i] = order[i - 1];
-      --i;
-    }
-    order[i] = o;
+  for (int i = 0; i < 8; ++i) {
+    const int d[3] = {near[0] ^ (flips[i] & 1), near[1] ^ ((flips[i] >> 1) & 1), near[2] ^ ((flips[i] >> 2) & 1)};
+    order[i] = (d[0] << 2) | (d[1] << 1) | d[2];  // the voxel's index in the dx, dy, dz order
+    box[order[i]] = gap[0][d[0]] + gap[1][d[1]] + gap[2][d[2]];
   }
   // The best k so far: distance, rank, and where the point is (its x; y and z are stride_ and 2 stride_ on).
   constexpr int kLocal = 32;
