@@ -2,7 +2,7 @@
 //   || x (-) x_hat ||^2_{P_hat} + sum_i || r_i(x) ||^2_{R_i^{-1}}
 // over the error state, with the boxminus Jacobian J of the prior term as in FAST-LIO2. Each measurement model
 // adds its rows' normal-equation contribution H^T R^{-1} H (only the columns it touches) and H^T R^{-1} r, so
-// the cost is O(n^3) per iteration for the 36-dim solve plus O(m k^2) for m rows touching k columns.
+// the cost is O(n^3) per iteration for the kStateDim (42) solve plus O(m k^2) for m rows touching k columns.
 #pragma once
 
 #include <Eigen/Core>
