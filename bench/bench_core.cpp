@@ -58,6 +58,9 @@ StateMat prior_covariance() {
   d.segment<3>(idx::kRot).setConstant(std::pow(0.01, 2));
   d.segment<3>(idx::kPos).setConstant(std::pow(0.05, 2));
   d.segment<3>(idx::kVel).setConstant(std::pow(0.1, 2));
+  // The map anchor T_G_M known (the scene's map is the truth): with the default 1e-4 the LiDAR, which sees the pose
+  // relative to the map only, would share the prior's 3 cm offset between the pose and the anchor.
+  d.segment<6>(idx::kRotGM).setConstant(1e-12);
   return d.asDiagonal();
 }
 
