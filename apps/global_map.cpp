@@ -25,8 +25,8 @@ void GlobalMap::add(const std::vector<Eigen::Vector3f>& pts) {
   }
 }
 
-void GlobalMap::finish() {
-  if (out_) out_->finish();
+void GlobalMap::save() {
+  if (out_) out_->save();
 }
 
 }  // namespace liuw::apps

@@ -4,13 +4,15 @@
 set -euo pipefail
 
 PKGS=(
-  build-essential cmake pkg-config git
+  build-essential cmake pkg-config git ccache
+  libsqlite3-dev libzstd-dev liblz4-dev zlib1g-dev
   libeigen3-dev libyaml-cpp-dev libcli11-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   librosbag-storage-dev libroscpp-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
   libstd-msgs-dev libdiagnostic-msgs-dev libtf2-ros-dev libtf2-msgs-dev libvisualization-msgs-dev
   ros-core-dev librosbag-dev python3-rosbag python3-roslaunch python3-rosmaster catkin
   python3-numpy python3-matplotlib python3-yaml
+  libstd-srvs-dev python3-std-srvs rviz xvfb imagemagick python3-pil
   clang libclang-rt-14-dev
 )
 

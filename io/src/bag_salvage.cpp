@@ -1,15 +1,49 @@
-// Records are parsed with bag_records.hpp (the ROS bag 2.0 layout is described there).
+// ROS bag 2.0 records: [u32 header_len][header: fields of [u32 len]["name=value"]][u32 data_len][data].
+// op=0x05 chunk (data: connection 0x07 and message 0x02 records), 0x04 index, 0x06 chunk info, 0x03 bag header.
 #include "bag_salvage.hpp"
 
 #include <algorithm>
 #include <cstring>
 #include <fstream>
 
-#include "bag_records.hpp"
-#include "liuw/io/bag_reader.hpp"
+#include "liuw/io/source.hpp"  // BagError
 
 namespace liuw::io::detail {
 namespace {
+
+using Fields = std::map<std::string, std::string>;
+
+constexpr uint8_t kOpMessage = 0x02, kOpChunk = 0x05, kOpConnection = 0x07;
+constexpr uint32_t kMaxHeader = 1u << 20;
+
+bool parse_fields(const uint8_t* p, size_t n, Fields& out) {
+  size_t i = 0;
+  while (i < n) {
+    if (n - i < 4) return false;
+    uint32_t len;
+    std::memcpy(&len, p + i, 4);
+    i += 4;
+    if (len > n - i) return false;
+    const std::string f(reinterpret_cast<const char*>(p + i), len);
+    i += len;
+    const size_t eq = f.find('=');
+    if (eq == std::string::npos) return false;
+    out[f.substr(0, eq)] = f.substr(eq + 1);
+  }
+  return true;
+}
+
+uint8_t op_of(const Fields& f) {
+  const auto it = f.find("op");
+  return it != f.end() && it->second.size() == 1 ? static_cast<uint8_t>(it->second[0]) : 0;
+}
+
+bool u32_of(const Fields& f, const char* name, uint32_t& v) {
+  const auto it = f.find(name);
+  if (it == f.end() || it->second.size() != 4) return false;
+  std::memcpy(&v, it->second.data(), 4);
+  return true;
+}
 
 bool time_of(const Fields& f, double& t) {
   const auto it = f.find("time");
@@ -68,7 +102,7 @@ void visit_chunk(const std::vector<uint8_t>& buf, std::map<uint32_t, std::string
       Fields def;
       parse_fields(r.data, r.size, def);
       conns[conn] = topic->second;
-      on_connection(topic->second, def["type"]);
+      on_connection(topic->second, def["type"], def["message_definition"]);
     } else if (op == kOpMessage && time_of(r.header, t)) {
       const auto it = conns.find(conn);
       if (it != conns.end()) on_message(it->second, t, r.data, r.size);
@@ -76,9 +110,18 @@ void visit_chunk(const std::vector<uint8_t>& buf, std::map<uint32_t, std::string
   }
 }
 
+bool read_u32(std::istream& in, uint32_t& v) {
+  char b[4];
+  if (!in.read(b, 4)) return false;
+  std::memcpy(&v, b, 4);
+  return true;
+}
+
 }  // namespace
 
-BagSalvage::BagSalvage(const std::string& path) : path_(path) { scan(); }
+BagSalvage::BagSalvage(const std::string& path) : path_(path) {
+  scan();
+}
 
 size_t BagSalvage::count(const std::string& topic) const {
   const auto it = counts_.find(topic);
@@ -124,7 +167,11 @@ void BagSalvage::scan() {
       in.read(reinterpret_cast<char*>(buf.data()), dlen);
       chunks_.push_back({data_pos, dlen});
       visit_chunk(
-          buf, conn_topic_, [this](const std::string& topic, const std::string& type) { types_[topic] = type; },
+          buf, conn_topic_,
+          [this](const std::string& topic, const std::string& type, const std::string& definition) {
+            types_[topic] = type;
+            definitions_[topic] = definition;
+          },
           [&](const std::string& topic, double t, const uint8_t*, uint32_t) {
             ++counts_[topic];
             t_begin_ = first_message ? t : std::min(t_begin_, t);
@@ -147,7 +194,7 @@ void BagSalvage::for_each(const std::function<void(const SalvagedMessage&)>& fn)
     if (!in.read(reinterpret_cast<char*>(buf.data()), c.size)) return;
     messages.clear();
     visit_chunk(
-        buf, conns, [](const std::string&, const std::string&) {},
+        buf, conns, [](const std::string&, const std::string&, const std::string&) {},
         [&](const std::string& topic, double t, const uint8_t* data, uint32_t size) {
           messages.push_back({&types_.find(topic)->first, t, data, size});
         });
@@ -155,6 +202,33 @@ void BagSalvage::for_each(const std::function<void(const SalvagedMessage&)>& fn)
                      [](const SalvagedMessage& a, const SalvagedMessage& b) { return a.t < b.t; });
     for (const SalvagedMessage& m : messages) fn(m);
   }
+}
+
+std::map<std::string, size_t> ros1_chunk_compressions(const std::string& path) {
+  std::map<std::string, size_t> out;
+  std::ifstream in(path, std::ios::binary);
+  char version[13];
+  if (!in.read(version, 13) || std::memcmp(version, "#ROSBAG V2.0\n", 13) != 0) return out;
+  in.seekg(0, std::ios::end);
+  const uint64_t file_size = static_cast<uint64_t>(in.tellg());
+  in.seekg(13);
+  std::vector<uint8_t> header;
+  while (true) {
+    const uint64_t pos = static_cast<uint64_t>(in.tellg());
+    uint32_t hlen = 0, dlen = 0;
+    if (pos >= file_size || !read_u32(in, hlen) || hlen > kMaxHeader || hlen > file_size - pos - 4) break;
+    header.resize(hlen);
+    Fields f;
+    if (!in.read(reinterpret_cast<char*>(header.data()), hlen) || !parse_fields(header.data(), hlen, f) ||
+        !read_u32(in, dlen)) {
+      break;
+    }
+    if (op_of(f) == kOpChunk) ++out[f["compression"]];
+    const uint64_t next = static_cast<uint64_t>(in.tellg()) + dlen;
+    if (next > file_size) break;
+    in.seekg(static_cast<std::streamoff>(next));
+  }
+  return out;
 }
 
 }  // namespace liuw::io::detail

@@ -138,6 +138,8 @@ BagSummary read_ahead(const std::function<BagSummary(const BagVisitor&)>& read,
   if (visitor.on_uwb_range) fwd.on_uwb_range = [&ch](const UwbRange& s) { ch.add(s, 0, false); };
   if (visitor.on_uwb_position) fwd.on_uwb_position = [&ch](const UwbPosition& s) { ch.add(s, 0, false); };
   if (visitor.on_progress) fwd.on_progress = [&ch](double f) { ch.add(Progress{f}, 0, false); };
+  fwd.t_from = visitor.t_from;  // the time window: the source seeks and filters as in a sequential read
+  fwd.t_to = visitor.t_to;
   const std::function<void(const std::string&)> warn = warning_hook;
   warning_hook = [&ch](const std::string& w) { ch.add(Warning{w}, w.size(), false); };
 

@@ -129,20 +129,38 @@ void PcdStreamWriter::add(const Eigen::Vector3f& p) {
   ++count_;
 }
 
-void PcdStreamWriter::finish() {
-  if (finished_) return;
-  finished_ = true;
+PcdStreamWriter::~PcdStreamWriter() {
+  if (finished_ || saved_ != count_) return;
+  out_.close();
+  std::error_code ec;
+  std::filesystem::remove(part_, ec);
+}
+
+void PcdStreamWriter::save() {
+  if (finished_) throw FileError(path_ + ": saved after finish()");
   out_.flush();
   check_written(out_, part_);
+  const std::string tmp = path_ + ".tmp";
+  {
+    std::ofstream out = open_for_writing(tmp);
+    write_pcd_header(out, count_);
+    std::ifstream in(part_, std::ios::binary);
+    if (!in) throw FileError(part_ + ": cannot read the streamed points back");
+    if (count_ > 0) out << in.rdbuf();
+    out.flush();
+    check_written(out, tmp);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path_, ec);
+  if (ec) throw FileError(path_ + ": cannot replace it with " + tmp + ": " + ec.message());
+  saved_ = count_;
+}
+
+void PcdStreamWriter::finish() {
+  if (finished_) return;
+  save();
+  finished_ = true;
   out_.close();
-  std::ofstream out = open_for_writing(path_);
-  write_pcd_header(out, count_);
-  std::ifstream in(part_, std::ios::binary);
-  if (!in) throw FileError(part_ + ": cannot read the streamed points back");
-  if (count_ > 0) out << in.rdbuf();
-  out.flush();
-  check_written(out, path_);
-  in.close();
   std::error_code ec;
   std::filesystem::remove(part_, ec);
 }

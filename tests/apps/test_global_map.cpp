@@ -54,13 +54,13 @@ TEST(GlobalMap, SameMapPcdAsOnePointPerCellFirstSeen) {
   for (const auto& scan : scans) map.add(scan);
   const std::vector<Eigen::Vector3f> want = reference(scans, res);
   EXPECT_EQ(map.size(), want.size());
-  map.finish();
+  map.save();
   liuw::io::write_pcd(dir.file("want.pcd"), want);
   EXPECT_EQ(slurp(dir.file("map.pcd")), slurp(dir.file("want.pcd")));
   EXPECT_LT(want.size(), 40u * 3000u);  // revisited cells were merged, or the test proves little
 
   liuw::apps::GlobalMap off(res, "");  // --no-map: nothing kept, nothing written
   off.add(scans[0]);
-  off.finish();
+  off.save();
   EXPECT_EQ(off.size(), 0u);
 }

@@ -2,7 +2,9 @@
 // order (messages, warnings, progress), the source's errors after what was read before them, the visitor's errors
 // stopping the reading thread, and the queue bound. TSan runs this file (scripts/test.sh).
 #include <gtest/gtest.h>
+#ifdef LIUW_TEST_WITH_ROS1
 #include <rosbag/bag.h>
+#endif
 
 #include <algorithm>
 #include <atomic>
@@ -15,7 +17,12 @@
 
 #include "cloud_builder.hpp"
 #include "liuw/io/read_ahead.hpp"
+#include "liuw/io/sensor_writer.hpp"
+#include "liuw/io/source.hpp"
+#ifdef LIUW_TEST_WITH_ROS1
+#include "liuw/io/bag_reader.hpp"
 #include "liuw/io/ros_convert.hpp"
+#endif
 #include "temp_dir.hpp"
 
 namespace liuw::io {
@@ -66,6 +73,7 @@ struct FakeSource {
     for (int i = 0; i < steps; ++i) {
       ImuSample s;
       s.t = 0.005 * i;
+      if (s.t < v.t_from || s.t > v.t_to) continue;  // the visitor's time window, as every io::Source keeps it
       s.accel.x() = i;
       if (v.on_imu) v.on_imu(s);
       ++sum.imu;
@@ -111,6 +119,22 @@ TEST(ReadAhead, SameSequenceAsSequentialRead) {
     src.on_warning("after");
     EXPECT_EQ(ahead.lines.back(), "warning after");
   }
+}
+
+TEST(ReadAhead, PassesTheTimeWindowToTheSource) {
+  FakeSource src;
+  Log seq, ahead, all;
+  BagVisitor v_seq = seq.visitor(), v_ahead = ahead.visitor();
+  v_seq.t_from = v_ahead.t_from = 0.9975;  // steps 200 .. 400 of 1000 (the bounds midway between steps)
+  v_seq.t_to = v_ahead.t_to = 2.0025;
+  const BagSummary s1 = src.read(v_seq);
+  const BagSummary s2 = read_ahead(src, v_ahead);
+  const BagSummary s3 = src.read(all.visitor());
+  EXPECT_EQ(s1.imu, 201u);  // 0.005 s steps
+  EXPECT_EQ(s2.imu, s1.imu);
+  EXPECT_EQ(s3.imu, 1000u);
+  ASSERT_EQ(seq.lines.size(), ahead.lines.size());
+  for (size_t i = 0; i < seq.lines.size(); ++i) ASSERT_EQ(seq.lines[i], ahead.lines[i]) << i;
 }
 
 TEST(ReadAhead, QueueIsBoundedByBytes) {
@@ -172,6 +196,62 @@ TEST(ReadAhead, VisitorErrorStopsTheReader) {
   EXPECT_LT(src.scans_made.load(), 100);  // stopped, not read to the end (10,000 scans)
 }
 
+// ---- an MCAP file through open_source, with a time window (also in builds without ROS1) ----
+
+std::vector<std::string> read_source(const std::string& path, bool ahead, double t_from, double t_to) {
+  Log log;
+  const std::unique_ptr<Source> src = open_source(path, TopicsConfig{}, LidarConfig{});
+  src->on_warning = log.warnings();
+  BagVisitor v = log.visitor();
+  v.t_from = t_from;
+  v.t_to = t_to;
+  if (ahead) {
+    read_ahead(*src, v);
+  } else {
+    src->read(v);
+  }
+  return log.lines;
+}
+
+TEST(ReadAhead, McapSourceWithATimeWindow) {
+  TempDir dir;
+  WriterOptions opt;
+  opt.format = BagFormat::kMcap;
+  opt.chunk_bytes = 8192;  // many chunks: the window is seeked through the chunk index
+  {
+    const std::unique_ptr<SensorWriter> w = open_writer(dir.file("a.mcap"), opt);
+    for (int i = 0; i < 1500; ++i) {
+      ImuSample s;
+      s.t = 1.0 + 0.005 * i;
+      s.gyro.z() = 0.1;
+      s.accel = Eigen::Vector3d(0.001 * i, 0.0, 9.81);
+      w->write_imu(s);
+      if (i % 20 == 0) {
+        LidarScan scan;
+        scan.t_start = s.t;
+        for (int k = 0; k < 300; ++k) {
+          LidarPoint p;
+          p.p_L = Eigen::Vector3f(1.0f + k, 2.0f - 0.1f * k, 3.0f);
+          p.dt = 0.0001f * k;
+          scan.points.push_back(p);
+        }
+        scan.t_end = scan.t_start + scan.points.back().dt;
+        w->write_scan(scan);
+      }
+    }
+    w->close();
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  const auto all = read_source(dir.file("a.mcap"), false, -inf, inf);
+  EXPECT_GT(all.size(), 1500u);
+  EXPECT_EQ(read_source(dir.file("a.mcap"), true, -inf, inf), all);
+  const auto window = read_source(dir.file("a.mcap"), false, 3.0025, 5.0025);  // 400 IMU samples, 20 scans
+  EXPECT_GT(window.size(), 400u);
+  EXPECT_LT(window.size(), all.size() / 2);
+  EXPECT_EQ(read_source(dir.file("a.mcap"), true, 3.0025, 5.0025), window);
+}
+
+#ifdef LIUW_TEST_WITH_ROS1
 // ---- a real bag through BagReader: sequential and read-ahead agree, also on a truncated bag ----
 
 sensor_msgs::Imu imu(double t, double gz) {
@@ -246,6 +326,8 @@ TEST(ReadAhead, RealBagFullAndTruncated) {
   EXPECT_GT(cut.size(), 500u);
   EXPECT_EQ(read_bag(dir.file("cut.bag"), true, true), cut);
 }
+
+#endif  // LIUW_TEST_WITH_ROS1
 
 }  // namespace
 }  // namespace liuw::io

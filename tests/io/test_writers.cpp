@@ -112,5 +112,32 @@ TEST(Writers, PcdStreamWriterWritesWhatWritePcdWrites) {
   EXPECT_THROW(PcdStreamWriter(dir.file("no/such/dir/c.pcd")), FileError);
 }
 
+TEST(Writers, PcdStreamWriterSavesRepeatedlyAndCleansUpOnlyWhatWasSaved) {
+  test::TempDir dir;
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 100; ++i) pts.emplace_back(0.25f * i, 1.0f, -2.0f * i);
+  {
+    PcdStreamWriter w(dir.file("m.pcd"));
+    for (int i = 0; i < 40; ++i) w.add(pts[i]);
+    w.save();  // the first 40, as write_pcd writes them
+    write_pcd(dir.file("want.pcd"), std::vector<Eigen::Vector3f>(pts.begin(), pts.begin() + 40));
+    EXPECT_EQ(slurp(dir.file("m.pcd")), slurp(dir.file("want.pcd")));
+    for (int i = 40; i < 100; ++i) w.add(pts[i]);
+    w.save();  // all 100: the file is replaced, no temporary left
+    EXPECT_FALSE(std::filesystem::exists(dir.file("m.pcd.tmp")));
+  }
+  write_pcd(dir.file("want.pcd"), pts);
+  EXPECT_EQ(slurp(dir.file("m.pcd")), slurp(dir.file("want.pcd")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("m.pcd.part")));  // the last save held every point
+  {
+    PcdStreamWriter w(dir.file("n.pcd"));
+    w.add(pts[0]);
+    w.save();
+    w.add(pts[1]);  // not saved: the part file keeps both points
+  }
+  EXPECT_EQ(std::filesystem::file_size(dir.file("n.pcd.part")), 2u * 12u);
+  EXPECT_EQ(read_pcd(dir.file("n.pcd")).size(), 1u);
+}
+
 }  // namespace
 }  // namespace liuw::io

@@ -10,7 +10,7 @@
 #include <functional>
 #include <string>
 
-#include "liuw/io/bag_reader.hpp"
+#include "liuw/io/source.hpp"
 
 namespace liuw::io {
 
@@ -28,7 +28,8 @@ BagSummary read_ahead(const std::function<BagSummary(const BagVisitor&)>& read,
                       std::function<void(const std::string&)>& warning_hook, const BagVisitor& visitor,
                       const ReadAheadOptions& options = {});
 
-/// The same for a source object (BagReader, or any type with read(const BagVisitor&) and on_warning).
+/// The same for a source object (an io::Source from open_source, or any type with read(const BagVisitor&) and
+/// on_warning).
 template <class Source>
 BagSummary read_ahead(Source& source, const BagVisitor& visitor, const ReadAheadOptions& options = {}) {
   return read_ahead([&source](const BagVisitor& v) { return source.read(v); }, source.on_warning, visitor, options);

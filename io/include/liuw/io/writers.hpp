@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -63,22 +64,28 @@ class CsvWriter {
 /// Binary PCD v0.7 with fields x y z float32 (readable by PCL, CloudCompare, pcl_viewer).
 void write_pcd(const std::string& path, const std::vector<Eigen::Vector3f>& points);
 
-/// The same file written as the points come, in constant memory: they are appended to `path`.part, and finish()
-/// writes `path` (byte for byte what write_pcd writes for the same points) and removes the part file. Without
-/// finish() (the process killed) the part file keeps the raw x y z float32 triples.
+/// The same file written as the points come, in constant memory: they are appended to `path`.part, and save()
+/// writes `path` (byte for byte what write_pcd writes for the points so far) through `path`.tmp and a rename, so
+/// that a reader never sees a torn file; points may be added after a save. finish() saves and removes the part
+/// file; so does the destructor when the last save holds every point (otherwise the part file is left with the
+/// raw x y z float32 triples, as when the process is killed).
 class PcdStreamWriter {
  public:
   explicit PcdStreamWriter(const std::string& path);
+  ~PcdStreamWriter();
   PcdStreamWriter(const PcdStreamWriter&) = delete;
   PcdStreamWriter& operator=(const PcdStreamWriter&) = delete;
   void add(const Eigen::Vector3f& p);
   size_t size() const { return count_; }
+  /// Throws FileError naming the file.
+  void save();
   void finish();
 
  private:
   std::string path_, part_;
   std::ofstream out_;
   size_t count_ = 0;
+  size_t saved_ = SIZE_MAX;  ///< points in the last saved file (none saved: SIZE_MAX)
   bool finished_ = false;
 };
 /// Reads a PCD whose first three fields are x y z float32 (DATA binary or ascii); other layouts: FileError.
