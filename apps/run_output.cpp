@@ -88,7 +88,7 @@ RunOutput::RunOutput(const std::string& dir, RunDescription description, double 
       write_map_(write_map),
       tum_((fs::path(dir) / "trajectory.tum").string()),
       csv_((fs::path(dir) / "scans.csv").string(), scan_columns()),
-      map_(map_resolution) {}
+      map_(map_resolution, write_map ? (fs::path(dir) / "map.pcd").string() : std::string()) {}
 
 bool RunOutput::add(const EpochResult& result, const std::vector<Eigen::Vector3f>& scan_G) {
   tum_.write(result.t, result.p_G_I, result.q_G_I);
@@ -107,13 +107,7 @@ double RunOutput::median_ms() const { return percentile(ms_, 0.5); }
 double RunOutput::p99_ms() const { return percentile(ms_, 0.99); }
 
 void RunOutput::save(double wall_s, double data_s, bool completed) {
-  if (write_map_) {
-    const std::string path = (fs::path(dir_) / "map.pcd").string();
-    io::write_pcd(path + ".tmp", map_.points());
-    std::error_code ec;
-    fs::rename(path + ".tmp", path, ec);
-    if (ec) throw io::FileError(path + ": cannot replace it with " + path + ".tmp: " + ec.message());
-  }
+  if (write_map_) map_.save();
   using eval::json_number;
   using eval::json_string;
   const RunDescription& d = description_;

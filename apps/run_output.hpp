@@ -2,7 +2,8 @@
 //   trajectory.tum  the IMU pose in G at every epoch (TUM: absolute stamps)
 //   scans.csv       one row per epoch (scan_columns()): absolute time t, t_rel = t - t0, mode, pose,
 //                   covariance, degeneracy, counts, timing, event
-//   map.pcd         the global map (GlobalMap), binary PCD, x y z float32
+//   map.pcd         the global map (GlobalMap), binary PCD, x y z float32; its points stream to map.pcd.part as
+//                   they come (removed when the run's output is closed after a save)
 //   run_info.json   what ran on what, the time origin t0 and window, timing, and whether the run completed
 // trajectory.tum and scans.csv are appended and flushed at every epoch. map.pcd and run_info.json are rewritten
 // whole by save(), through a temporary file and a rename: a process killed at any moment leaves the last
@@ -74,7 +75,7 @@ class RunOutput {
   const std::string& dir() const { return dir_; }
   std::size_t epochs() const { return epochs_; }
   std::size_t scans() const { return ms_.size(); }
-  std::size_t map_points() const { return map_.points().size(); }
+  std::size_t map_points() const { return map_.size(); }
   double t_first() const { return t_first_; }   ///< absolute time of the first epoch (NaN before)
   double t_last() const { return t_last_; }     ///< absolute time of the last epoch (NaN before)
   double median_ms() const;                     ///< pipeline time per LiDAR epoch

@@ -42,6 +42,34 @@ double point_to_plane(const State& x, const Eigen::Vector3d& p_L, const Plane& p
   return plane.n.dot(p_G) + plane.d;
 }
 
+namespace {
+
+/// so3::hat, inlined.
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return S;
+}
+
+/// point_to_plane for the accumulation loop: inlined, and the extrinsic columns (6-11) only when they are
+/// estimated. The same expressions as point_to_plane, so the same values bit for bit.
+template <bool kExtrinsic>
+inline double point_to_plane_row(const State& x, const Eigen::Vector3d& p_L, const Plane& plane,
+                                 Eigen::Matrix<double, 1, 12>& H) {
+  const Eigen::Vector3d p_I = x.R_I_L * p_L + x.p_I_L;
+  const Eigen::Vector3d p_G = x.R_G_I * p_I + x.p_G_I;
+  const Eigen::RowVector3d nR = plane.n.transpose() * x.R_G_I;
+  H.segment<3>(0) = -nR * skew(p_I);
+  H.segment<3>(3) = plane.n.transpose();
+  if (kExtrinsic) {
+    H.segment<3>(6) = -nR * x.R_I_L * skew(p_L);
+    H.segment<3>(9) = nR;
+  }
+  return plane.n.dot(p_G) + plane.d;
+}
+
+}  // namespace
+
 LidarModel::LidarModel(const LidarConfig& config, const VoxelMap& map, bool estimate_extrinsic, int threads)
     : cfg_(config), map_(map), estimate_extrinsic_(estimate_extrinsic), threads_(threads) {}
 
@@ -99,29 +127,52 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
   const bool first = ctx.iteration == 0;
   const double c_kernel = (first ? kFirstIterationCauchyScale : cfg_.kernel_scale) * cfg_.noise_std;
   const bool gm = !first && cfg_.kernel == RobustKernel::kGemanMcClure;
+  const int nc = estimate_extrinsic_ ? 12 : 6;
+  // One row of eq. (14): its Jacobian H, residual r and robust weight wi; false when the row is not used.
+  auto row = [&](size_t i, Eigen::Matrix<double, 1, 12>& H, double& r, double& wi) {
+    if (!valid_[i]) return false;
+    const Eigen::Vector3d p_L = points_L_[i].cast<double>();
+    const double h = estimate_extrinsic_ ? point_to_plane_row<true>(x, p_L, planes_[i], H)
+                                         : point_to_plane_row<false>(x, p_L, planes_[i], H);
+    r = -h;  // z = 0
+    // Once the first iteration has pulled the scan in, a row far beyond the noise is a wrong association (a point
+    // on a roof matched to the beam under it, a leg's edge): it is dropped rather than merely down-weighted.
+    if (gate > 0.0 && !first && std::abs(r) > gate) return false;
+    // Robust weight (iteratively reweighted): thin structure and mixed neighbourhoods do not bias the pose.
+    const double u2 = (r / c_kernel) * (r / c_kernel);
+    wi = gm ? w / ((1.0 + u2) * (1.0 + u2)) : w / (1.0 + u2);
+    return true;
+  };
   Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
   Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
   double cost = 0.0;
   int m = 0;
-  Eigen::Matrix<double, 1, 12> H;
-  for (size_t i = 0; i < points_L_.size(); ++i) {
-    if (!valid_[i]) continue;
-    const double h = point_to_plane(x, points_L_[i].cast<double>(), planes_[i], &H);
-    const double r = -h;  // z = 0
-    // Once the first iteration has pulled the scan in, a row far beyond the noise is a wrong association (a point
-    // on a roof matched to the beam under it, a leg's edge): it is dropped rather than merely down-weighted.
-    if (gate > 0.0 && !first && std::abs(r) > gate) continue;
-    // Robust weight (iteratively reweighted): thin structure and mixed neighbourhoods do not bias the pose.
-    const double u2 = (r / c_kernel) * (r / c_kernel);
-    const double wi = gm ? w / ((1.0 + u2) * (1.0 + u2)) : w / (1.0 + u2);
-    if (estimate_extrinsic_) {
-      A.selfadjointView<Eigen::Upper>().rankUpdate(H.transpose(), wi);
-    } else {
-      A.topLeftCorner<6, 6>().selfadjointView<Eigen::Upper>().rankUpdate(H.leftCols<6>().transpose(), wi);
+  // The upper triangle of A += wi H^T H, written out (Eigen's rankUpdate goes through a generic BLAS-like kernel
+  // per row); the products are formed as rankUpdate forms them, (wi H_c) H_j, so the sums are bit-identical.
+  auto accumulate = [&](const Eigen::Matrix<double, 1, 12>& H, double r, double wi) {
+    for (int c = 0; c < nc; ++c) {
+      const double s = wi * H(c);
+      for (int j = 0; j <= c; ++j) A(j, c) += s * H(j);
     }
     b += H.transpose() * (wi * r);
     cost += wi * r * r;
     ++m;
+  };
+  if (threads_ == 1) {
+    Eigen::Matrix<double, 1, 12> H = Eigen::Matrix<double, 1, 12>::Zero();  // columns 6-11 stay 0 without extrinsic
+    double r = 0.0, wi = 0.0;
+    for (size_t i = 0; i < points_L_.size(); ++i)
+      if (row(i, H, r, wi)) accumulate(H, r, wi);
+  } else {
+    // The rows on the threads, then the same sums in the same (point) order: the same result for any thread count.
+    rows_.resize(points_L_.size());
+    parallel_for(points_L_.size(), threads_, [&](size_t i) {
+      Row& o = rows_[i];
+      o.H.setZero();
+      o.used = row(i, o.H, o.r, o.wi);
+    });
+    for (const Row& o : rows_)
+      if (o.used) accumulate(o.H, o.r, o.wi);
   }
   const RowCounts counts{m, static_cast<int>(points_L_.size()) - m};
   information_.setZero();
@@ -156,9 +207,14 @@ void LidarModel::add_to_state(const State& x, const Eigen::Matrix<double, 12, 12
   T.block<3, 3>(3, a + 3) = -R_M_G;
   if (estimate_extrinsic_) T.block<6, 6>(6, 6).setIdentity();
   const int n = ne_cols + 6;
-  const Eigen::MatrixXd DT = D.topLeftCorner(ne_cols, ne_cols) * T.topLeftCorner(ne_cols, n);
-  const Eigen::MatrixXd A_s = DT.transpose() * A_e.topLeftCorner(ne_cols, ne_cols) * DT;
-  const Eigen::VectorXd b_s = DT.transpose() * b_e.head(ne_cols);
+  // Sized at run time, bounded at compile time: on the stack (no heap allocation per iteration); the same products
+  // as with MatrixXd, so the same sums.
+  using Mat12x18 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 12, 18>;
+  using Mat18 = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 18, 18>;
+  using Vec18 = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 18, 1>;
+  const Mat12x18 DT = D.topLeftCorner(ne_cols, ne_cols) * T.topLeftCorner(ne_cols, n);
+  const Mat18 A_s = DT.transpose() * A_e.topLeftCorner(ne_cols, ne_cols) * DT;
+  const Vec18 b_s = DT.transpose() * b_e.head(ne_cols);
   if (estimate_extrinsic_) {
     ne.add_reduced(A_s, b_s, cost, rows, {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL, idx::kRotGM, idx::kPosGM});
   } else {

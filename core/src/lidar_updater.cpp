@@ -1,5 +1,6 @@
 #include "liuw/core/lidar_updater.hpp"
 
+#include "liuw/core/parallel.hpp"
 #include "liuw/core/preprocess.hpp"
 #include "liuw/core/so3.hpp"
 
@@ -10,10 +11,11 @@ LidarUpdater::LidarUpdater(const Config& config)
 
 size_t LidarUpdater::collect(const LidarScan& scan, double t_k, const ImuTrajectory& traj, const State& x, Mode mode,
                              const DegeneracyResult& degeneracy, std::vector<MeasurementModel*>& models) {
-  const std::vector<LidarPoint> pts = preprocess_scan(scan, cfg_.lidar);
+  std::vector<LidarPoint>& pts = kept_;  // buffers reused across scans: no allocation per scan
+  preprocess_scan(scan, cfg_.lidar, pts, cfg_.pipeline.threads);
   std::vector<Eigen::Vector3f>& points_L = model_.points_L();
   if (cfg_.lidar.deskew) {
-    points_L = deskew(pts, scan.t_start, t_k, traj, x.R_I_L, x.p_I_L);  // backward propagation
+    deskew(pts, scan.t_start, t_k, traj, x.R_I_L, x.p_I_L, points_L, cfg_.pipeline.threads);  // backward propagation
   } else {
     points_L.resize(pts.size());
     for (size_t i = 0; i < pts.size(); ++i) points_L[i] = pts[i].p_L;
@@ -38,7 +40,8 @@ void LidarUpdater::insert(const State& x, size_t matched) {
     const Eigen::Matrix3d R_X_L = pose.R_G_I * pose.R_I_L;
     const Eigen::Vector3d p_X_L = pose.R_G_I * pose.p_I_L + pose.p_G_I;
     out.resize(points_L.size());
-    for (size_t i = 0; i < points_L.size(); ++i) out[i] = (R_X_L * points_L[i].cast<double>() + p_X_L).cast<float>();
+    parallel_for(points_L.size(), cfg_.pipeline.threads,
+                 [&](size_t i) { out[i] = (R_X_L * points_L[i].cast<double>() + p_X_L).cast<float>(); });
   };
   transform(x, last_scan_G_);  // the scan in G, for the outputs
   if (first_scan_ || matched >= static_cast<size_t>(cfg_.lidar.min_matches)) {

@@ -14,6 +14,7 @@
 #include "convert_common.hpp"
 #include "liuw/io/ros_convert.hpp"
 #include "livox.hpp"
+#include "pointcloud2_wire.hpp"
 #include "ros1_bag.hpp"
 #include "topic_roles.hpp"
 #include "warning_limiter.hpp"
@@ -102,7 +103,8 @@ struct BagReader::Impl {
         break;
       }
       case Kind::kCloud: {
-        LidarScan scan = to_scan(*m.template get<sensor_msgs::PointCloud2>(), lidar);
+        // Decoded in place from the bag's buffer (pointcloud2_wire.hpp): no copy of the cloud's data first.
+        LidarScan scan = to_scan(m.template get<detail::PointCloud2Wire>()->view, lidar);
         ++sum.scans;
         if (v.on_scan) v.on_scan(std::move(scan));
         break;

@@ -28,9 +28,11 @@ inline int parse_anchor_id(const std::string& frame_id) {
   return std::atoi(digits.c_str());
 }
 
-/// The decoder options that the LiDAR config asks for.
+/// The decoder options that the LiDAR config asks for; intensity and ring, which the odometry does not use, are
+/// not decoded (left 0).
 inline DecodeOptions decode_options_of(const LidarConfig& config) {
   DecodeOptions options;
+  options.intensity_and_ring = false;
   options.uniform_time_if_missing = config.time_policy == TimePolicy::kUniform;
   options.scan_period = config.scan_period;
   return options;

@@ -54,7 +54,9 @@ uint32_t datatype_size(uint8_t type) {
 using detail::host_big_endian;
 using detail::load;
 
-double read_value(const uint8_t* p, uint8_t type, bool swap) {
+/// One value of any datatype as double: inlined into the per-point loop, where its switch on the (loop-invariant)
+/// type is a well-predicted branch rather than a call per field and point.
+[[gnu::always_inline]] inline double read_value(const uint8_t* p, uint8_t type, bool swap) {
   switch (type) {
     case kInt8:
       return load<int8_t>(p, false);
@@ -181,7 +183,7 @@ uint16_t to_ring(double v) {
 }
 
 /// Reads x, y, z; false when a coordinate is not finite.
-bool read_xyz(const uint8_t* p, const Layout& l, Eigen::Vector3f& out) {
+[[gnu::always_inline]] inline bool read_xyz(const uint8_t* p, const Layout& l, Eigen::Vector3f& out) {
   if (l.xyz_float32) {
     std::memcpy(&out[0], p + l.x.offset, 4);
     std::memcpy(&out[1], p + l.y.offset, 4);
@@ -223,7 +225,10 @@ struct DecodeState {
 };
 
 /// A point's time relative to the sweep reference [s]; the first point sets the reference. NaN when not finite.
-double point_time(const uint8_t* p, const PointCloud2View& cloud, const Layout& l, DecodeState& s) {
+/// time_value(p) reads the raw time field (a typed load in the common layouts, read_value otherwise).
+template <class TimeValue>
+[[gnu::always_inline]] inline double point_time(const uint8_t* p, const PointCloud2View& cloud, const Layout& l,
+                                                DecodeState& s, TimeValue time_value) {
   if (l.time_kind == TimeKind::kSplitSeconds) {
     const double sec = read_value(p + l.time.offset, l.time.type, l.swap);
     const double nsec = read_value(p + l.time_nsec.offset, l.time_nsec.type, l.swap);
@@ -235,7 +240,7 @@ double point_time(const uint8_t* p, const PointCloud2View& cloud, const Layout& 
     }
     return (sec - s.sec_ref) + 1e-9 * (nsec - s.nsec_ref);  // exact integer differences, then one rounding
   }
-  const double value = read_value(p + l.time.offset, l.time.type, l.swap);
+  const double value = time_value(p + l.time.offset);
   if (!std::isfinite(value)) return value;
   if (!s.have_ref) {
     s.scale = time_scale(l, value);
@@ -245,12 +250,15 @@ double point_time(const uint8_t* p, const PointCloud2View& cloud, const Layout& 
   return l.time_kind == TimeKind::kAbsoluteSeconds ? value * s.scale - s.t_ref : value * s.scale;
 }
 
-bool decode_point(const uint8_t* p, const PointCloud2View& cloud, const Layout& l, const DecodeOptions& options,
-                  DecodeState& s, LidarPoint& out) {
+/// Decodes one point; false when it is dropped (non-finite).
+template <class TimeValue>
+[[gnu::always_inline]] inline bool decode_point(const uint8_t* p, const PointCloud2View& cloud, const Layout& l,
+                                                const DecodeOptions& options, DecodeState& s, LidarPoint& out,
+                                                TimeValue time_value) {
   if (!read_xyz(p, l, out.p_L)) return false;
   if (l.time.present) {
     const bool first = !s.have_ref;
-    const double t = point_time(p, cloud, l, s);
+    const double t = point_time(p, cloud, l, s, time_value);
     if (!std::isfinite(t)) return false;
     if (first && !(std::abs(s.t_ref) < kMaxTime)) {
       throw DecodeError("PointCloud2 field '" + l.time.name + "': time " + std::to_string(s.t_ref) +
@@ -271,10 +279,13 @@ bool decode_point(const uint8_t* p, const PointCloud2View& cloud, const Layout& 
     out.dt = uniform_dt(out.p_L, s.azimuth0, options.scan_period);
   }
   out.intensity = 0.0f;
-  if (l.intensity.present && !to_float(read_value(p + l.intensity.offset, l.intensity.type, l.swap), out.intensity)) {
-    out.intensity = 0.0f;
+  out.ring = 0;
+  if (options.intensity_and_ring) {
+    if (l.intensity.present && !to_float(read_value(p + l.intensity.offset, l.intensity.type, l.swap), out.intensity)) {
+      out.intensity = 0.0f;
+    }
+    if (l.ring.present) out.ring = to_ring(read_value(p + l.ring.offset, l.ring.type, l.swap));
   }
-  out.ring = l.ring.present ? to_ring(read_value(p + l.ring.offset, l.ring.type, l.swap)) : uint16_t{0};
   s.min_dt = std::min(s.min_dt, out.dt);
   s.max_dt = std::max(s.max_dt, out.dt);
   return true;
@@ -305,14 +316,27 @@ void decode_pointcloud2(const PointCloud2View& cloud, const DecodeOptions& optio
   scan.points.reserve(uint64_t{cloud.width} * cloud.height);  // bounded by data_size (check_sizes)
   DecodeState state;
   LidarPoint point;
-  try {
+  // One loop per time datatype of the common layouts (host byte order), so that the time field is a typed load.
+  auto decode_all = [&](auto time_value) {
     for (uint32_t r = 0; r < cloud.height; ++r) {
       const uint8_t* row = cloud.data + uint64_t{r} * cloud.row_step;
       for (uint32_t c = 0; c < cloud.width; ++c) {
-        if (decode_point(row + uint64_t{c} * cloud.point_step, cloud, layout, options, state, point)) {
+        if (decode_point(row + uint64_t{c} * cloud.point_step, cloud, layout, options, state, point, time_value)) {
           scan.points.push_back(point);
         }
       }
+    }
+  };
+  try {
+    const uint8_t time_type = (layout.time.present && !layout.swap) ? layout.time.type : 0;
+    if (time_type == kFloat64) {
+      decode_all([](const uint8_t* p) { return load<double>(p, false); });  // RoboSense, Hesai, Livox
+    } else if (time_type == kFloat32) {
+      decode_all([](const uint8_t* p) { return static_cast<double>(load<float>(p, false)); });  // Velodyne
+    } else if (time_type == kUint32) {
+      decode_all([](const uint8_t* p) { return static_cast<double>(load<uint32_t>(p, false)); });  // Ouster
+    } else {
+      decode_all([&layout](const uint8_t* p) { return read_value(p, layout.time.type, layout.swap); });
     }
   } catch (const DecodeError&) {
     scan.points.clear();

@@ -81,7 +81,11 @@ PointCloud2View view_of(const sensor_msgs::PointCloud2& msg) {
 }
 
 LidarScan to_scan(const sensor_msgs::PointCloud2& msg, const LidarConfig& config) {
-  return decode_pointcloud2(view_of(msg), detail::decode_options_of(config));
+  return to_scan(view_of(msg), config);
+}
+
+LidarScan to_scan(const PointCloud2View& cloud, const LidarConfig& config) {
+  return decode_pointcloud2(cloud, detail::decode_options_of(config));
 }
 
 }  // namespace liuw::io

@@ -10,3 +10,5 @@ add_dependencies(test_apps_formats liuw)
 
 # What `liuw run` and liuw_node share (apps/liuw_app_support): progress lines, rest test, output folder.
 liuw_add_test(test_apps_support SOURCES test_app_support.cpp LIBS liuw_app_support liuw_eval LABEL unit)
+# The streaming global map (apps/global_map.cpp) against the plain one-point-per-cell definition.
+liuw_add_test(test_global_map SOURCES test_global_map.cpp LIBS liuw_app_support liuw_io)

@@ -302,13 +302,21 @@ TEST(RunOutput, AFolderThatCannotBeCreatedIsAnErrorNamingIt) {
 }
 
 TEST(GlobalMap, OnePointPerCellInInsertionOrder) {
-  GlobalMap map(1.0);
+  TempDir tmp;
+  const std::string path = (tmp.path / "map.pcd").string();
+  GlobalMap map(1.0, path);
   map.add({{0.5f, 0.5f, 0.5f}, {0.6f, 0.6f, 0.6f}, {-0.5f, 0.5f, 0.5f}});
-  const auto first = map.points();
+  map.save();
+  const auto first = io::read_pcd(path);
+  ASSERT_EQ(first.size(), 2u);
   map.add({{0.9f, 0.9f, 0.9f}, {10.5f, 0.5f, 0.5f}, {-0.1f, 0.5f, 0.5f}});
-  ASSERT_EQ(map.points().size(), 3u);  // the first of each of the cells (0,0,0), (-1,0,0), (10,0,0)
-  for (size_t i = 0; i < first.size(); ++i) EXPECT_EQ(map.points()[i], first[i]);  // a prefix stays a prefix
-  EXPECT_EQ(map.points()[2], Eigen::Vector3f(10.5f, 0.5f, 0.5f));
+  EXPECT_EQ(map.size(), 3u);
+  map.save();
+  const auto points = io::read_pcd(path);
+  ASSERT_EQ(points.size(), 3u);  // the first of each of the cells (0,0,0), (-1,0,0), (10,0,0)
+  for (size_t i = 0; i < first.size(); ++i) EXPECT_EQ(points[i], first[i]);  // a prefix stays a prefix
+  EXPECT_EQ(points[2], Eigen::Vector3f(10.5f, 0.5f, 0.5f));
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
 }
 
 }  // namespace

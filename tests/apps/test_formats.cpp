@@ -172,6 +172,14 @@ TEST_F(Formats, TheSameWindowGivesTheSameTrajectoryFromEveryContainer) {
     EXPECT_TRUE(has(r.output, "window 1.001 .. 6.003 s")) << r.output;
     EXPECT_TRUE(has(r.output, "UWB not used")) << r.output;
     EXPECT_EQ(read_file(out / "trajectory.tum"), reference);
+    // The sequential read (no read-ahead thread) keeps the same window.
+    const fs::path seq = *dir_ / ("window_seq_" + std::to_string(i));
+    const Result rs = sh(kLiuw + " run " + bag + " -c " + (*dir_ / c.name / "config.yaml").string() + " -q -o " +
+                         seq.string() + " --start " + start + " --duration " + duration + " --no-read-ahead");
+    ASSERT_EQ(rs.code, 0) << rs.output;
+    EXPECT_EQ(read_file(seq / "trajectory.tum"), reference);
+    EXPECT_GT(liuw::io::read_pcd((seq / "map.pcd").string()).size(), 1000u);  // streamed, then saved whole
+    EXPECT_FALSE(fs::exists(seq / "map.pcd.part"));
     // scans.csv counts t_rel from the full bag's first message.
     std::ifstream csv(out / "scans.csv");
     std::string line;

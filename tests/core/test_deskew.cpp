@@ -101,3 +101,24 @@ TEST(Deskew, EmptyTrajectoryLeavesPointsAsTheyAre) {
   const auto out = deskew(points, 0.0, 0.1, ImuTrajectory{}, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero());
   EXPECT_EQ(out[1], Eigen::Vector3f(1, 2, 3));
 }
+
+TEST(Deskew, BufferFormEqualsValueFormForAnyThreadCount) {
+  const Motion m;
+  const ImuTrajectory traj = record(m, 0.1);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> u(-30.0f, 30.0f), t(0.0f, 0.1f);
+  std::vector<LidarPoint> pts(5000);
+  for (auto& p : pts) {
+    p.p_L = Eigen::Vector3f(u(rng), u(rng), u(rng));
+    p.dt = t(rng);
+  }
+  const Eigen::Matrix3d R_I_L = so3::Exp(Eigen::Vector3d(0.01, -0.02, 0.03));
+  const Eigen::Vector3d p_I_L(0.1, 0.0, 0.3);
+  const std::vector<Eigen::Vector3f> want = deskew(pts, 0.0, 0.1, traj, R_I_L, p_I_L);
+  std::vector<Eigen::Vector3f> out(7, Eigen::Vector3f::Ones());  // a used buffer: resized and overwritten
+  for (int threads : {1, 2, 3, 0}) {
+    deskew(pts, 0.0, 0.1, traj, R_I_L, p_I_L, out, threads);
+    ASSERT_EQ(out.size(), want.size());
+    for (size_t i = 0; i < out.size(); ++i) ASSERT_EQ(out[i], want[i]) << "threads " << threads << " point " << i;
+  }
+}

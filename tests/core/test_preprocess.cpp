@@ -7,6 +7,7 @@
 #include <random>
 #include <tuple>
 
+#include "floor_int.hpp"  // core/src: the integer floor of the voxel keys
 #include "liuw/core/preprocess.hpp"
 
 using namespace liuw;
@@ -88,4 +89,34 @@ TEST(Preprocess, NoVoxelKeepsEveryStridedPointInRange) {
   const auto got = preprocess_scan(scan, c);
   EXPECT_EQ(got.size(), expected);
   for (const auto& p : got) EXPECT_TRUE(p.p_L.allFinite());
+}
+
+// One output buffer and the thread's reused cell table over scans of very different cell counts: the table grows,
+// and cells of an earlier scan must not leak into the next one.
+TEST(Preprocess, ReusedBufferAndCellTableOverScansOfDifferentSizesAndThreadCounts) {
+  LidarConfig c;  // stride 2, 0.4 m voxels
+  std::vector<LidarPoint> out(5);
+  for (const auto& [n, seed] : {std::pair<int, unsigned>{3000, 7}, {60000, 8}, {500, 9}, {28000, 10}}) {
+    const LidarScan scan = random_scan(n, seed);
+    const std::vector<LidarPoint> want = brute_force(scan, c);
+    for (int threads : {1, 2, 0}) {  // the keys on threads, the same selection
+      preprocess_scan(scan, c, out, threads);
+      ASSERT_EQ(out.size(), want.size()) << n;
+      for (size_t i = 0; i < out.size(); ++i) {
+        ASSERT_EQ(out[i].p_L, want[i].p_L) << n << " " << i << " threads " << threads;
+        ASSERT_EQ(out[i].dt, want[i].dt) << n << " " << i;
+      }
+    }
+  }
+}
+
+TEST(Preprocess, IntegerFloorEqualsStdFloor) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> u(-3000.0f, 3000.0f);
+  std::vector<float> values = {0.0f, -0.0f, 1.0f, -1.0f, 0.5f, -0.5f, 1e-30f, -1e-30f, 16777216.0f, -16777217.0f,
+                               8388607.5f, -8388607.5f, 1e12f, -1e12f, std::nextafter(1.0f, 0.0f),
+                               std::nextafter(-1.0f, 0.0f), std::nextafter(-1.0f, -2.0f)};
+  for (int i = 0; i < 200000; ++i) values.push_back(u(rng));
+  for (int i = -1000; i <= 1000; ++i) values.push_back(static_cast<float>(i) * 0.25f);
+  for (float v : values) ASSERT_EQ(detail::floor_int(v), static_cast<int64_t>(std::floor(v))) << v;
 }

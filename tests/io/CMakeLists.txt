@@ -8,6 +8,11 @@ if(LIUW_WITH_ROS1)
   liuw_add_test(test_io_ros1_wire SOURCES test_ros1_wire.cpp LIBS liuw_io)
   target_include_directories(test_io_ros1_wire PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
 endif()
+# Read-ahead on synthetic sources, an MCAP file with a time window, and (with ROS1) ROS1 bags written by rosbag.
+liuw_add_test(test_io_read_ahead SOURCES test_read_ahead.cpp LIBS liuw_io)
+if(LIUW_WITH_ROS1)
+  target_compile_definitions(test_io_read_ahead PRIVATE LIUW_TEST_WITH_ROS1)
+endif()
 liuw_add_test(test_io_writers SOURCES test_writers.cpp LIBS liuw_io)
 # CDR / ROS1 wire, .msg definitions, Livox; the MCAP and rosbag2 containers; the real bags of tests/data/.
 liuw_add_test(test_io_wire SOURCES test_wire.cpp LIBS liuw_io)

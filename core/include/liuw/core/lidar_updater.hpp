@@ -56,7 +56,8 @@ class LidarUpdater {
   bool first_scan_ = true;
   bool registering_ = false;  // the last collected scan was registered (not the first)
   long scans_ = 0;
-  std::vector<Eigen::Vector3f> last_scan_G_, scan_M_;
+  std::vector<LidarPoint> kept_;  ///< the preprocessed scan (reused buffer)
+  std::vector<Eigen::Vector3f> last_scan_G_, scan_M_;  ///< the last scan in G (outputs) and in M (map insertion)
 };
 
 }  // namespace liuw
