@@ -172,6 +172,10 @@ int run(const RunOptions& o) {
                "scan; dropped imu %zu scans %zu wheel %zu uwb %zu; output in %s\n",
                output->scans(), output->epochs(), wall, rtf, output->median_ms(), output->p99_ms(), c.imu_dropped,
                c.scans_dropped, c.wheel_dropped, c.uwb_dropped, o.out.c_str());
+  if (c.clock_jumps > 0) {
+    std::fprintf(stderr, "liuw run: %zu clock jump(s) back found and re-based (see the warnings above; pipeline.clock_jump)\n",
+                 c.clock_jumps);
+  }
   if (output->epochs() == 0 && rc == 0) {
     std::cerr << "liuw run: error: no scan was processed (IMU never initialised or no LiDAR data)\n";
     rc = 1;

@@ -14,6 +14,7 @@ add_library(liuw_core
   src/parallel.cpp
   src/wheel_scale.cpp
   src/static_initializer.cpp
+  src/clock_guard.cpp
   src/imu_integrator.cpp
   src/lidar_updater.cpp
   src/uwb_updater.cpp

@@ -26,4 +26,13 @@ DivergenceGuard::Outcome DivergenceGuard::check(const UpdateResult& up, const Fi
   return Outcome::kLastGood;
 }
 
+const char* DivergenceGuard::describe(Outcome o) {
+  switch (o) {
+    case Outcome::kPosterior: return "the posterior is kept";
+    case Outcome::kPrior: return "the update is rejected, the prior kept";
+    case Outcome::kLastGood: return "re-initialising from the last good state";
+  }
+  return "?";
+}
+
 }  // namespace liuw

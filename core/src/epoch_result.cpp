@@ -1,6 +1,20 @@
 #include "liuw/core/epoch_result.hpp"
 
+#include <utility>
+
 namespace liuw {
+
+void add_event(std::string& events, const char* event) { events += (events.empty() ? "" : ";") + std::string(event); }
+
+EpochResult start_epoch_result(double t_k, const LidarScan* scan, std::string events) {
+  EpochResult res;
+  res.t = t_k;
+  res.event = std::move(events);
+  res.has_lidar = scan != nullptr;
+  res.points_in = scan ? scan->points.size() : 0;
+  if (!scan) add_event(res.event, "lidar_blackout");
+  return res;
+}
 
 void record_posterior(const FilterState& b, const DegeneracyResult& deg, double wheel_scale, EpochResult& res) {
   res.p_G_I = b.x.p_G_I;

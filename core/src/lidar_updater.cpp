@@ -69,6 +69,13 @@ void LidarUpdater::advance_anchor(FilterState& b, bool building_map) const {
   b.P += G * q.asDiagonal() * G.transpose();
 }
 
+Eigen::Matrix<double, 6, 6> LidarUpdater::information_G(const State& x) const {
+  if (!registering_) return Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Identity();  // [dtheta, dp_M] = R [dtheta, dp_G]
+  R.block<3, 3>(3, 3) = x.R_G_M.transpose();
+  return R.transpose() * model_.information() * R;
+}
+
 Eigen::Matrix<double, 6, 6> LidarUpdater::scan_covariance(const FilterState& b) const {
   // The pose relative to the map (LidarModel::add_to_state's T, position in G): e = T dx.
   Eigen::Matrix<double, 6, kStateDim> T = Eigen::Matrix<double, 6, kStateDim>::Zero();
@@ -78,28 +85,32 @@ Eigen::Matrix<double, 6, 6> LidarUpdater::scan_covariance(const FilterState& b) 
   T.block<3, 3>(3, idx::kRotGM) = so3::hat(b.x.p_G_I - b.x.p_G_ref);
   T.block<3, 3>(3, idx::kPosGM) = -Eigen::Matrix3d::Identity();
   const Eigen::Matrix<double, 6, 6> P_rel = T * b.P * T.transpose();
-  Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Identity();  // [dtheta, dp_M] = R [dtheta, dp_G]
-  R.block<3, 3>(3, 3) = b.x.R_G_M.transpose();
-  const Eigen::Matrix<double, 6, 6> A =
-      registering_ ? Eigen::Matrix<double, 6, 6>(R.transpose() * model_.information() * R) : Eigen::Matrix<double, 6, 6>::Zero();
+  const Eigen::Matrix<double, 6, 6> A = information_G(b.x);
   // (P^-1 + A)^-1 = P (I + A P)^-1, valid for a singular P or A.
   const Eigen::Matrix<double, 6, 6> M = P_rel * (Eigen::Matrix<double, 6, 6>::Identity() + A * P_rel).inverse();
   return 0.5 * (M + M.transpose());
 }
 
 Eigen::Matrix3d LidarUpdater::position_information_G(const State& x) const {
-  if (!registering_) return Eigen::Matrix3d::Zero();
-  const Eigen::Matrix3d I = x.R_G_M * model_.information().bottomRightCorner<3, 3>() * x.R_G_M.transpose();
+  const Eigen::Matrix3d I = information_G(x).bottomRightCorner<3, 3>();
   return 0.5 * (I + I.transpose());
 }
 
 Eigen::Matrix<double, 6, 6> LidarUpdater::information_covariance(const State& x) const {
-  Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Identity();  // [dtheta, dp_M] = R [dtheta, dp_G]
-  R.block<3, 3>(3, 3) = x.R_G_M.transpose();
-  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Identity() * 1e-6;
-  if (registering_) A += R.transpose() * model_.information() * R;
+  const Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Identity() * 1e-6 + information_G(x);
   const Eigen::Matrix<double, 6, 6> C = A.ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());
   return 0.5 * (C + C.transpose());
+}
+
+// eq. (15)-(17) on the configured pose covariance; an epoch without LiDAR counts as degenerate (the wheel is used).
+DegeneracyResult LidarUpdater::degeneracy(const FilterState& posterior, const FilterState& prior, bool has_scan,
+                                          const DegeneracyResult& last) const {
+  if (!has_scan) return degenerate_without_lidar(last);
+  if (cfg_.degeneracy.covariance == DegeneracyCovariance::kPosterior)
+    return detect_degeneracy(posterior.P.topLeftCorner<6, 6>(), cfg_.degeneracy);
+  if (cfg_.degeneracy.covariance == DegeneracyCovariance::kInformation)
+    return detect_degeneracy(information_covariance(posterior.x), cfg_.degeneracy);
+  return detect_degeneracy(scan_covariance(prior), cfg_.degeneracy);
 }
 
 std::vector<Eigen::Vector3f> LidarUpdater::map_points_G(const State& x) const {

@@ -6,22 +6,18 @@ ModeSwitch::ModeSwitch(const UwbConfig& uwb, const WheelConfig& wheel, const Deg
                        const ModeConfig& modes)
     : uwb_(uwb), wheel_(wheel), deg_(degeneracy), cfg_(modes) {}
 
+bool ModeSwitch::clear_of_degeneracy(const DegeneracyResult& d) const {
+  const bool clear_p = d.sigma_p_max() / deg_.threshold_p < cfg_.exit_ratio;
+  const bool clear_r = d.sigma_r_max() / deg_.threshold_r < cfg_.exit_ratio;
+  if (deg_.combine == DegeneracyCombine::kAnd) return clear_p || clear_r;
+  if (deg_.combine == DegeneracyCombine::kTranslation) return clear_p;
+  return clear_p && clear_r;
+}
+
 Mode ModeSwitch::update(const Eigen::Vector3d& p, const DegeneracyResult& d) {
   const double dist = (p - uwb_.sphere_center).norm();  // eq. (18)
   const bool want_inside = inside_ ? dist <= uwb_.sphere_radius : dist <= uwb_.sphere_radius - cfg_.sphere_margin;
-  double ratio_p = d.sigma_p_max() / deg_.threshold_p, ratio_r = d.sigma_r_max() / deg_.threshold_r;
-  bool want_degenerate;
-  if (degenerate_) {  // stay degenerate until clearly below the threshold
-    const bool clear_p = ratio_p < cfg_.exit_ratio, clear_r = ratio_r < cfg_.exit_ratio;
-    if (deg_.combine == DegeneracyCombine::kAnd)
-      want_degenerate = !(clear_p || clear_r);
-    else if (deg_.combine == DegeneracyCombine::kTranslation)
-      want_degenerate = !clear_p;
-    else
-      want_degenerate = !(clear_p && clear_r);
-  } else {
-    want_degenerate = d.degenerate;
-  }
+  const bool want_degenerate = degenerate_ ? !clear_of_degeneracy(d) : d.degenerate;  // hysteresis
   if (first_) {
     inside_ = dist <= uwb_.sphere_radius;
     degenerate_ = want_degenerate;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 
 #include "liuw/core/so3.hpp"
 
@@ -60,13 +61,58 @@ void anchor_map_to_start(FilterState& b) {
   b.P.block<6, 6>(idx::kRotGM, idx::kRotGM) = cross * G.transpose();
 }
 
+/// Relative distance of a specific-force magnitude from the configured gravity.
+double gravity_offset(double norm, double gravity) { return std::abs(norm - gravity) / gravity; }
+
 }  // namespace
+
+ImuUnitsError::ImuUnitsError(const std::string& what) : std::runtime_error(what) {}
 
 StaticInitializer::StaticInitializer(const Config& config) : cfg_(config) {}
 
 StaticInitializer::Status StaticInitializer::add(const ImuSample& sample) {
   window_.push_back(sample);
   return try_init();
+}
+
+double StaticInitializer::choose_accel_scale(double norm_at_rest) {
+  const double g = cfg_.imu.gravity, tol = cfg_.imu.gravity_tolerance;
+  accel_scale_detected_ = false;
+  if (cfg_.imu.accel_scale) return *cfg_.imu.accel_scale;
+  if (gravity_offset(norm_at_rest, g) > tol && gravity_offset(norm_at_rest * kStandardGravity, g) <= tol) {
+    accel_scale_detected_ = true;  // about 1 at rest: the driver publishes in g
+    return kStandardGravity;
+  }
+  return 1.0;
+}
+
+void StaticInitializer::check_gravity(double norm_at_rest, size_t n) const {
+  const double scaled = norm_at_rest * accel_scale_;
+  const double off = gravity_offset(scaled, cfg_.imu.gravity);
+  if (off <= cfg_.imu.gravity_tolerance) return;
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "IMU at rest on topics.imu (%s): |accel| = %.4f (mean of %zu samples) x imu.accel_scale %.6g = %.4f "
+                "m/s^2 is %.0f %% from imu.gravity %.4g (imu.gravity_tolerance %.0f %%): the accelerometer is "
+                "neither in m/s^2 nor in g; set imu.accel_scale, or check the topic and the driver",
+                cfg_.topics.imu.c_str(), norm_at_rest, n, accel_scale_, scaled, 100.0 * off, cfg_.imu.gravity,
+                100.0 * cfg_.imu.gravity_tolerance);
+  throw ImuUnitsError(buf);
+}
+
+std::string StaticInitializer::summary() const {
+  char buf[160];
+  const Eigen::Vector3d& b_g = result_.x.b_g;
+  std::snprintf(buf, sizeof buf, " (%.6f) from %zu IMU samples: |g|=%.4f gyro bias=%.3g %.3g %.3g", result_.t,
+                samples_used_, gravity_norm_, b_g.x(), b_g.y(), b_g.z());
+  return buf;
+}
+
+std::string StaticInitializer::units_note() const {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "the accelerometer reports in g (|accel| at rest %.4f): every sample is multiplied "
+                "by %.5f; set imu.accel_scale: %.5f to say so", gravity_norm_ / accel_scale_, accel_scale_, accel_scale_);
+  return buf;
 }
 
 StaticInitializer::Status StaticInitializer::try_init() {
@@ -81,10 +127,13 @@ StaticInitializer::Status StaticInitializer::try_init() {
   gyr /= n;
   double var = 0.0;
   for (const auto& s : window_) var += std::pow(s.accel.norm() - acc.norm(), 2);
-  if (std::sqrt(var / n) > cfg_.init.max_accel_std) {  // moving: slide the window
+  accel_scale_ = choose_accel_scale(acc.norm());
+  if (accel_scale_ * std::sqrt(var / n) > cfg_.init.max_accel_std) {  // moving: slide the window
     window_.erase(window_.begin(), window_.begin() + static_cast<long>(window_.size() / 2));
     return Status::kMoving;
   }
+  check_gravity(acc.norm(), window_.size());
+  acc *= accel_scale_;
   State& x = result_.x;
   // Roll and pitch from gravity: R_G_I maps the measured specific force direction to +z of G.
   const Eigen::Vector3d z_I = acc.normalized();
@@ -109,6 +158,7 @@ StaticInitializer::Status StaticInitializer::try_init() {
   anchor_map_to_start(result_);
   result_.t = window_.back().t;
   last_sample_ = window_.back();
+  last_sample_.accel *= accel_scale_;
   samples_used_ = window_.size();
   gravity_norm_ = acc.norm();
   window_.clear();

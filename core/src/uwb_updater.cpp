@@ -62,11 +62,14 @@ size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj,
   return unknown;
 }
 
-UwbEpochCounts UwbUpdater::counts(const UpdateResult& update, const std::vector<MeasurementModel*>& models) const {
-  UwbEpochCounts c;
-  c.ranges = counts_of(update, models, range_model_.get());
-  c.positions = counts_of(update, models, position_model_.get());
-  return c;
+void UwbUpdater::record(const UpdateResult& update, const std::vector<MeasurementModel*>& models,
+                        EpochResult& res) const {
+  const RowCounts ranges = counts_of(update, models, range_model_.get());
+  const RowCounts positions = counts_of(update, models, position_model_.get());
+  res.uwb_ranges_used = ranges.used;
+  res.uwb_ranges_rejected = ranges.rejected;
+  res.uwb_positions_used = positions.used;
+  res.uwb_positions_rejected = positions.rejected;
 }
 
 void UwbUpdater::prune_through(double t) {

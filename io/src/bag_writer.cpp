@@ -98,16 +98,19 @@ struct BagWriter::Impl {
   sensor_msgs::PointCloud2 cloud;  // reused: its data buffer keeps its capacity
   detail::WireWriter livox{detail::Wire::kRos1};
   RawRosMessage raw;
+  std::optional<double> record_time;
 
   template <typename M>
   void write(const std::string& topic, const ros::Time& stamp, const M& msg) {
     try {
-      bag.write(topic, stamp, msg);
+      bag.write(topic, record_time ? to_ros_time(*record_time) : stamp, msg);
     } catch (const std::exception& e) {
       throw BagWriteError("bag_writer: writing " + topic + " to " + path + " failed: " + e.what());
     }
   }
 };
+
+void BagWriter::record_at(std::optional<double> t) { impl_->record_time = t; }
 
 BagWriter::BagWriter(const std::string& path, const BagTopics& topics, CloudLayout layout, RangeLimits limits)
     : impl_(std::make_unique<Impl>()) {

@@ -79,6 +79,10 @@ void visit_config(V& v, C& c) {
     v.number("accel_bias_rw", c.imu.accel_bias_rw, positive("m/s^3/sqrt(Hz)"), "accelerometer bias random walk");
     v.number("gravity", c.imu.gravity, positive("m/s^2"), "local gravity magnitude used at initialisation");
     v.number("max_gap", c.imu.max_gap, positive("s"), "an IMU gap longer than this is reported as an event");
+    v.number("accel_scale", c.imu.accel_scale, positive(""),
+             "factor applied to every accelerometer sample (9.80665 for an IMU in g; absent: detected at rest)");
+    v.number("gravity_tolerance", c.imu.gravity_tolerance, in_range(0.0, 1.0, true, true),
+             "|accel| at rest (scaled) further than this fraction from gravity stops the run with an error");
   });
   v.section("init", "Initialisation from the stationary start.", [&] {
     v.number("stationary_time", c.init.stationary_time, positive("s"), "seconds of IMU averaged for gravity and gyro bias");
@@ -189,6 +193,8 @@ void visit_config(V& v, C& c) {
     v.number("buffer_window", c.pipeline.buffer_window, positive("s"),
              "late messages older than this behind the IMU are dropped");
     v.integer("threads", c.pipeline.threads, at_least(0), "worker threads for the per-point loops (0 = all cores)");
+    v.number("clock_jump", c.pipeline.clock_jump, non_negative("s"),
+             "a stamp this far before its stream's newest is a clock jump back: reported, later stamps re-based (0 = off)");
   });
   v.section("extrinsics", "Sensor extrinsics T_I_X (maps points from sensor frame X to the IMU frame I).", [&] {
     v.section("T_I_L", "LiDAR.", [&] { visit_extrinsic(v, c.T_I_L); });

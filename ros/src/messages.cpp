@@ -136,6 +136,7 @@ diagnostic_msgs::DiagnosticArray to_status(const EpochResult& result, const Node
       kv("queue_size", text(stats.queue_size)),
       kv("clouds_dropped", text(stats.clouds_dropped)),
       kv("lag_s", text(stats.lag)),
+      kv("clock_jumps", text(stats.clock_jumps)),
   };
   array.status.push_back(status);
   return array;

@@ -28,6 +28,7 @@ struct NodeStats {
   size_t queue_size = 0;       ///< measurements waiting for the worker
   size_t clouds_dropped = 0;   ///< clouds discarded because the worker fell behind (since start)
   double lag = 0.0;            ///< ROS time (sim or wall) between reception and processing of the last input [s]
+  size_t clock_jumps = 0;      ///< clock jumps back the pipeline found and re-based (pipeline.clock_jump)
 };
 
 /// Pose of I in G, the velocity of I expressed in I (ROS's twist convention: child frame), and the pose

@@ -339,6 +339,7 @@ void Node::publish(const EpochResult& result) {
   stats.queue_size = queue_.size();
   stats.clouds_dropped = queue_.clouds_dropped();
   stats.lag = lag_;
+  stats.clock_jumps = pipeline_.counters().clock_jumps;
   pub_status_.publish(to_status(result, stats));
   pub_mode_.publish(to_mode_marker(result, options_.frames));
 }

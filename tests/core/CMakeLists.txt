@@ -1,5 +1,6 @@
 liuw_add_test(test_so3 SOURCES test_so3.cpp LIBS liuw_core)
 liuw_add_test(test_state_imu SOURCES test_state_imu.cpp LIBS liuw_core)
+liuw_add_test(test_clock_guard SOURCES test_clock_guard.cpp LIBS liuw_core)
 liuw_add_test(test_ieskf SOURCES test_ieskf.cpp LIBS liuw_core)
 liuw_add_test(test_models SOURCES test_models.cpp LIBS liuw_core)
 liuw_add_test(test_voxel_map SOURCES test_voxel_map.cpp LIBS liuw_core)

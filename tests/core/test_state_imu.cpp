@@ -2,7 +2,9 @@
 // a noise-free analytic drive, a stationary level IMU, and the block covariance propagation against dense.
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <random>
+#include <utility>
 
 #include "random_state.hpp"
 
@@ -217,4 +219,82 @@ TEST(StaticInitializerPrior, TiltAndAccelBiasAreOneUncertainty) {
   }
   ASSERT_EQ(st, StaticInitializer::Status::kDone);
   EXPECT_NEAR(std::sqrt(h.dot(init2.result().P.block<3, 3>(idx::kRot, idx::kRot) * h)), 0.004, 1e-9);
+}
+
+namespace {
+/// Feeds `seconds` of a still IMU whose accelerometer reads `f_I` and returns the last status.
+StaticInitializer::Status feed_rest(StaticInitializer& init, const Eigen::Vector3d& f_I, double seconds = 2.0) {
+  ImuSample s;
+  s.gyro = Eigen::Vector3d(1e-3, -2e-3, 5e-4);
+  s.accel = f_I;
+  StaticInitializer::Status st = StaticInitializer::Status::kWaiting;
+  for (int k = 0; k * 0.005 <= seconds && st != StaticInitializer::Status::kDone; ++k) {
+    s.t = 0.005 * k;
+    st = init.add(s);
+  }
+  return st;
+}
+const Eigen::Vector3d kRestTilted = so3::Exp(Eigen::Vector3d(0.02, -0.03, 0.0)).transpose() * Eigen::Vector3d(0, 0, 9.81);
+}  // namespace
+
+// An IMU in m/s^2 is used as it is.
+TEST(StaticInitializerUnits, MetresPerSecondSquaredUnscaled) {
+  Config cfg;
+  StaticInitializer init(cfg);
+  ASSERT_EQ(feed_rest(init, kRestTilted), StaticInitializer::Status::kDone);
+  EXPECT_EQ(init.accel_scale(), 1.0);
+  EXPECT_FALSE(init.accel_scale_detected());
+  EXPECT_NEAR(init.gravity_norm(), 9.81, 1e-9);
+}
+
+// An IMU that reports in g (every acceleration / 9.81, as Livox's built-in IMU does) is recognised at rest: the
+// scale is standard gravity, the initial belief the same as with m/s^2 (up to 9.81 vs 9.80665 along gravity).
+TEST(StaticInitializerUnits, GUnitsDetectedAndScaled) {
+  Config cfg;
+  StaticInitializer in_ms2(cfg), in_g(cfg);
+  ASSERT_EQ(feed_rest(in_ms2, kRestTilted), StaticInitializer::Status::kDone);
+  ASSERT_EQ(feed_rest(in_g, kRestTilted / 9.81), StaticInitializer::Status::kDone);
+  EXPECT_EQ(in_g.accel_scale(), kStandardGravity);
+  EXPECT_TRUE(in_g.accel_scale_detected());
+  EXPECT_NEAR(in_g.gravity_norm(), kStandardGravity, 1e-9);
+  EXPECT_NEAR((in_g.last_sample().accel - kRestTilted * kStandardGravity / 9.81).norm(), 0.0, 1e-9);
+  EXPECT_LT(so3::Log(in_g.result().x.R_G_I.transpose() * in_ms2.result().x.R_G_I).norm(), 1e-9);
+  // The bias absorbs 9.81 - 9.80665 along gravity, nothing horizontally.
+  EXPECT_NEAR(in_g.result().x.b_a.norm(), 9.81 - kStandardGravity, 1e-9);
+  EXPECT_NE(in_g.units_note().find("imu.accel_scale: 9.80665"), std::string::npos) << in_g.units_note();
+}
+
+// imu.accel_scale given: used without detection (here a driver in g made explicit).
+TEST(StaticInitializerUnits, GivenScaleIsUsed) {
+  Config cfg;
+  cfg.imu.accel_scale = 9.81;
+  StaticInitializer init(cfg);
+  ASSERT_EQ(feed_rest(init, kRestTilted / 9.81), StaticInitializer::Status::kDone);
+  EXPECT_EQ(init.accel_scale(), 9.81);
+  EXPECT_FALSE(init.accel_scale_detected());
+  EXPECT_NEAR(init.result().x.b_a.norm(), 0.0, 1e-9);
+}
+
+// Anything else implausible stops with an error that says what was measured and which keys to look at: half of
+// gravity (neither unit), and an IMU in m/s^2 wrongly declared in g.
+TEST(StaticInitializerUnits, ImplausibleGravityThrows) {
+  Config cfg;
+  for (const auto& [f, scale] : {std::pair<Eigen::Vector3d, std::optional<double>>{kRestTilted * 0.5, std::nullopt},
+                                 {kRestTilted, kStandardGravity}}) {
+    cfg.imu.accel_scale = scale;
+    StaticInitializer init(cfg);
+    try {
+      feed_rest(init, f);
+      ADD_FAILURE() << "no error for |accel| = " << f.norm();
+    } catch (const ImuUnitsError& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("imu.accel_scale"), std::string::npos) << m;
+      EXPECT_NE(m.find("imu.gravity"), std::string::npos) << m;
+      EXPECT_NE(m.find("/imu/data"), std::string::npos) << m;
+    }
+  }
+  // Within imu.gravity_tolerance (15 %) it initialises: a local gravity of 9.78 against 9.81.
+  cfg.imu.accel_scale.reset();
+  StaticInitializer ok(cfg);
+  EXPECT_EQ(feed_rest(ok, kRestTilted * (9.78 / 9.81)), StaticInitializer::Status::kDone);
 }

@@ -58,6 +58,12 @@ struct ImuConfig {
   double accel_bias_rw = 2.0e-4;  ///< [accel_bias_rw] m/s^3/sqrt(Hz)
   double gravity = 9.81;          ///< [gravity] local gravity magnitude used at initialisation [m/s^2]
   double max_gap = 0.5;           ///< [max_gap] an IMU gap longer than this [s] is reported as an event
+  /// [accel_scale] factor applied to every accelerometer sample (9.80665 for an IMU that reports in g); absent:
+  /// detected at initialisation (a specific force of about 1 at rest is taken as g units, with a warning)
+  std::optional<double> accel_scale;
+  /// [gravity_tolerance] at initialisation, |accel| at rest (after accel_scale) more than this fraction away from
+  /// `gravity` stops the run with an error (wrong units or a broken IMU)
+  double gravity_tolerance = 0.15;
 };
 
 /// Initialisation from the stationary start.  [init]
@@ -172,6 +178,8 @@ struct PipelineConfig {
   double max_lidar_gap = 0.3;   ///< [max_lidar_gap] with no scan for this long, UWB/wheel updates run alone [s]
   double buffer_window = 1.0;   ///< [buffer_window] late messages older than this behind the IMU are dropped [s]
   int threads = 1;              ///< [threads] worker threads for the per-point loops (0 = all cores)
+  double clock_jump = 1.0;      ///< [clock_jump] a stamp this far before its stream's newest is a clock jump back:
+                                ///< reported, and the later stamps re-based (0 = off: such stamps are dropped) [s]
 };
 
 struct Config {

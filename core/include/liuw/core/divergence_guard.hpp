@@ -16,6 +16,8 @@ class DivergenceGuard {
   /// Keeps the posterior when the update succeeded and left a usable belief; else replaces `belief` by the epoch's
   /// `prior` when that is usable, else by the last accepted belief moved to the epoch's time.
   Outcome check(const UpdateResult& update, const FilterState& prior, FilterState& belief) const;
+  /// What an outcome did, for the log: "the update is rejected, the prior kept".
+  static const char* describe(Outcome outcome);
   /// Remembers a good belief.
   void accept(const FilterState& belief) { good_ = belief; }
 

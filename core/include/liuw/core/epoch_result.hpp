@@ -8,6 +8,7 @@
 #include "liuw/core/degeneracy.hpp"
 #include "liuw/core/filter_state.hpp"
 #include "liuw/core/mode.hpp"
+#include "liuw/core/types.hpp"
 
 namespace liuw {
 
@@ -37,6 +38,12 @@ struct EpochResult {
   double ms_preprocess = 0.0, ms_update = 0.0, ms_map = 0.0, ms_total = 0.0;
   std::string event;               ///< e.g. "init", "imu_gap", "reinit", "lidar_blackout"
 };
+
+/// Appends `event` to a ';'-separated event list.
+void add_event(std::string& events, const char* event);
+/// The row of an epoch at t_k as it starts: its time, the scan's size (no scan: the event "lidar_blackout"), and the
+/// events noted since the last epoch.
+EpochResult start_epoch_result(double t_k, const LidarScan* scan, std::string events);
 
 /// The posterior's part of the row: pose, velocity, pose covariance, degeneracy (eq. 15-17), wheel scale.
 void record_posterior(const FilterState& belief, const DegeneracyResult& degeneracy, double wheel_scale,

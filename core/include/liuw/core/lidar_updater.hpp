@@ -39,6 +39,10 @@ class LidarUpdater {
   /// The pose covariance [dtheta (body), dp_G] of this scan's LiDAR information alone, (A + eps I)^-1 with eps a
   /// prior of 1 km / 1000 rad (so that a scan without information reads as that): degeneracy's "information".
   Eigen::Matrix<double, 6, 6> information_covariance(const State& x) const;
+  /// Degeneracy (eq. 15-17) of the epoch on the covariance degeneracy.covariance names (the posterior's, this scan's
+  /// information alone, or the prior's with this scan); an epoch without a scan is degenerate (`last`'s measure).
+  DegeneracyResult degeneracy(const FilterState& posterior, const FilterState& prior, bool has_scan,
+                              const DegeneracyResult& last) const;
   /// Puts the scan into G with the posterior pose and inserts it into the map when it was registered (at least
   /// lidar.min_matches planes) or is the first scan; every 10th scan drops voxels beyond map.local_radius.
   void insert(const State& x, size_t matched);
@@ -50,6 +54,8 @@ class LidarUpdater {
   const LidarModel& model() const { return model_; }
 
  private:
+  /// The last linearisation's LiDAR information in [dtheta (body), dp_G] (zero when the scan was not registered).
+  Eigen::Matrix<double, 6, 6> information_G(const State& x) const;
   const Config& cfg_;
   VoxelMap map_;
   LidarModel model_;

@@ -20,6 +20,9 @@ class ModeSwitch {
   /// The mode for the next epoch, from the robot position and the last posterior's degeneracy.
   Mode update(const Eigen::Vector3d& p_G_robot, const DegeneracyResult& degeneracy);
   Mode mode() const { return mode_; }
+  /// LIW's exit level: sigma_max < exit_ratio * threshold (on the axes `combine` names). Below it the LiDAR pins
+  /// the pose clearly, not only just.
+  bool clear_of_degeneracy(const DegeneracyResult& degeneracy) const;
   bool inside_sphere() const { return inside_; }
 
  private:

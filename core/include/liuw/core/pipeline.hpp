@@ -30,7 +30,8 @@ class Pipeline {
   Pipeline& operator=(const Pipeline&) = delete;
 
   // Feeding: any order across sensors; each sensor's own stream should be time-ordered (late or duplicated
-  // samples are dropped and counted). Processing happens inside feed_* as soon as an epoch is complete
+  // samples are dropped and counted; a clock that jumps back by more than pipeline.clock_jump is re-based, see
+  // clock_guard.hpp). feed_imu throws ImuUnitsError when the accelerometer at rest is implausible for imu.gravity. Processing happens inside feed_* as soon as an epoch is complete
   // (the IMU has passed its end time); results are delivered through the callback.
   void feed_imu(const ImuSample& sample);
   void feed_scan(LidarScan scan);
@@ -54,6 +55,7 @@ class Pipeline {
   /// Counters of dropped / late / duplicated inputs, by reason.
   struct Counters {
     size_t imu_dropped = 0, scans_dropped = 0, wheel_dropped = 0, uwb_dropped = 0;
+    size_t clock_jumps = 0;  ///< clock jumps back found and re-based (pipeline.clock_jump)
   };
   Counters counters() const;
 

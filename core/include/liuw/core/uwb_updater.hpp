@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "liuw/core/config.hpp"
+#include "liuw/core/epoch_result.hpp"
 #include "liuw/core/deskew.hpp"
 #include "liuw/core/ieskf.hpp"
 #include "liuw/core/mode.hpp"
@@ -15,10 +16,6 @@
 
 namespace liuw {
 
-/// What the UWB contributed to one epoch.
-struct UwbEpochCounts {
-  RowCounts ranges, positions;
-};
 
 class UwbUpdater {
  public:
@@ -34,8 +31,8 @@ class UwbUpdater {
   /// `models`. Returns the number of ranges from unknown anchors.
   size_t collect(double t_prev, double t_k, const ImuTrajectory& traj, Mode mode,
                  std::vector<MeasurementModel*>& models);
-  /// What this epoch's models used and rejected in `update`.
-  UwbEpochCounts counts(const UpdateResult& update, const std::vector<MeasurementModel*>& models) const;
+  /// What this epoch's models used and rejected in `update`: the uwb_* counts of `result`.
+  void record(const UpdateResult& update, const std::vector<MeasurementModel*>& models, EpochResult& result) const;
   /// Drops the measurements at or before t (consumed).
   void prune_through(double t);
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -29,6 +30,9 @@ class BagWriter : public SensorWriter {
   void write_odom(const WheelSample& wheel) override;
   void write_uwb_range(const UwbRange& range) override;
   void write_uwb_position(const UwbPosition& position) override;
+  /// The bag (receive) time of the messages written next; absent (the default): each message's header stamp. A
+  /// recorder's clock need not be the sensors' (tests of sensor clocks that jump).
+  void record_at(std::optional<double> t);
   /// Flushes and closes; also done by the destructor (which swallows errors).
   void close() override;
 
