@@ -68,6 +68,27 @@ inline double point_to_plane_row(const State& x, const Eigen::Vector3d& p_L, con
   return plane.n.dot(p_G) + plane.d;
 }
 
+/// The normal equations of the used rows: A += wi H^T H (upper triangle), b += wi r H^T, cost += wi r^2.
+struct RowSums {
+  explicit RowSums(int columns) : nc(columns) {}
+  // The upper triangle of A written out (Eigen's rankUpdate goes through a generic BLAS-like kernel per row); the
+  // products are formed as rankUpdate forms them, (wi H_c) H_j, so the sums are bit-identical.
+  void add(const Eigen::Matrix<double, 1, 12>& H, double r, double wi) {
+    for (int c = 0; c < nc; ++c) {
+      const double s = wi * H(c);
+      for (int j = 0; j <= c; ++j) A(j, c) += s * H(j);
+    }
+    b += H.transpose() * (wi * r);
+    cost += wi * r * r;
+    ++m;
+  }
+  int nc;  ///< 12 with the extrinsic's columns, else 6
+  Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
+  Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
+  double cost = 0.0;
+  int m = 0;
+};
+
 }  // namespace
 
 LidarModel::LidarModel(const LidarConfig& config, const VoxelMap& map, bool estimate_extrinsic, int threads)
@@ -127,7 +148,6 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
   const bool first = ctx.iteration == 0;
   const double c_kernel = (first ? kFirstIterationCauchyScale : cfg_.kernel_scale) * cfg_.noise_std;
   const bool gm = !first && cfg_.kernel == RobustKernel::kGemanMcClure;
-  const int nc = estimate_extrinsic_ ? 12 : 6;
   // One row of eq. (14): its Jacobian H, residual r and robust weight wi; false when the row is not used.
   auto row = [&](size_t i, Eigen::Matrix<double, 1, 12>& H, double& r, double& wi) {
     if (!valid_[i]) return false;
@@ -143,26 +163,12 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
     wi = gm ? w / ((1.0 + u2) * (1.0 + u2)) : w / (1.0 + u2);
     return true;
   };
-  Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
-  Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
-  double cost = 0.0;
-  int m = 0;
-  // The upper triangle of A += wi H^T H, written out (Eigen's rankUpdate goes through a generic BLAS-like kernel
-  // per row); the products are formed as rankUpdate forms them, (wi H_c) H_j, so the sums are bit-identical.
-  auto accumulate = [&](const Eigen::Matrix<double, 1, 12>& H, double r, double wi) {
-    for (int c = 0; c < nc; ++c) {
-      const double s = wi * H(c);
-      for (int j = 0; j <= c; ++j) A(j, c) += s * H(j);
-    }
-    b += H.transpose() * (wi * r);
-    cost += wi * r * r;
-    ++m;
-  };
+  RowSums sums(estimate_extrinsic_ ? 12 : 6);
   if (threads_ == 1) {
     Eigen::Matrix<double, 1, 12> H = Eigen::Matrix<double, 1, 12>::Zero();  // columns 6-11 stay 0 without extrinsic
     double r = 0.0, wi = 0.0;
     for (size_t i = 0; i < points_L_.size(); ++i)
-      if (row(i, H, r, wi)) accumulate(H, r, wi);
+      if (row(i, H, r, wi)) sums.add(H, r, wi);
   } else {
     // The rows on the threads, then the same sums in the same (point) order: the same result for any thread count.
     rows_.resize(points_L_.size());
@@ -172,14 +178,14 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
       o.used = row(i, o.H, o.r, o.wi);
     });
     for (const Row& o : rows_)
-      if (o.used) accumulate(o.H, o.r, o.wi);
+      if (o.used) sums.add(o.H, o.r, o.wi);
   }
-  const RowCounts counts{m, static_cast<int>(points_L_.size()) - m};
+  const RowCounts counts{sums.m, static_cast<int>(points_L_.size()) - sums.m};
   information_.setZero();
-  if (m < cfg_.min_matches) return counts;
-  A.triangularView<Eigen::StrictlyLower>() = A.transpose();
-  information_ = A.topLeftCorner<6, 6>();
-  add_to_state(x_G, A, b, cost, m, ne);
+  if (sums.m < cfg_.min_matches) return counts;
+  sums.A.triangularView<Eigen::StrictlyLower>() = sums.A.transpose();
+  information_ = sums.A.topLeftCorner<6, 6>();
+  add_to_state(x_G, sums.A, sums.b, sums.cost, sums.m, ne);
   return counts;
 }
 

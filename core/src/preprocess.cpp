@@ -89,29 +89,23 @@ struct Workspace {
   return ws;
 }
 
-}  // namespace
-
-void preprocess_scan(const LidarScan& scan, const LidarConfig& cfg, std::vector<LidarPoint>& out, int threads) {
-  const float blind2 = static_cast<float>(cfg.blind * cfg.blind);
-  const float max2 = static_cast<float>(cfg.max_range * cfg.max_range);
-  const size_t stride = static_cast<size_t>(std::max(1, cfg.point_stride));
-  const float inv = cfg.voxel_size > 0.0 ? static_cast<float>(1.0 / cfg.voxel_size) : 0.0f;
-  out.clear();
-  const size_t candidates = (scan.points.size() + stride - 1) / stride;
-  if (inv == 0.0f) {
-    out.reserve(candidates);
-    for (size_t i = 0; i < scan.points.size(); i += stride) {
-      const LidarPoint& pt = scan.points[i];
-      const float r2 = pt.p_L.squaredNorm();
-      if (r2 >= blind2 && r2 <= max2) out.push_back(pt);  // also drops NaN
-    }
-    return;
-  }
-  // The voxel key of a candidate and its squared distance to the voxel centre (in voxel units); false when the
-  // point is out of range (also NaN).
-  auto key_of = [&](const LidarPoint& pt, uint64_t& key, float& d) {
+/// lidar.blind <= range <= lidar.max_range (squared, in float as the points are).
+struct RangeGate {
+  explicit RangeGate(const LidarConfig& cfg)
+      : blind2(static_cast<float>(cfg.blind * cfg.blind)), max2(static_cast<float>(cfg.max_range * cfg.max_range)) {}
+  bool keeps(const LidarPoint& pt) const {
     const float r2 = pt.p_L.squaredNorm();
-    if (!(r2 >= blind2 && r2 <= max2)) return false;
+    return r2 >= blind2 && r2 <= max2;  // false for NaN
+  }
+  float blind2, max2;
+};
+
+/// The voxel key of a point and its squared distance to the voxel centre (in voxel units).
+struct VoxelKeyer {
+  VoxelKeyer(const RangeGate& gate, float inv_voxel) : range(gate), inv(inv_voxel) {}
+  /// False when the point is out of range (also NaN).
+  bool key_of(const LidarPoint& pt, uint64_t& key, float& d) const {
+    if (!range.keeps(pt)) return false;
     const Eigen::Vector3f f = pt.p_L * inv;
     const int64_t kx = detail::floor_int(f.x()), ky = detail::floor_int(f.y()), kz = detail::floor_int(f.z());
     key = (static_cast<uint64_t>(kx & 0x1FFFFF) << 42) | (static_cast<uint64_t>(ky & 0x1FFFFF) << 21) |
@@ -119,7 +113,25 @@ void preprocess_scan(const LidarScan& scan, const LidarConfig& cfg, std::vector<
     const Eigen::Vector3f c(static_cast<float>(kx) + 0.5f, static_cast<float>(ky) + 0.5f, static_cast<float>(kz) + 0.5f);
     d = (f - c).squaredNorm();
     return true;
-  };
+  }
+  RangeGate range;
+  float inv;
+};
+
+}  // namespace
+
+void preprocess_scan(const LidarScan& scan, const LidarConfig& cfg, std::vector<LidarPoint>& out, int threads) {
+  const RangeGate range(cfg);
+  const size_t stride = static_cast<size_t>(std::max(1, cfg.point_stride));
+  out.clear();
+  const size_t candidates = (scan.points.size() + stride - 1) / stride;
+  if (!(cfg.voxel_size > 0.0)) {
+    out.reserve(candidates);
+    for (size_t i = 0; i < scan.points.size(); i += stride)
+      if (range.keeps(scan.points[i])) out.push_back(scan.points[i]);  // also drops NaN
+    return;
+  }
+  const VoxelKeyer keyer(range, static_cast<float>(1.0 / cfg.voxel_size));
   // key -> index in out; the kept point is the one nearest the voxel centre (best_d2: its distance).
   Workspace& ws = workspace();
   CellTable& cells = ws.cells;
@@ -142,7 +154,7 @@ void preprocess_scan(const LidarScan& scan, const LidarConfig& cfg, std::vector<
     for (size_t i = 0; i < scan.points.size(); i += stride) {
       uint64_t key;
       float d;
-      if (key_of(scan.points[i], key, d)) select(scan.points[i], key, d);
+      if (keyer.key_of(scan.points[i], key, d)) select(scan.points[i], key, d);
     }
     return;
   }
@@ -151,7 +163,7 @@ void preprocess_scan(const LidarScan& scan, const LidarConfig& cfg, std::vector<
   ws.keys.resize(candidates);
   ws.dist.resize(candidates);
   parallel_for(candidates, threads, [&](size_t c) {
-    if (!key_of(scan.points[c * stride], ws.keys[c], ws.dist[c])) ws.keys[c] = kOut;
+    if (!keyer.key_of(scan.points[c * stride], ws.keys[c], ws.dist[c])) ws.keys[c] = kOut;
   });
   for (size_t c = 0; c < candidates; ++c)
     if (ws.keys[c] != kOut) select(scan.points[c * stride], ws.keys[c], ws.dist[c]);

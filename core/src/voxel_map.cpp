@@ -35,6 +35,94 @@ inline V4f dist2(V4f dx, V4f dy, V4f dz) { return dx * dx + (dy * dy + dz * dz);
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
+/// The 2x2x2 block of voxels covering [q - s/2, q + s/2] and the order to visit them in: nearest box first.
+struct BlockVisit {
+  int32_t base[3];  ///< the block's lowest voxel
+  int order[8];     ///< visit order: each voxel's index in the (dx, dy, dz) order
+  float box[8];     ///< per voxel index: squared distance from q to its box, less a rounding margin
+};
+
+inline BlockVisit plan_block_visit(const Eigen::Vector3f& q, float size, float inv_size) {
+  BlockVisit v;
+  for (int a = 0; a < 3; ++a) v.base[a] = static_cast<int32_t>(detail::floor_int(q[a] * inv_size - 0.5f));
+  // Per axis, the gap from q to the voxel on either side of the block's middle boundary (one of the two is 0),
+  // shrunk by a margin that covers float rounding (1 mm plus a few ulp of the coordinates): a voxel whose box is
+  // farther than the current k-th distance cannot hold a neighbour, and is skipped.
+  const float margin = 1e-3f + 4.0f * std::numeric_limits<float>::epsilon() * q.cwiseAbs().maxCoeff();
+  float gap[3][2];
+  for (int a = 0; a < 3; ++a) {
+    const float b1 = static_cast<float>(v.base[a] + 1) * size;
+    const float g0 = std::max(0.0f, q[a] - b1 - margin), g1 = std::max(0.0f, b1 - q[a] - margin);
+    gap[a][0] = g0 * g0;
+    gap[a][1] = g1 * g1;
+  }
+  // The visit order by box distance: per axis the near voxel (gap 0) and the far one (gap g); with the axes sorted
+  // by g (g1 <= g2 <= g3) the boxes in increasing distance flip {}, {a1}, {a2}, then {a1,a2} and {a3} in the
+  // order of g1 + g2 and g3, then {a1,a3}, {a2,a3}, {a1,a2,a3}.
+  int near[3], ax[3] = {0, 1, 2};
+  float far_gap[3];
+  for (int a = 0; a < 3; ++a) {
+    near[a] = gap[a][0] <= gap[a][1] ? 0 : 1;
+    far_gap[a] = gap[a][1 - near[a]];
+  }
+  if (far_gap[ax[1]] < far_gap[ax[0]]) std::swap(ax[0], ax[1]);
+  if (far_gap[ax[2]] < far_gap[ax[1]]) std::swap(ax[1], ax[2]);
+  if (far_gap[ax[1]] < far_gap[ax[0]]) std::swap(ax[0], ax[1]);
+  const int f1 = 1 << ax[0], f2 = 1 << ax[1], f3 = 1 << ax[2];  // axis a flips bit a
+  const bool pair_first = far_gap[ax[0]] + far_gap[ax[1]] <= far_gap[ax[2]];
+  const int flips[8] = {0, f1, f2, pair_first ? f1 | f2 : f3, pair_first ? f3 : f1 | f2, f1 | f3, f2 | f3, f1 | f2 | f3};
+  for (int i = 0; i < 8; ++i) {
+    const int d[3] = {near[0] ^ (flips[i] & 1), near[1] ^ ((flips[i] >> 1) & 1), near[2] ^ ((flips[i] >> 2) & 1)};
+    v.order[i] = (d[0] << 2) | (d[1] << 1) | d[2];
+    v.box[v.order[i]] = gap[0][d[0]] + gap[1][d[1]] + gap[2][d[2]];
+  }
+  return v;
+}
+
+/// Storage of the best-k list: up to kLocal entries on the stack, more on the heap.
+struct BestKStorage {
+  static constexpr int kLocal = 32;
+  explicit BestKStorage(int k) {
+    if (k <= kLocal) return;
+    d2_heap.resize(static_cast<size_t>(k));
+    rank_heap.resize(static_cast<size_t>(k));
+    x_heap.resize(static_cast<size_t>(k));
+    d2 = d2_heap.data();
+    rank = rank_heap.data();
+    x = x_heap.data();
+  }
+  BestKStorage(const BestKStorage&) = delete;  // points into its own arrays
+  BestKStorage& operator=(const BestKStorage&) = delete;
+  float d2_local[kLocal];
+  uint32_t rank_local[kLocal];
+  const float* x_local[kLocal];
+  float* d2 = d2_local;
+  uint32_t* rank = rank_local;
+  const float** x = x_local;
+  std::vector<float> d2_heap;
+  std::vector<uint32_t> rank_heap;
+  std::vector<const float*> x_heap;
+};
+
+/// Inserts a candidate (distance d2, rank, where its x is) into the list of the best n <= k so far, sorted by
+/// (distance, rank), when it belongs among the best k. The list is passed as locals so that the caller's loop
+/// keeps them in registers.
+inline void offer_best(float d2, uint32_t rank, const float* x, int k, int& n, float* cd, uint32_t* cr,
+                       const float** cp) {
+  auto before = [&](int i) { return d2 < cd[i] || (d2 == cd[i] && rank < cr[i]); };
+  if (n == k && !before(k - 1)) return;
+  int i = (n < k) ? n++ : k - 1;
+  while (i > 0 && before(i - 1)) {
+    cd[i] = cd[i - 1];
+    cr[i] = cr[i - 1];
+    cp[i] = cp[i - 1];
+    --i;
+  }
+  cd[i] = d2;
+  cr[i] = rank;
+  cp[i] = x;
+}
+
 int log2_of(size_t n) {
   int b = 0;
   while ((size_t{1} << b) < n) ++b;
@@ -158,77 +246,24 @@ size_t VoxelMap::insert(const std::vector<Eigen::Vector3f>& points_G) {
 
 int VoxelMap::knn(const Eigen::Vector3f& q, int k, float max_dist2, Eigen::Vector3f* out, float* out_d2) const {
   if (k <= 0) return 0;
-  // The 2x2x2 block of voxels covering [q - s/2, q + s/2].
-  const int32_t bx = static_cast<int32_t>(detail::floor_int(q.x() * inv_size_ - 0.5f));
-  const int32_t by = static_cast<int32_t>(detail::floor_int(q.y() * inv_size_ - 0.5f));
-  const int32_t bz = static_cast<int32_t>(detail::floor_int(q.z() * inv_size_ - 0.5f));
   // The result is defined as the first k of all points within max_dist2, stably sorted by distance in the visit
   // order (dx, dy, dz; points in insertion order): ties go to the earlier point. Each candidate carries that
   // order as its rank, so the voxels can be visited nearest first (the list fills with near points at once and
   // prunes the rest) and the result is still exactly that.
-  //
-  // Per axis, the gap from q to the voxel on either side of the block's middle boundary (one of the two is 0),
-  // shrunk by a margin that covers float rounding (1 mm plus a few ulp of the coordinates): a voxel whose box is
-  // farther than the current k-th distance cannot hold a neighbour, and is skipped.
-  const float margin = 1e-3f + 4.0f * std::numeric_limits<float>::epsilon() * q.cwiseAbs().maxCoeff();
-  float gap[3][2];
-  const int32_t base[3] = {bx, by, bz};
-  for (int a = 0; a < 3; ++a) {
-    const float b1 = static_cast<float>(base[a] + 1) * size_;
-    const float g0 = std::max(0.0f, q[a] - b1 - margin), g1 = std::max(0.0f, b1 - q[a] - margin);
-    gap[a][0] = g0 * g0;
-    gap[a][1] = g1 * g1;
-  }
-  // The visit order by box distance: per axis the near voxel (gap 0) and the far one (gap g); with the axes sorted
-  // by g (g1 <= g2 <= g3) the boxes in increasing distance flip {}, {a1}, {a2}, then {a1,a2} and {a3} in the
-  // order of g1 + g2 and g3, then {a1,a3}, {a2,a3}, {a1,a2,a3}.
-  int near[3], ax[3] = {0, 1, 2};
-  float far_gap[3];
-  for (int a = 0; a < 3; ++a) {
-    near[a] = gap[a][0] <= gap[a][1] ? 0 : 1;
-    far_gap[a] = gap[a][1 - near[a]];
-  }
-  if (far_gap[ax[1]] < far_gap[ax[0]]) std::swap(ax[0], ax[1]);
-  if (far_gap[ax[2]] < far_gap[ax[1]]) std::swap(ax[1], ax[2]);
-  if (far_gap[ax[1]] < far_gap[ax[0]]) std::swap(ax[0], ax[1]);
-  const int f1 = 1 << ax[0], f2 = 1 << ax[1], f3 = 1 << ax[2];  // axis a flips bit a
-  const bool pair_first = far_gap[ax[0]] + far_gap[ax[1]] <= far_gap[ax[2]];
-  const int flips[8] = {0, f1, f2, pair_first ? f1 | f2 : f3, pair_first ? f3 : f1 | f2, f1 | f3, f2 | f3, f1 | f2 | f3};
-  int order[8];
-  float box[8];
-  for (int i = 0; i < 8; ++i) {
-    const int d[3] = {near[0] ^ (flips[i] & 1), near[1] ^ ((flips[i] >> 1) & 1), near[2] ^ ((flips[i] >> 2) & 1)};
-    order[i] = (d[0] << 2) | (d[1] << 1) | d[2];  // the voxel's index in the dx, dy, dz order
-    box[order[i]] = gap[0][d[0]] + gap[1][d[1]] + gap[2][d[2]];
-  }
-  // The best k so far: distance, rank, and where the point is (its x; y and z are stride_ and 2 stride_ on).
-  constexpr int kLocal = 32;
-  float cd_local[kLocal];
-  uint32_t cr_local[kLocal];
-  const float* cp_local[kLocal];
-  std::vector<float> cd_heap;
-  std::vector<uint32_t> cr_heap;
-  std::vector<const float*> cp_heap;
-  float* cd = cd_local;
-  uint32_t* cr = cr_local;
-  const float** cp = cp_local;
-  if (k > kLocal) {
-    cd_heap.resize(static_cast<size_t>(k));
-    cr_heap.resize(static_cast<size_t>(k));
-    cp_heap.resize(static_cast<size_t>(k));
-    cd = cd_heap.data();
-    cr = cr_heap.data();
-    cp = cp_heap.data();
-  }
-  const V4f qx = splat(q.x()), qy = splat(q.y()), qz = splat(q.z());
+  const BlockVisit v = plan_block_visit(q, size_, inv_size_);
+  BestKStorage storage(k);
+  float* cd = storage.d2;
+  uint32_t* cr = storage.rank;
+  const float** cp = storage.x;
   int n = 0;
+  const V4f qx = splat(q.x()), qy = splat(q.y()), qz = splat(q.z());
   for (int oi = 0; oi < 8; ++oi) {
-    const int o = order[oi];
+    const int o = v.order[oi];
     // Only a point with d2 <= bound can enter the list (d2 <= max_dist2 while it has fewer than k, then
-    // (d2, rank) before the k-th's): a filter; the exact test is the scalar one below.
+    // (d2, rank) before the k-th's): a filter; the exact test is offer_best's.
     float bound = n < k ? max_dist2 : cd[k - 1];
-    if (box[o] > bound) break;  // sorted: the remaining voxels are farther still
-    const uint32_t slot = find({bx + (o >> 2), by + ((o >> 1) & 1), bz + (o & 1)});
+    if (v.box[o] > bound) break;  // sorted: the remaining voxels are farther still
+    const uint32_t slot = find({v.base[0] + (o >> 2), v.base[1] + ((o >> 1) & 1), v.base[2] + (o & 1)});
     if (slot == kNone) continue;
     const float* x = xs(slot);
     const float* y = x + stride_;
@@ -241,20 +276,7 @@ int VoxelMap::knn(const Eigen::Vector3f& q, int k, float max_dist2, Eigen::Vecto
       for (uint32_t l = 0; l < lanes; ++l) {
         const float dl = d[l];
         if (dl > max_dist2) continue;
-        const uint32_t rank = (static_cast<uint32_t>(o) << 24) | (g + l);
-        auto before = [&](int i) { return dl < cd[i] || (dl == cd[i] && rank < cr[i]); };
-        if (n == k && !before(k - 1)) continue;
-        // Insertion into the sorted list of the best k.
-        int i = (n < k) ? n++ : k - 1;
-        while (i > 0 && before(i - 1)) {
-          cd[i] = cd[i - 1];
-          cr[i] = cr[i - 1];
-          cp[i] = cp[i - 1];
-          --i;
-        }
-        cd[i] = dl;
-        cr[i] = rank;
-        cp[i] = x + g + l;
+        offer_best(dl, (static_cast<uint32_t>(o) << 24) | (g + l), x + g + l, k, n, cd, cr, cp);
       }
       bound = n < k ? max_dist2 : cd[k - 1];
     }
