@@ -3,13 +3,17 @@
 
 Input: the folder written by the C++ side (eval/src/report.cpp):
   index.json      {"runs": [{"label", "series", "gt", "points", "threshold_p", "t0", "t_first", "t_last",
-                             "map", "map_figure", "anchors": [{"id", "p_G"}], "zones": [{"center", "radius"}]}]}
+                             "map", "map_figure", "anchors": [{"id", "p_G"}], "zones": [{"center", "radius"}],
+                             "consistency"}]}
   run_<k>.csv     t,x,y,z,var_px,var_py,var_pz,sigma_p_max,dist,mode   (one row per scan, absolute t)
+  consistency_<k>.csv  t,e_along,s_along,...,e_yaw,s_yaw,mode   (error and sigma per axis; "" in index.json when
+                  the run has no ground truth or no full covariance)
   gt_<j>.csv      t,x,y,z   (ground truth, IMU position in G)
   points_<j>.csv  t,x,y,z   (control points)
   "map" is the run's map.pcd (binary x y z float32, as liuw writes it), "" when it has none.
 Output (in --out): fig_xz_time.png (cf. the paper's Fig. 7), fig_covariance.png (Fig. 9),
-fig_top_view.png, fig_modes.png, and fig_map_<k>.png (top and side view of run k's map).
+fig_top_view.png, fig_modes.png, fig_consistency.png (error against +-3 sigma per axis, when any run has the
+data), and fig_map_<k>.png (top and side view of run k's map).
 Times are seconds after each run's t0 (its first message); ground truth and control points are cut to the
 span of the runs that use them.
 Exit codes: 0 ok, 2 bad input, 3 matplotlib/numpy missing.
@@ -119,12 +123,16 @@ def load(data_dir):
                  "series": read_csv(os.path.join(data_dir, run["series"])),
                  "gt_name": run.get("gt", ""), "points_name": run.get("points", ""),
                  "map": run.get("map", ""), "map_figure": run.get("map_figure", ""),
-                 "anchors": run.get("anchors", []), "zones": run.get("zones", [])}
+                 "anchors": run.get("anchors", []), "zones": run.get("zones", []),
+                 "consistency": (read_csv(os.path.join(data_dir, run["consistency"]))
+                                 if run.get("consistency") else None)}
         s = entry["series"]
         entry["t0"] = run.get("t0") if isinstance(run.get("t0"), (int, float)) else (s["t"][0] if len(s["t"]) else 0)
         entry["t_first"] = run.get("t_first", s["t"][0] if len(s["t"]) else 0.0)
         entry["t_last"] = run.get("t_last", s["t"][-1] if len(s["t"]) else 0.0)
         s["t_rel"] = s["t"] - entry["t0"]
+        if entry["consistency"] is not None:
+            entry["consistency"]["t_rel"] = entry["consistency"]["t"] - entry["t0"]
         runs.append(entry)
     if not runs:
         fail(f"{index_path}: no runs")
@@ -266,6 +274,35 @@ def fig_modes(runs, path):
     plt.close(fig)
 
 
+def fig_consistency(runs, path):
+    """Per axis the error of every run and its own +-3 sigma (OpenVINS' ov_eval style); none without the data."""
+    with_data = [r for r in runs if r["consistency"] is not None and len(r["consistency"]["t"])]
+    if not with_data:
+        return
+    axes_names = [("along", "along the roadway [m]", 1.0), ("lateral", "lateral [m]", 1.0),
+                  ("vertical", "vertical [m]", 1.0), ("roll", "roll [deg]", 180.0 / math.pi),
+                  ("pitch", "pitch [deg]", 180.0 / math.pi), ("yaw", "yaw [deg]", 180.0 / math.pi)]
+    fig, axes = plt.subplots(6, 1, figsize=(9, 13), sharex=True)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for axis, (name, ylabel, scale) in zip(axes, axes_names):
+        for k, run in enumerate(with_data):
+            c = run["consistency"]
+            col = colors[k % len(colors)]
+            e, s = c["e_" + name] * scale, 3.0 * c["s_" + name] * scale
+            inside = 100.0 * np.mean(np.abs(e) <= s) if len(e) else 0.0
+            axis.plot(c["t_rel"], e, color=col, lw=1.0, label=f"{run['label']} ({inside:.1f} % within 3$\\sigma$)")
+            axis.plot(c["t_rel"], s, color=col, lw=0.8, ls="--")
+            axis.plot(c["t_rel"], -s, color=col, lw=0.8, ls="--")
+        axis.set_ylabel(ylabel)
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="upper left", fontsize=7)
+    axes[-1].set_xlabel(time_label(runs))
+    axes[0].set_title("Error (solid) against the filter's own $\\pm3\\sigma$ (dashed)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def along_track(traj_xyz):
     """Cumulative path length at each pose, and the poses kept for the projection (at most one per 0.25 m)."""
     steps = np.linalg.norm(np.diff(traj_xyz, axis=0), axis=1) if len(traj_xyz) > 1 else np.zeros(0)
@@ -385,6 +422,7 @@ def main():
     fig_covariance(runs, os.path.join(args.out, "fig_covariance.png"))
     fig_top_view(runs, os.path.join(args.out, "fig_top_view.png"))
     fig_modes(runs, os.path.join(args.out, "fig_modes.png"))
+    fig_consistency(runs, os.path.join(args.out, "fig_consistency.png"))
     for run in runs:
         if run["map"] and run["map_figure"]:
             fig_map(run, os.path.join(args.out, run["map_figure"]))

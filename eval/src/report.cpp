@@ -15,6 +15,7 @@
 #include <sstream>
 #include <utility>
 
+#include "liuw/eval/consistency.hpp"
 #include "liuw/eval/eval_error.hpp"
 #include "liuw/eval/json_text.hpp"
 
@@ -23,11 +24,14 @@ namespace fs = std::filesystem;
 namespace {
 
 /// The figures scripts/report.py writes, with their captions (paper figure in brackets).
-const std::array<std::pair<const char*, const char*>, 4> kFigures{{
+const std::array<std::pair<const char*, const char*>, 5> kFigures{{
     {"fig_xz_time.png", "X and Z against time since the first message, every run and the ground truth (cf. Fig. 7)"},
     {"fig_covariance.png", "X and Z position covariance along the tunnel with the degeneracy threshold (cf. Fig. 9)"},
     {"fig_top_view.png", "Top view (x-y) of all trajectories and the ground truth"},
     {"fig_modes.png", "Motion mode of every scan against time since the first message, one row per run"},
+    {"fig_consistency.png",
+     "Error of every run against its own +-3 sigma per axis (along the roadway, lateral, vertical; roll, pitch, yaw "
+     "of Log(R_gt^T R_est)), as OpenVINS' ov_eval draws it: a consistent filter keeps the error inside"},
 }};
 
 /// The map figure of run k (scripts/report.py draws one per run with a map.pcd).
@@ -103,6 +107,29 @@ void write_series(const RunFolder& run, const Trajectory* gt, const std::string&
     out << r.t << ',' << r.x << ',' << r.y << ',' << r.z << ',' << r.var_px << ',' << r.var_py << ',' << r.var_pz
         << ',' << r.sigma_p_max << ',' << (along_gt ? along_gt->at(r.t) : dist_est) << ',' << r.mode << '\n';
   }
+}
+
+/// Per scan of a run with the full pose covariance in scans.csv: error and sigma on the six axes of
+/// evaluate_consistency (metres, radians). Returns false (nothing written) when the run has no ground truth or its
+/// scans.csv lacks the covariance columns (folders of older versions).
+bool write_consistency(const RunFolder& run, const Trajectory* gt, const std::string& path) {
+  if (gt == nullptr) return false;
+  ConsistencyResult c;
+  try {
+    c = evaluate_consistency((fs::path(run.dir) / "scans.csv").string(), *gt);
+  } catch (const EvalError&) {
+    return false;
+  }
+  std::ofstream out = open_output(path);
+  out << "t";
+  for (const char* axis : kConsistencyAxes) out << ",e_" << axis << ",s_" << axis;
+  out << ",mode\n";
+  for (const ScanConsistency& r : c.scans) {
+    out << r.t;
+    for (std::size_t a = 0; a < kConsistencyAxes.size(); ++a) out << ',' << r.error[a] << ',' << r.sigma[a];
+    out << ',' << r.mode << '\n';
+  }
+  return true;
 }
 
 void write_positions(const Trajectory& traj, const std::string& path) {
@@ -248,8 +275,11 @@ void write_plot_data(const std::vector<RunFolder>& runs, const std::vector<RunMe
     const std::string series = "run_" + std::to_string(k) + ".csv";
     const fs::path map = fs::path(runs[k].dir) / "map.pcd";
     write_series(runs[k], gt, (fs::path(data_dir) / series).string());
+    const std::string consistency = "consistency_" + std::to_string(k) + ".csv";
+    const bool has_consistency = write_consistency(runs[k], gt, (fs::path(data_dir) / consistency).string());
     index << (k ? ", " : "") << "{\"label\": " << json_string(runs[k].info.label)
           << ", \"series\": " << json_string(series) << ", \"gt\": " << json_string(gt_name)
+          << ", \"consistency\": " << json_string(has_consistency ? consistency : std::string())
           << ", \"points\": " << json_string(files.points(metrics[k].points_path))
           << ", \"threshold_p\": " << json_number(runs[k].info.threshold_p)
           << ", \"t0\": " << json_number(time_origin(runs[k]))

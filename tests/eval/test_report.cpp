@@ -90,6 +90,69 @@ TEST(Report, TableWithClosedFormNumbersAndDataFiles) {
   EXPECT_NE(series.find("\n2,2,0.5,0,"), std::string::npos) << series.substr(0, 400);
 }
 
+// A run with the full pose covariance (scans.csv of today's liuw run) gets its consistency series: error and sigma
+// per axis against the closed form (1 m/s along x of G, 0.5 m to the side, sigma from var_*), and the figure.
+TEST(Report, ConsistencySeriesAndFigure) {
+  TempDir dir;
+  write_ground_truth(dir);
+  const char* axes[] = {"rx", "ry", "rz", "px", "py", "pz"};
+  std::string header(kScansHeader);
+  header.erase(header.size() - std::string("event\n").size());
+  for (int i = 0; i < 6; ++i)
+    for (int j = i + 1; j < 6; ++j) header += std::string("cov_") + axes[i] + "_" + axes[j] + ",";
+  header += "event\n";
+  std::ostringstream tum, scans;
+  for (int i = 10; i <= 40; ++i) {
+    const double t = 0.1 * i;
+    tum << t << ' ' << t << " 0.5 0 0 0 0 1\n";
+    // the 36 columns of kScansHeader before event (var_p = 0.04, 0.09, 0.16), 15 covariances of 0, empty event
+    scans << t << ",LIO," << t << ",0.5,0,0,0,0,1,1e-4,1e-4,1e-4,0.04,0.09,0.16,0.01,0.001,1,0,0,0,1000,900,800,3,1,4,0,"
+          << "1,0,1,1,1,2,3,6,";
+    for (int c = 0; c < 15; ++c) scans << "0,";
+    scans << "\n";
+  }
+  dir.write("out/full/trajectory.tum", tum.str());
+  dir.write("out/full/scans.csv", header + scans.str());
+  dir.write("out/full/run_info.json", "{\"label\": \"full\", \"groundtruth\": \"" + dir.path("sim/groundtruth.tum") + "\"}");
+  write_run(dir, "out/old", "old", 0.5);  // no cov_* columns: no series, no error
+  ReportOptions o;
+  o.run_dirs = {dir.path("out/full"), dir.path("out/old")};
+  o.script = std::string(LIUW_SOURCE_DIR) + "/scripts/report.py";
+  o.figures = have_matplotlib();
+  std::ostringstream out, err;
+  ASSERT_EQ(run_report(o, out, err), 0) << err.str();
+  const std::string data = dir.path("out/report/data/");
+  ASSERT_TRUE(fs::exists(data + "consistency_0.csv"));
+  EXPECT_FALSE(fs::exists(data + "consistency_1.csv"));
+  EXPECT_NE(read_all(data + "index.json").find("\"consistency\": \"consistency_0.csv\""), std::string::npos);
+  std::istringstream csv(read_all(data + "consistency_0.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "t,e_along,s_along,e_lateral,s_lateral,e_vertical,s_vertical,e_roll,s_roll,e_pitch,s_pitch,e_yaw,"
+                  "s_yaw,mode");
+  int rows_read = 0;
+  while (std::getline(csv, line)) {
+    std::vector<double> v;
+    std::istringstream cells(line);
+    for (std::string c; std::getline(cells, c, ',');) v.push_back(std::atof(c.c_str()));
+    ASSERT_GE(v.size(), 13u) << line;
+    EXPECT_NEAR(v[1], 0.0, 1e-9) << line;               // along: on time
+    EXPECT_NEAR(std::abs(v[3]), 0.5, 1e-9) << line;     // lateral: the offset
+    EXPECT_NEAR(v[2], 0.2, 1e-9) << line;               // sigma along x = sqrt(0.04)
+    EXPECT_NEAR(v[4], 0.3, 1e-9) << line;               // sigma lateral = sqrt(0.09)
+    EXPECT_NEAR(v[6], 0.4, 1e-9) << line;               // sigma vertical = sqrt(0.16)
+    EXPECT_NEAR(v[8], 0.01, 1e-9) << line;              // roll sigma = sqrt(1e-4)
+    ++rows_read;
+  }
+  EXPECT_EQ(rows_read, 31);
+  if (o.figures) {
+    const std::string fig = dir.path("out/report/fig_consistency.png");
+    ASSERT_TRUE(fs::exists(fig));
+    EXPECT_EQ(read_all(fig).substr(1, 3), "PNG");
+    EXPECT_NE(read_all(dir.path("out/report/report.md")).find("](fig_consistency.png)"), std::string::npos);
+  }
+}
+
 TEST(Report, FiguresArePngFiles) {
   if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
   TempDir dir;
