@@ -74,14 +74,10 @@ std::vector<Row> read_rows(const std::string& path) {
 
 /// The ground-truth pose at t (linear position, slerp rotation); false outside its span.
 bool gt_at(const Trajectory& gt, double t, Eigen::Vector3d& p, Eigen::Quaterniond& q) {
-  const auto& s = gt.stamps;
-  if (s.empty() || t < s.front() || t > s.back()) return false;
-  const auto it = std::lower_bound(s.begin(), s.end(), t);
-  const std::size_t j = static_cast<std::size_t>(it - s.begin());
-  const std::size_t i = j == 0 ? 0 : j - 1;
-  const double a = (j == i || s[j] == s[i]) ? 0.0 : (t - s[i]) / (s[j] - s[i]);
-  p = (1.0 - a) * gt.poses[i].p_G_I + a * gt.poses[j].p_G_I;
-  q = Eigen::Quaterniond(gt.poses[i].R_G_I).slerp(a, Eigen::Quaterniond(gt.poses[j].R_G_I));
+  const std::optional<Bracket> b = bracket(gt, t);
+  if (!b) return false;
+  p = (1.0 - b->a) * gt.poses[b->i].p_G_I + b->a * gt.poses[b->j].p_G_I;
+  q = Eigen::Quaterniond(gt.poses[b->i].R_G_I).slerp(b->a, Eigen::Quaterniond(gt.poses[b->j].R_G_I));
   return true;
 }
 

@@ -114,17 +114,14 @@ std::vector<ControlPoint> read_control_points(const std::string& path) {
 
 Eigen::Vector3d interpolate_position(const Trajectory& traj, double t) {
   if (!traj.has_stamps()) throw EvalError("interpolation at a time needs a stamped (TUM) trajectory");
-  const auto& s = traj.stamps;
-  if (t < s.front() || t > s.back()) {
+  const std::optional<Bracket> b = bracket(traj, t);
+  if (!b) {
     std::ostringstream msg;
-    msg << "time " << t << " s is outside the estimate's span " << s.front() << ".." << s.back() << " s";
+    msg << "time " << t << " s is outside the estimate's span " << traj.stamps.front() << ".." << traj.stamps.back()
+        << " s";
     throw EvalError(msg.str());
   }
-  const auto upper = std::lower_bound(s.begin(), s.end(), t);
-  const auto k = static_cast<std::size_t>(upper - s.begin());
-  if (s[k] == t) return traj.poses[k].p_G_I;
-  const double a = (t - s[k - 1]) / (s[k] - s[k - 1]);
-  return (1.0 - a) * traj.poses[k - 1].p_G_I + a * traj.poses[k].p_G_I;
+  return (1.0 - b->a) * traj.poses[b->i].p_G_I + b->a * traj.poses[b->j].p_G_I;
 }
 
 ControlPointErrors control_point_errors(const Trajectory& est, const std::vector<ControlPoint>& points,

@@ -1,6 +1,7 @@
 #include "liuw/eval/trajectory.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 
 #include "liuw/eval/eval_error.hpp"
 #include "liuw/eval/text_lines.hpp"
@@ -93,6 +94,14 @@ Trajectory select(const Trajectory& traj, const std::vector<std::size_t>& ids) {
     if (traj.has_stamps()) out.stamps.push_back(traj.stamps.at(id));
   }
   return out;
+}
+
+std::optional<Bracket> bracket(const Trajectory& traj, double t) {
+  const auto& s = traj.stamps;
+  if (s.empty() || !(t >= s.front() && t <= s.back())) return std::nullopt;
+  const auto j = static_cast<std::size_t>(std::lower_bound(s.begin(), s.end(), t) - s.begin());
+  if (s[j] == t) return Bracket{j, j, 0.0};
+  return Bracket{j - 1, j, (t - s[j - 1]) / (s[j] - s[j - 1])};
 }
 
 }  // namespace liuw::eval

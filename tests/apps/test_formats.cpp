@@ -19,37 +19,17 @@
 #include "liuw/io/config_yaml.hpp"
 #include "liuw/io/source.hpp"
 #include "liuw/io/writers.hpp"
+#include "shell.hpp"
 #include "message_sink.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kLiuw = std::string(LIUW_BINARY_DIR) + "/apps/liuw";
-
-struct Result {
-  int code;
-  std::string output;
-};
-
-Result sh(const std::string& cmd) {
-  std::array<char, 4096> buf{};
-  std::string out;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return {-1, ""};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int st = pclose(p);
-  return {WEXITSTATUS(st), out};
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary | std::ios::ate);
-  std::string s(static_cast<size_t>(std::max<std::streamoff>(0, in.tellg())), '\0');
-  in.seekg(0);
-  in.read(s.data(), static_cast<std::streamsize>(s.size()));
-  return s;
-}
+using liuw::test::kLiuw;
+using liuw::test::read_file;
+using liuw::test::Result;
+using liuw::test::sh;
 
 bool has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;

@@ -17,28 +17,16 @@
 
 #include "liuw/io/config_yaml.hpp"
 #include "liuw/io/writers.hpp"
+#include "shell.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kLiuw = std::string(LIUW_BINARY_DIR) + "/apps/liuw";
-
-struct Result {
-  int code;
-  std::string output;
-};
-
-Result sh(const std::string& cmd) {
-  std::array<char, 4096> buf{};
-  std::string out;
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return {-1, ""};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), n);
-  const int st = pclose(p);
-  return {WEXITSTATUS(st), out};
-}
+using liuw::test::kLiuw;
+using liuw::test::read_file;
+using liuw::test::Result;
+using liuw::test::sh;
 
 class RunShort : public ::testing::Test {
  protected:
@@ -171,13 +159,6 @@ TEST_F(RunShort, BadInvocationsFailWithAMessage) {
 }
 
 namespace {
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 /// The bag's first message time and a copy of the messages with bag time in [t0 + from, t0 + to], made here
 /// with rosbag directly (what `rosbag filter` does), independently of liuw's reader.

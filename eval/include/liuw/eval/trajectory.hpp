@@ -2,6 +2,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,14 @@ struct Trajectory {
   bool has_stamps() const { return !stamps.empty(); }
   std::size_t size() const { return poses.size(); }
 };
+
+/// Where t falls among a stamped trajectory's stamps: poses i and j (j = i when t is a stamp, else i + 1) and the
+/// fraction a from i to j. Empty outside [first stamp, last stamp] or without stamps.
+struct Bracket {
+  std::size_t i = 0, j = 0;
+  double a = 0.0;
+};
+std::optional<Bracket> bracket(const Trajectory& traj, double t);
 
 /// Relative pose T_a^-1 T_b (evo's lie.relative_se3: the inverse uses the transposed rotation).
 Pose relative(const Pose& a, const Pose& b);
