@@ -123,11 +123,13 @@ void visit_scenario(V& v, Scenario& s) {
     v.number("rate", w.rate, positive("Hz"), "");
     v.number("scale_error", w.scale_error, any(), "");
     v.number("speed_noise", w.speed_noise, non_negative("m/s"), "");
+    v.number("speed_noise_per_speed", w.speed_noise_per_speed, non_negative(), "");
     v.number("yaw_rate_noise", w.yaw_rate_noise, non_negative("rad/s"), "");
     v.list("slip_zones", w.slip_zones, "", [](V& r, SlipZone& z) {
       r.number("d_begin", z.d_begin, non_negative("m"), "");
       r.number("d_end", z.d_end, non_negative("m"), "");
       r.number("slip", z.slip, any(), "");
+      r.number("ramp", z.ramp, non_negative("m"), "");
     });
     v.section("extrinsic", "", [&] { visit_extrinsic(v, w.extrinsic); });
   });

@@ -1,5 +1,6 @@
 #include "liuw/sim/wheel_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "liuw/sim/random.hpp"
@@ -7,6 +8,12 @@
 namespace liuw::sim {
 
 double true_wheel_speed(const TrueState& s) { return (s.R_G_W.transpose() * s.v_G_W).x(); }
+
+double slip_factor(const SlipZone& z, double u) {
+  if (!(z.ramp > 0.0)) return (u >= z.d_begin && u < z.d_end) ? 1.0 + z.slip : 1.0;  // a step (bit-identical)
+  const double w = std::clamp(std::min(u - z.d_begin, z.d_end - u) / z.ramp, 0.0, 1.0);
+  return 1.0 + z.slip * w;
+}
 
 std::vector<WheelSample> simulate_wheel(const Scenario& sc, const Trajectory& traj, double duration) {
   const WheelSpec& wh = sc.wheel;
@@ -25,10 +32,10 @@ std::vector<WheelSample> simulate_wheel(const Scenario& sc, const Trajectory& tr
     const bool moving = s.u_dot > 1e-4;  // encoders read exactly 0 at rest
     if (noisy && moving) {
       speed *= 1.0 + wh.scale_error;
-      for (const SlipZone& z : wh.slip_zones) {
-        if (s.u >= z.d_begin && s.u < z.d_end) speed *= 1.0 + z.slip;
-      }
-      speed += wh.speed_noise * n_speed;
+      for (const SlipZone& z : wh.slip_zones) speed *= slip_factor(z, s.u);
+      const double sigma = wh.speed_noise_per_speed > 0.0 ? wh.speed_noise + wh.speed_noise_per_speed * std::abs(speed)
+                                                          : wh.speed_noise;
+      speed += sigma * n_speed;
     }
     for (const auto& w : sc.faults.wheel_slip) {
       if (w.window.contains(t)) speed *= 1.0 + w.slip;

@@ -55,6 +55,7 @@ struct SlipZone {
   double d_begin = 0.0;  ///< [d_begin] [m]
   double d_end = 0.0;    ///< [d_end] [m]
   double slip = 0.2;     ///< [slip] measured = true * (1 + slip)
+  double ramp = 0.0;     ///< [ramp] the slip grows linearly over this distance inside each end (0 = a step) [m]
 };
 
 struct MotionSpec {
@@ -105,6 +106,7 @@ struct WheelSpec {
   double rate = 50.0;
   double scale_error = 0.02;       ///< [scale_error] measured = (1 + e) * true
   double speed_noise = 0.01;       ///< [speed_noise] [m/s]
+  double speed_noise_per_speed = 0.0;  ///< [speed_noise_per_speed] noise std grows by this times |speed| [m/s per m/s]
   double yaw_rate_noise = 0.005;   ///< [yaw_rate_noise] [rad/s]
   std::vector<SlipZone> slip_zones;///< [slip_zones]
   Extrinsic extrinsic;             ///< [extrinsic] T_I_W (W origin on the axle centre)

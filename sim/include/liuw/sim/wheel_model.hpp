@@ -13,6 +13,8 @@ namespace liuw::sim {
 
 /// The true forward speed of W [m/s].
 double true_wheel_speed(const TrueState& s);
+/// The factor a slip zone puts on the measured speed at distance u: 1 + slip inside, linear over `ramp` at each end.
+double slip_factor(const SlipZone& z, double u);
 
 std::vector<WheelSample> simulate_wheel(const Scenario& scenario, const Trajectory& trajectory, double duration);
 
