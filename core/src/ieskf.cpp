@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace liuw {
 
@@ -19,6 +20,50 @@ namespace {
 // or per measurement).
 using MatS = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kStateDim, kStateDim>;
 using VecS = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kStateDim, 1>;
+
+/// The indices of the states the update estimates.
+std::vector<int> active_indices(const IekfOptions& opt) {
+  std::vector<int> act;
+  for (int i = 0; i < kStateDim; ++i)
+    if (opt.active[static_cast<size_t>(i)]) act.push_back(i);
+  return act;
+}
+
+/// The prior information P_a^-1 of the active block (symmetrised); false when P_a is not invertible.
+bool prior_information(const StateMat& P_prior, const std::vector<int>& act, MatS& Pinv) {
+  const int na = static_cast<int>(act.size());
+  const MatS Pa = P_prior(act, act);
+  Eigen::LDLT<MatS> ldlt_prior(Pa);
+  if (ldlt_prior.info() != Eigen::Success) return false;
+  Pinv = ldlt_prior.solve(MatS::Identity(na, na));
+  Pinv = 0.5 * (Pinv + Pinv.transpose()).eval();
+  return true;
+}
+
+/// After a step below convergence_eps: whether a model asks for another iteration (every model is asked).
+bool any_wants_another_iteration(const std::vector<MeasurementModel*>& models, const State& x,
+                                 const LinearizeContext& ctx) {
+  bool again = false;
+  for (auto* m : models) again = m->wants_another_iteration(x, ctx) || again;
+  return again;
+}
+
+/// The posterior covariance: the inverse of the Gauss-Newton Hessian `Lambda` at the last linearisation point on
+/// the active block, the prior's on the held states, no cross-covariance between the two (held states carry no
+/// uncertainty).
+StateMat posterior_covariance(const MatS& Lambda, const std::vector<int>& act, const IekfOptions& opt,
+                              const StateMat& P_prior) {
+  const int na = static_cast<int>(act.size());
+  MatS Pa_post = Lambda.ldlt().solve(MatS::Identity(na, na));
+  Pa_post = 0.5 * (Pa_post + Pa_post.transpose()).eval();
+  StateMat Pp = P_prior;
+  for (int i = 0; i < na; ++i)
+    for (int j = 0; j < na; ++j) Pp(act[static_cast<size_t>(i)], act[static_cast<size_t>(j)]) = Pa_post(i, j);
+  for (int i = 0; i < kStateDim; ++i)
+    for (int j = 0; j < kStateDim; ++j)
+      if (opt.active[static_cast<size_t>(i)] != opt.active[static_cast<size_t>(j)]) Pp(i, j) = 0.0;
+  return Pp;
+}
 
 }  // namespace
 
@@ -77,20 +122,13 @@ UpdateResult iterated_update(State& x, StateMat& P, const std::vector<Measuremen
   UpdateResult res;
   const State x_prior = x;
   const StateMat P_prior = P;
-  std::vector<int> act;
-  for (int i = 0; i < kStateDim; ++i)
-    if (opt.active[static_cast<size_t>(i)]) act.push_back(i);
+  const std::vector<int> act = active_indices(opt);
   const int na = static_cast<int>(act.size());
-
-  // Prior information on the active block.
-  const MatS Pa = P_prior(act, act);
-  Eigen::LDLT<MatS> ldlt_prior(Pa);
-  if (ldlt_prior.info() != Eigen::Success) {
+  MatS Pinv(na, na);  // prior information on the active block
+  if (!prior_information(P_prior, act, Pinv)) {
     res.ok = false;
     return res;
   }
-  MatS Pinv = ldlt_prior.solve(MatS::Identity(na, na));
-  Pinv = 0.5 * (Pinv + Pinv.transpose()).eval();
 
   NormalEquations ne;
   LinearizeContext ctx;
@@ -127,33 +165,18 @@ UpdateResult iterated_update(State& x, StateMat& P, const std::vector<Measuremen
     dx(act) = delta;
     x = x.boxplus(dx);
     res.iterations = it + 1;
-    if (dx.cwiseAbs().maxCoeff() < opt.convergence_eps) {
-      bool again = false;
-      for (auto* m : models) again = m->wants_another_iteration(x, ctx) || again;
-      if (!again) {
-        res.converged = true;
-        break;
-      }
+    if (dx.cwiseAbs().maxCoeff() < opt.convergence_eps && !any_wants_another_iteration(models, x, ctx)) {
+      res.converged = true;
+      break;
     }
   }
-  if (!res.ok) {
+  if (res.ok) {
+    P = posterior_covariance(Lambda, act, opt, P_prior);
+  } else {  // the prior, unchanged
     x = x_prior;
     P = P_prior;
-    res.P_post = P_prior;
-    return res;
   }
-  // Posterior covariance: inverse of the Gauss-Newton Hessian at the last linearisation point.
-  MatS Pa_post = Lambda.ldlt().solve(MatS::Identity(na, na));
-  Pa_post = 0.5 * (Pa_post + Pa_post.transpose()).eval();
-  StateMat Pp = P_prior;
-  for (int i = 0; i < na; ++i)
-    for (int j = 0; j < na; ++j) Pp(act[static_cast<size_t>(i)], act[static_cast<size_t>(j)]) = Pa_post(i, j);
-  // Cross-covariance between active and held states is dropped: held states carry no uncertainty.
-  for (int i = 0; i < kStateDim; ++i)
-    for (int j = 0; j < kStateDim; ++j)
-      if (opt.active[static_cast<size_t>(i)] != opt.active[static_cast<size_t>(j)]) Pp(i, j) = 0.0;
-  P = Pp;
-  res.P_post = Pp;
+  res.P_post = P;
   return res;
 }
 
