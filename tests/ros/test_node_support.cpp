@@ -176,6 +176,7 @@ TEST(RosMessages, CloudIsXyzFloat32WithTheGivenPoints) {
 TEST(RosMessages, StatusCarriesModeDegeneracyAndCounts) {
   NodeStats stats;
   stats.clouds_dropped = 2;
+  stats.clock_jumps = 1;
   const diagnostic_msgs::DiagnosticArray array = to_status(example_result(), stats);
   ASSERT_EQ(array.status.size(), 1u);
   const diagnostic_msgs::DiagnosticStatus& status = array.status[0];
@@ -187,6 +188,7 @@ TEST(RosMessages, StatusCarriesModeDegeneracyAndCounts) {
   EXPECT_EQ(values["matched"], "321");
   EXPECT_EQ(values["uwb_ranges_rejected"], "4");
   EXPECT_EQ(values["clouds_dropped"], "2");
+  EXPECT_EQ(values["clock_jumps"], "1");
   EXPECT_DOUBLE_EQ(std::stod(values["sigma_p_max"]), 0.07);
   for (const char* key : {"sigma_r_max", "ms_total", "uwb_positions_rejected"}) EXPECT_EQ(values.count(key), 1u);
 
