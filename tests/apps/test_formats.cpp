@@ -26,10 +26,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using liuw::test::kLiuw;
-using liuw::test::read_file;
-using liuw::test::Result;
-using liuw::test::sh;
+using namespace liuw::test;  // NOLINT(google-build-using-namespace): kLiuw, sh, Result, read_file (shell.hpp)
 
 bool has(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;

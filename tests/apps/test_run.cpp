@@ -23,10 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-using liuw::test::kLiuw;
-using liuw::test::read_file;
-using liuw::test::Result;
-using liuw::test::sh;
+using namespace liuw::test;  // NOLINT(google-build-using-namespace): kLiuw, sh, Result, read_file (shell.hpp)
 
 class RunShort : public ::testing::Test {
  protected:
