@@ -1,4 +1,6 @@
-// ROS1 bag -> plain structs, in bag-time order, through rosbag::View (librosbag-storage, no ROS master).
+// ROS1 bag -> plain structs, in bag-time order: streamed through the bag's index in rosbag::View's order
+// (bag_index_stream.hpp), or through rosbag::View (librosbag-storage, no ROS master) for the bags the stream leaves
+// to rosbag and when a used topic's MD5 sum is not its type's (rosbag then skips those messages, as ever).
 // Standard messages are instantiated by librosbag (ros_convert.cpp); Livox CustomMsg, which has no C++ type here,
 // is decoded from its bytes with the definition stored in the bag's connection header (livox.cpp).
 #include "liuw/io/bag_reader.hpp"
@@ -42,7 +44,7 @@ struct InstanceSource {
   }
 };
 
-/// A message salvaged from the raw bytes of an unindexed bag.
+/// A message from the raw bytes of the bag (salvaged from an unindexed bag, or streamed).
 struct BytesSource {
   const detail::SalvagedMessage& m;
   template <class Msg>
@@ -90,6 +92,26 @@ struct BagReader::Impl {
         }
       }
     }
+  }
+
+  /// With the stream: every connection of a used topic has its type's MD5 sum (rosbag's instantiate checks it per
+  /// message; the stream's bytes are deserialised without that check). Livox is decoded by its definition.
+  bool stream_md5_ok() const {
+    for (const auto& [topic, kind] : topics) {
+      const char* want = nullptr;
+      switch (kind) {
+        case Kind::kImu: want = ros::message_traits::MD5Sum<sensor_msgs::Imu>::value(); break;
+        case Kind::kCloud: want = ros::message_traits::MD5Sum<detail::PointCloud2Wire>::value(); break;
+        case Kind::kLivox: continue;
+        case Kind::kWheelOdometry: want = ros::message_traits::MD5Sum<nav_msgs::Odometry>::value(); break;
+        case Kind::kWheelTwist: want = ros::message_traits::MD5Sum<geometry_msgs::TwistStamped>::value(); break;
+        case Kind::kUwbRange: want = ros::message_traits::MD5Sum<sensor_msgs::Range>::value(); break;
+        case Kind::kUwbPosition: want = ros::message_traits::MD5Sum<geometry_msgs::PointStamped>::value(); break;
+      }
+      for (const auto& kv : bag.stream->connections())
+        if (kv.second.topic == topic && kv.second.md5sum != want) return false;
+    }
+    return true;
   }
 
   /// Decodes one message and hands it to the visitor; DecodeError when the message is unusable.
@@ -147,6 +169,13 @@ BagReader::BagReader(const std::string& path, const TopicsConfig& topics, const 
   impl_->lidar = lidar;
   impl_->decode = detail::decode_options_of(lidar);
   impl_->check_topics(topics);
+  if (impl_->bag.stream && !impl_->stream_md5_ok()) {  // let rosbag report the mismatching messages, as ever
+    impl_->bag.use_rosbag();
+    impl_->topics.clear();
+    impl_->livox.clear();
+    impl_->pending_warnings.clear();
+    impl_->check_topics(topics);
+  }
   guard.release();
 }
 
@@ -200,13 +229,24 @@ BagSummary BagReader::read(const BagVisitor& visitor) {
   }
   std::vector<std::string> names;
   for (const auto& kv : im.topics) names.push_back(kv.first);
-  try {
-    const auto view = detail::ros1_view(im.bag.bag, names, window, im.bag.info);
-    for (const rosbag::MessageInstance& m : *view) step(InstanceSource{m}, m.getTopic(), m.getTime().toSec());
-  } catch (const ros::Exception& e) {  // rosbag::BagException and serialisation errors of the container
+  auto failed = [&](const std::exception& e) {
     warn.finish();
-    throw BagError(im.path() + ": read failed after t=" + detail::fmt_time(t_last) +
-                   " (truncated or corrupt bag: " + e.what() + ")");
+    return BagError(im.path() + ": read failed after t=" + detail::fmt_time(t_last) + " (truncated or corrupt bag: " +
+                    e.what() + ")");
+  };
+  try {
+    if (im.bag.stream) {
+      detail::ros1_stream(*im.bag.stream, names, window, im.bag.info, [&](const detail::BagIndexStream::Message& m) {
+        step(BytesSource{{&m.connection->topic, m.t, m.data, m.size}}, m.connection->topic, m.t);
+      });
+    } else {
+      const auto view = detail::ros1_view(im.bag.bag, names, window, im.bag.info);
+      for (const rosbag::MessageInstance& m : *view) step(InstanceSource{m}, m.getTopic(), m.getTime().toSec());
+    }
+  } catch (const ros::Exception& e) {  // rosbag::BagException and serialisation errors of the container
+    throw failed(e);
+  } catch (const detail::BagStreamError& e) {
+    throw failed(e);
   }
   warn.finish();
   progress.done();

@@ -1,49 +1,15 @@
-// ROS bag 2.0 records: [u32 header_len][header: fields of [u32 len]["name=value"]][u32 data_len][data].
-// op=0x05 chunk (data: connection 0x07 and message 0x02 records), 0x04 index, 0x06 chunk info, 0x03 bag header.
+// Records are parsed with bag_records.hpp (the ROS bag 2.0 layout is described there).
 #include "bag_salvage.hpp"
 
 #include <algorithm>
 #include <cstring>
 #include <fstream>
 
+#include "bag_records.hpp"
 #include "liuw/io/source.hpp"  // BagError
 
 namespace liuw::io::detail {
 namespace {
-
-using Fields = std::map<std::string, std::string>;
-
-constexpr uint8_t kOpMessage = 0x02, kOpChunk = 0x05, kOpConnection = 0x07;
-constexpr uint32_t kMaxHeader = 1u << 20;
-
-bool parse_fields(const uint8_t* p, size_t n, Fields& out) {
-  size_t i = 0;
-  while (i < n) {
-    if (n - i < 4) return false;
-    uint32_t len;
-    std::memcpy(&len, p + i, 4);
-    i += 4;
-    if (len > n - i) return false;
-    const std::string f(reinterpret_cast<const char*>(p + i), len);
-    i += len;
-    const size_t eq = f.find('=');
-    if (eq == std::string::npos) return false;
-    out[f.substr(0, eq)] = f.substr(eq + 1);
-  }
-  return true;
-}
-
-uint8_t op_of(const Fields& f) {
-  const auto it = f.find("op");
-  return it != f.end() && it->second.size() == 1 ? static_cast<uint8_t>(it->second[0]) : 0;
-}
-
-bool u32_of(const Fields& f, const char* name, uint32_t& v) {
-  const auto it = f.find(name);
-  if (it == f.end() || it->second.size() != 4) return false;
-  std::memcpy(&v, it->second.data(), 4);
-  return true;
-}
 
 bool time_of(const Fields& f, double& t) {
   const auto it = f.find("time");
@@ -108,13 +74,6 @@ void visit_chunk(const std::vector<uint8_t>& buf, std::map<uint32_t, std::string
       if (it != conns.end()) on_message(it->second, t, r.data, r.size);
     }
   }
-}
-
-bool read_u32(std::istream& in, uint32_t& v) {
-  char b[4];
-  if (!in.read(b, 4)) return false;
-  std::memcpy(&v, b, 4);
-  return true;
 }
 
 }  // namespace

@@ -46,6 +46,26 @@ class Ros1Container : public Container {
     }
     try {
       if (window.from > info_.t_end || window.to < info_.t_begin) return;  // the window lies outside the bag
+      auto deliver = [&](const TopicInfo* topic, double t, const uint8_t* data, size_t size) {
+        RawMessage r;
+        r.topic = topic;
+        r.t = t;
+        r.data = data;
+        r.size = size;
+        r.wire = Wire::kRos1;
+        r.where_a = index;
+        fn(r);
+      };
+      if (bag_.stream) {
+        ros1_stream(*bag_.stream, topics, window, info_, [&](const BagIndexStream::Message& m) {
+          ++index;
+          t_last = m.t;
+          if (!window.contains(t_last)) return;
+          const auto it = by_pair.find({m.connection->topic, m.connection->type});
+          if (it != by_pair.end()) deliver(it->second, t_last, m.data, m.size);
+        });
+        return;
+      }
       const std::unique_ptr<rosbag::View> view = ros1_view(bag_.bag, topics, window, info_);
       for (const rosbag::MessageInstance& m : *view) {
         ++index;
@@ -54,21 +74,19 @@ class Ros1Container : public Container {
         buffer_.resize(m.size());
         ros::serialization::OStream out(buffer_.data(), static_cast<uint32_t>(buffer_.size()));
         m.write(out);
-        RawMessage r;
         const auto it = by_pair.find({m.getTopic(), m.getDataType()});
-        if (it == by_pair.end()) continue;
-        r.topic = it->second;
-        r.t = t_last;
-        r.data = buffer_.data();
-        r.size = buffer_.size();
-        r.wire = Wire::kRos1;
-        r.where_a = index;
-        fn(r);
+        if (it != by_pair.end()) deliver(it->second, t_last, buffer_.data(), buffer_.size());
       }
     } catch (const ros::Exception& e) {
-      throw BagError(info_.path + ": read failed after t=" + fmt_time(t_last) +
-                     " (truncated or corrupt bag: " + e.what() + ")");
+      throw read_failed(t_last, e);
+    } catch (const BagStreamError& e) {
+      throw read_failed(t_last, e);
     }
+  }
+
+  BagError read_failed(double t_last, const std::exception& e) const {
+    return BagError(info_.path + ": read failed after t=" + fmt_time(t_last) + " (truncated or corrupt bag: " +
+                    e.what() + ")");
   }
 
   std::string describe(const RawMessage& m) const override {

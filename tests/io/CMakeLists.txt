@@ -7,6 +7,9 @@ if(LIUW_WITH_ROS1)
   # liuw's ROS1-wire decoders and encoders against roscpp's serialisation.
   liuw_add_test(test_io_ros1_wire SOURCES test_ros1_wire.cpp LIBS liuw_io)
   target_include_directories(test_io_ros1_wire PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
+  # The streamed ROS1 reader against rosbag::View (order, ties, windows, topics), and the bags it leaves to rosbag.
+  liuw_add_test(test_io_bag_index_stream SOURCES test_bag_index_stream.cpp LIBS liuw_io)
+  target_include_directories(test_io_bag_index_stream PRIVATE ${PROJECT_SOURCE_DIR}/io/src)
 endif()
 # Read-ahead on synthetic sources, an MCAP file with a time window, and (with ROS1) ROS1 bags written by rosbag.
 liuw_add_test(test_io_read_ahead SOURCES test_read_ahead.cpp LIBS liuw_io)
