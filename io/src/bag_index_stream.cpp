@@ -17,20 +17,19 @@ struct FileRecord {
   uint32_t data_size = 0;
 };
 
-/// Reads the record at `pos`; false when it does not fit in the file or is malformed.
-bool read_record(std::ifstream& in, uint64_t pos, uint64_t file_size, FileRecord& r) {
+/// Reads the record at `pos`; false when it does not end by `limit` (the file's size, or a chunk's end) or is
+/// malformed.
+bool read_record(std::ifstream& in, uint64_t pos, uint64_t limit, FileRecord& r) {
   in.clear();
   in.seekg(static_cast<std::streamoff>(pos));
   uint32_t hlen = 0;
-  if (pos >= file_size || !read_u32(in, hlen) || hlen > kMaxHeader || uint64_t{hlen} + 8 > file_size - pos) {
-    return false;
-  }
+  if (pos >= limit || !read_u32(in, hlen) || hlen > kMaxHeader || uint64_t{hlen} + 8 > limit - pos) return false;
   std::vector<uint8_t> header(hlen);
   if (!in.read(reinterpret_cast<char*>(header.data()), hlen)) return false;
   r.fields.clear();
   if (!parse_fields(header.data(), hlen, r.fields) || !read_u32(in, r.data_size)) return false;
   r.data_pos = pos + 8 + hlen;
-  return uint64_t{r.data_size} <= file_size - r.data_pos;
+  return uint64_t{r.data_size} <= limit - r.data_pos;
 }
 
 bool read_bytes(std::ifstream& in, uint64_t pos, uint32_t n, std::vector<uint8_t>& out) {
@@ -255,39 +254,24 @@ bool BagIndexStream::advance(Cursor& cur, Time from, Time to) {
   return false;
 }
 
-const std::vector<uint8_t>& BagIndexStream::chunk_data(size_t chunk) {
-  for (int i = 0; i < 2; ++i)
-    if (cached_chunk_[i] == chunk) return cached_data_[i];
+BagIndexStream::Message BagIndexStream::message_at(size_t chunk, uint32_t offset) {
   const Chunk& c = chunks_[chunk];
-  const int slot = cache_next_;
-  cache_next_ = 1 - cache_next_;
-  cached_chunk_[slot] = SIZE_MAX;
-  if (!read_bytes(in_, c.data_pos, c.data_size, cached_data_[slot])) {
-    fail("read failed in the chunk at byte " + std::to_string(c.pos));
-  }
-  cached_chunk_[slot] = chunk;
-  return cached_data_[slot];
-}
-
-BagIndexStream::Message BagIndexStream::message_at(const std::vector<uint8_t>& data, uint32_t offset,
-                                                   size_t chunk) const {
-  const size_t n = data.size();
-  uint64_t at = offset;
-  while (true) {  // [u32 hlen][header][u32 dlen][data]
-    uint32_t hlen = 0, dlen = 0;
-    Fields f;
-    if (at + 4 > n) fail("index offset beyond its chunk at byte " + std::to_string(chunks_[chunk].pos));
-    std::memcpy(&hlen, &data[at], 4);
-    const uint64_t dpos = at + 8 + hlen;
-    if (dpos > n || !parse_fields(&data[at + 4], hlen, f)) {
-      fail("malformed message record in the chunk at byte " + std::to_string(chunks_[chunk].pos));
+  const uint64_t end = c.data_pos + c.data_size;
+  uint64_t pos = c.data_pos + offset;
+  while (true) {
+    FileRecord r;
+    if (!read_record(in_, pos, end, r)) {
+      fail("malformed message record at an index offset in the chunk at byte " + std::to_string(c.pos));
     }
-    std::memcpy(&dlen, &data[at + 4 + hlen], 4);
-    if (uint64_t{dlen} > n - dpos) fail("message data beyond its chunk at byte " + std::to_string(chunks_[chunk].pos));
-    const uint8_t op = op_of(f);
-    if (op == kOpMessage) return Message{nullptr, 0.0, data.data() + dpos, dlen};
-    if (op != kOpConnection) fail("no message record at an index offset in the chunk at byte " + std::to_string(chunks_[chunk].pos));
-    at = dpos + dlen;
+    const uint8_t op = op_of(r.fields);
+    if (op == kOpMessage) {
+      if (!read_bytes(in_, r.data_pos, r.data_size, message_)) {
+        fail("read failed in the chunk at byte " + std::to_string(c.pos));
+      }
+      return Message{nullptr, 0.0, message_.data(), message_.size()};
+    }
+    if (op != kOpConnection) fail("no message record at an index offset in the chunk at byte " + std::to_string(c.pos));
+    pos = r.data_pos + r.data_size;
   }
 }
 
@@ -321,8 +305,7 @@ void BagIndexStream::for_each(const std::vector<std::string>& topics, Time from,
   while (!iters.empty()) {
     Cursor& cur = *iters.back();
     const Entry& e = cur.current();
-    const size_t chunk = cur.chunks[cur.chunk_ordinal];
-    Message m = message_at(chunk_data(chunk), e.offset, chunk);
+    Message m = message_at(cur.chunks[cur.chunk_ordinal], e.offset);
     m.connection = cur.conn;
     m.t = e.time.to_sec();
     fn(m);

@@ -3,7 +3,8 @@
 // 230k messages of a 1 km drive), which made `liuw run`'s memory grow with the bag. Here only the bag's index
 // section is read at open (connections and one record per chunk, plus the index records of each connection's
 // first and last chunk for its time span), and each connection's index entries are read chunk by chunk as the
-// merge reaches them, so memory is O(chunks + one chunk's data).
+// merge reaches them, and each message is read from the file alone (as rosbag reads an uncompressed chunk), so
+// memory is O(chunks + one chunk's index + one message).
 //
 // The order is View's exactly (the same merge: a vector of one cursor per connection in id order, std::sort by
 // time descending after every step, the back one next), which holds when every connection's index entries are in
@@ -102,10 +103,9 @@ class BagIndexStream {
   void load_entries(uint32_t conn, size_t chunk, Time from, Time to, std::vector<Entry>& out);
   /// Advances to the next entry; false at the connection's end.
   bool advance(Cursor& cur, Time from, Time to);
-  const std::vector<uint8_t>& chunk_data(size_t chunk);
-  /// The message data record at `offset` in a chunk's data (connection records before it are skipped as rosbag
-  /// skips them).
-  Message message_at(const std::vector<uint8_t>& data, uint32_t offset, size_t chunk) const;
+  /// The message data record at `offset` in a chunk's data, read into message_ (connection records before it are
+  /// skipped as rosbag skips them).
+  Message message_at(size_t chunk, uint32_t offset);
   [[noreturn]] void fail(const std::string& why) const;
 
   std::string path_;
@@ -114,10 +114,7 @@ class BagIndexStream {
   std::map<uint32_t, Connection> connections_;
   std::vector<Chunk> chunks_;
   double t_begin_ = 0.0, t_end_ = 0.0;
-  // The data of the two chunks read last (the merge crosses chunk boundaries with equal times).
-  size_t cached_chunk_[2] = {SIZE_MAX, SIZE_MAX};
-  std::vector<uint8_t> cached_data_[2];
-  int cache_next_ = 0;
+  std::vector<uint8_t> message_;  ///< the bytes of the message being delivered
 };
 
 }  // namespace liuw::io::detail
