@@ -60,6 +60,11 @@ bool in_range(const Time& t, const Time& from, const Time& to) {
 
 }  // namespace
 
+uint32_t BagIndexStream::Chunk::messages(uint32_t conn) const {
+  const auto it = std::lower_bound(counts.begin(), counts.end(), std::make_pair(conn, uint32_t{0}));
+  return it != counts.end() && it->first == conn ? it->second : 0;
+}
+
 double BagIndexStream::Time::to_sec() const {
   return static_cast<double>(sec) + 1e-9 * static_cast<double>(nsec);  // as ros::Time::toSec
 }
@@ -152,10 +157,14 @@ bool BagIndexStream::read_chunk_infos(uint64_t pos, uint32_t count, uint64_t ind
       std::memcpy(&conn, &data[8 * k], 4);
       std::memcpy(&messages, &data[8 * k + 4], 4);
       const auto it = connections_.find(conn);
-      if (it == connections_.end() || c.counts.count(conn)) return false;
-      c.counts[conn] = messages;
+      if (it == connections_.end()) return false;
+      c.counts.emplace_back(conn, messages);
       it->second.count += messages;
     }
+    std::sort(c.counts.begin(), c.counts.end());
+    for (size_t k = 1; k < c.counts.size(); ++k)
+      if (c.counts[k].first == c.counts[k - 1].first) return false;  // a connection listed twice
+    c.counts.shrink_to_fit();
     // Chunk infos in file order, and every connection's entries in time order across chunks: guaranteed by
     // non-overlapping chunk times (each entry is checked against its chunk's range when read).
     if (!chunks_.empty() && (chunks_.back().end > c.start || c.pos <= chunks_.back().pos)) return false;
@@ -188,14 +197,14 @@ void BagIndexStream::locate(Chunk& c) {
 void BagIndexStream::span_of(Connection& conn) {
   std::vector<Entry> entries;
   for (size_t i = 0; i < chunks_.size() && !conn.has_messages; ++i) {
-    if (!chunks_[i].counts.count(conn.id)) continue;
+    if (chunks_[i].messages(conn.id) == 0) continue;
     load_entries(conn.id, i, kTimeMin, kTimeMax, entries);
     if (entries.empty()) continue;
     conn.has_messages = true;
     conn.first = entries.front().time;
   }
   for (size_t i = chunks_.size(); i-- > 0 && conn.has_messages;) {
-    if (!chunks_[i].counts.count(conn.id)) continue;
+    if (chunks_[i].messages(conn.id) == 0) continue;
     load_entries(conn.id, i, kTimeMin, kTimeMax, entries);
     if (entries.empty()) continue;
     conn.last = entries.back().time;
@@ -286,8 +295,7 @@ void BagIndexStream::for_each(const std::vector<std::string>& topics, Time from,
     cur.conn = &conn;
     for (size_t i = 0; i < chunks_.size(); ++i) {
       const Chunk& c = chunks_[i];
-      const auto it = c.counts.find(conn.id);
-      if (it != c.counts.end() && it->second > 0 && !(from > c.end) && !(c.start > to)) cur.chunks.push_back(i);
+      if (c.messages(conn.id) > 0 && !(from > c.end) && !(c.start > to)) cur.chunks.push_back(i);
     }
     if (cur.chunks.empty()) continue;
     load_entries(conn.id, cur.chunks[0], from, to, cur.entries);

@@ -22,6 +22,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace liuw::io::detail {
@@ -75,7 +76,10 @@ class BagIndexStream {
   struct Chunk {
     uint64_t pos = 0;  ///< the chunk record's position
     Time start, end;
-    std::map<uint32_t, uint32_t> counts;  ///< connection -> messages
+    /// (connection, messages), by connection: a sorted vector, as a bag of a long drive has thousands of chunks.
+    std::vector<std::pair<uint32_t, uint32_t>> counts;
+    /// Messages of a connection in the chunk (0 when it has none).
+    uint32_t messages(uint32_t conn) const;
     uint64_t data_pos = 0, index_pos = 0;
     uint32_t data_size = 0;
   };
