@@ -233,6 +233,7 @@ TEST(BagIndexStream, CorruptIndexRecordIsABagErrorWhileReading) {
     f.seekp(records[records.size() / 2]);
     f.write(reinterpret_cast<const char*>(&bad), 4);
   }
+  EXPECT_TRUE(Ros1Bag(dir.file("a.bag"), false).salvage) << "librosbag refuses it at open: salvaged, as before";
   Ros1Bag bag(dir.file("a.bag"));
   ASSERT_TRUE(bag.stream);
   EXPECT_THROW(by_stream(bag, {"/imu", "/range", "/sparse"}, TimeWindow{}), detail::BagStreamError);
