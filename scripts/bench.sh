@@ -26,8 +26,10 @@ BAG="${1:-}"
 # Debian's python3 for the ROS CMake helpers, not a pyenv/venv one.
 export PATH="/usr/bin:$PATH"
 echo "== build (Release) in $BUILD"
+# With ROS1 (only the liuw and benchmark targets are built, not the node): the headline figures are for the ROS1 bag
+# `liuw sim` writes by default, read through the ROS1 reader users run on; a ROS-free build would write MCAP.
 cmake -S "$ROOT" -B "$BUILD" -DCMAKE_BUILD_TYPE=Release -DLIUW_BUILD_BENCH=ON -DLIUW_BUILD_TESTS=OFF \
-  -DLIUW_BUILD_ROS=OFF -DPYTHON_EXECUTABLE=/usr/bin/python3 >/dev/null
+  -DLIUW_BUILD_ROS=ON -DPYTHON_EXECUTABLE=/usr/bin/python3 >/dev/null
 cmake --build "$BUILD" -j"$(nproc)" --target liuw liuw_bench_core
 LIUW="$BUILD/apps/liuw"
 
@@ -35,7 +37,7 @@ if [ -z "$BAG" ]; then
   BAG="$SIM/data.bag"
   if [ ! -f "$BAG" ] || [ ! -f "$SIM/config.yaml" ]; then
     echo "== simulating the default scenario into $SIM"
-    "$LIUW" sim --out "$SIM" --quiet
+    "$LIUW" sim --out "$SIM" --format ros1 --quiet
   fi
 fi
 [ -f "$BAG" ] || { echo "bench.sh: no bag at $BAG" >&2; exit 1; }
