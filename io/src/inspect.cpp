@@ -467,17 +467,6 @@ std::string format_inspection(const Inspection& ins) {
 
 namespace {
 
-/// Whether the config knows `section.key` (keys may be added by other work; the starter config only sets keys
-/// the parser accepts).
-bool config_knows(const std::string& section, const std::string& key, const std::string& value) {
-  try {
-    parse_config(section + ":\n  " + key + ": " + value + "\n", "<probe>");
-    return true;
-  } catch (const std::exception&) {
-    return false;
-  }
-}
-
 std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (const char c : s) {
@@ -583,13 +572,9 @@ std::string starter_config(const Inspection& ins, std::vector<std::string>* chos
   y << "imu:\n";
   if (imu && !imu->unit.empty()) {
     const bool in_g = imu->unit == "g";
-    const bool key = config_knows("imu", "accel_scale", "1.0");
     const std::string why = "|accel| at rest = " + fixed(imu->gravity, 4) + " (" + imu->unit + ")";
-    if (in_g && key) {
+    if (in_g) {
       y << "  accel_scale: 9.80665  # the accelerometer reports in g: " << why << "\n";
-    } else if (in_g) {
-      y << "  # GIVE: the accelerometer reports in g (" << why << "); this liuw has no imu.accel_scale key yet, so\n"
-        << "  #       convert the IMU to m/s^2 before running liuw\n";
     } else {
       y << "  # accel_scale: 1.0  (not needed: " << why << ")\n";
     }
