@@ -13,6 +13,7 @@ add_library(liuw_core
   src/deskew.cpp
   src/parallel.cpp
   src/wheel_scale.cpp
+  src/wheel_slip.cpp
   src/static_initializer.cpp
   src/clock_guard.cpp
   src/imu_integrator.cpp

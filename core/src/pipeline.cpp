@@ -32,7 +32,7 @@ struct Pipeline::Impl {
         imu(cfg.imu),
         lidar(cfg),
         uwb(cfg.uwb, cfg.T_I_U.estimate),
-        wheel(cfg.wheel, cfg.T_I_W.estimate),
+        wheel(cfg.wheel, cfg.T_I_W.estimate, cfg.imu.accel_noise),
         modes(cfg.uwb, cfg.wheel, cfg.degeneracy, cfg.modes),
         iekf(make_iekf_options(cfg)),
         scheduler(cfg.pipeline),
@@ -78,6 +78,7 @@ struct Pipeline::Impl {
   void process_epoch(double t_k, const LidarScan* scan);
   bool guard_update(const UpdateResult& up, const FilterState& prior, EpochResult& res);
   void end_epoch(double t_k, Mode mode_now, bool valid, EpochResult& res);
+  void note_wheel_health(EpochResult& res);
   void try_process();
 
   const Config cfg;
@@ -137,6 +138,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   const auto t1 = Clock::now();
   counters.uwb_dropped += uwb.collect(t_prev, t_k, traj, mode_now, models);
   res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, mode_now, models);
+  note_wheel_health(res);
   const UpdateResult up = models.empty() ? UpdateResult{} : iterated_update(belief.x, belief.P, models, iekf);
   res.iterations = up.iterations;  // what the models used and rejected
   res.converged = up.converged;
@@ -167,6 +169,14 @@ void Pipeline::Impl::end_epoch(double t_k, Mode mode_now, bool valid, EpochResul
   last_epoch_t = t_k;
   res.mode = mode_now;
   record_posterior(belief, deg, wheel.scale(), res);
+}
+
+void Pipeline::Impl::note_wheel_health(EpochResult& res) {
+  const WheelSlipVerdict& v = wheel.slip();
+  res.wheel_health = v.health;
+  if (!v.event) return;
+  add_event(res.event, v.event);
+  log(v.health == WheelHealth::kOk ? LogLevel::kInfo : LogLevel::kWarn, rel(res.t) + ": " + v.message);
 }
 
 bool Pipeline::Impl::guard_update(const UpdateResult& up, const FilterState& prior, EpochResult& res) {

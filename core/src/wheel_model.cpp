@@ -31,7 +31,8 @@ RowCounts WheelModel::linearize(const State& x, const LinearizeContext&, NormalE
     Eigen::Matrix<double, 3, 15> H;
     const Eigen::Vector3d r = m.v_W - predicted_wheel_velocity(x, m, &H);  // eq. (13)
     const Eigen::Vector3d var = cfg_.noise_std.cwiseProduct(cfg_.noise_std) + m.extra_var;
-    const Eigen::Matrix3d W = var.cwiseInverse().asDiagonal();
+    Eigen::Matrix3d W = var.cwiseInverse().asDiagonal();
+    if (!m.use_forward) W(0, 0) = 0.0;
     ne.add(H.leftCols(nc), r, W, cols);  // a view of H, no copy
   }
   return {static_cast<int>(meas_.size()), 0};

@@ -15,10 +15,17 @@ Eigen::Vector3d gyro_at(const ImuTrajectory& traj, double t, const Eigen::Vector
   return s.omega_I + b_g;
 }
 
+/// The forward speed of the wheel origin at the state's time (eq. 12 with the gyro `gyro`), and its Jacobian.
+double forward_speed(const State& x, const Eigen::Vector3d& gyro, Eigen::Matrix<double, 3, 15>* H) {
+  WheelMeas m;
+  m.gyro = gyro;
+  return predicted_wheel_velocity(x, m, H).x();
+}
+
 }  // namespace
 
-WheelUpdater::WheelUpdater(const WheelConfig& config, bool estimate_extrinsic)
-    : cfg_(config), estimate_extrinsic_(estimate_extrinsic), scale_(config) {}
+WheelUpdater::WheelUpdater(const WheelConfig& config, bool estimate_extrinsic, double accel_noise)
+    : cfg_(config), estimate_extrinsic_(estimate_extrinsic), scale_(config), slip_(config, accel_noise) {}
 
 bool WheelUpdater::add(const WheelSample& s, double last_epoch) {
   return s.v_W.allFinite() && std::isfinite(s.t) && s.t > last_epoch - cfg_.max_age && buffer_.insert(s);
@@ -32,9 +39,10 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
                           std::vector<MeasurementModel*>& models) {
   model_.reset();
   epoch_.clear();
-  const bool fuse = fuses(mode);
-  if (!fuse && !(cfg_.enabled && cfg_.estimate_scale)) return 0;
+  verdict_ = WheelSlipVerdict{};
+  if (!cfg_.enabled) return 0;
   const auto [b, e] = buffer_.window(t_prev - cfg_.max_age, t_k);  // late samples up to max_age
+  WheelEpochStats stats;
   for (auto it = b; it != e; ++it) {
     WheelMeas m;
     m.v_W = Eigen::Vector3d(it->v_W.x(), 0.0, 0.0);  // NHC: the lateral and vertical velocity are zero
@@ -42,14 +50,22 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
     Eigen::Vector3d dp;
     traj.relative(t_k, it->t, m.dR, dp, m.dv);
     epoch_.push_back(m);
+    stats.add(it->v_W.x());
   }
-  if (!fuse || epoch_.empty()) return 0;
+  // The slip detector: the forward-speed change of the IMU propagation alone over the epoch.
+  gyro_k_ = traj.empty() ? x_prior.b_g : gyro_at(traj, t_k, x_prior.b_g);
+  const double imu_dv = has_post_ ? forward_speed(x_prior, gyro_k_, nullptr) - v_post_prev_ : 0.0;
+  verdict_ = slip_.observe(t_k, stats, imu_dv, cfg_.estimate_scale ? scale_.scale() : 1.0,
+                           cfg_.estimate_scale ? scale_.variance() : 0.0, fuses(mode));
+  const bool forward_ok = verdict_.health == WheelHealth::kOk;
+  if (!fuses(mode) || epoch_.empty()) return 0;
   const double s = cfg_.estimate_scale ? scale_.scale() : 1.0;
   const double var_s = cfg_.estimate_scale ? scale_.variance() : 0.0;
   std::vector<WheelMeas> meas = epoch_;
   for (WheelMeas& m : meas) {
     m.v_W.x() /= s;
     m.extra_var = Eigen::Vector3d(m.v_W.x() * m.v_W.x() * var_s / (s * s), 0.0, 0.0);
+    m.use_forward = forward_ok;  // a slipping or stuck wheel keeps its NHC rows only
   }
   model_ = std::make_unique<WheelModel>(cfg_, estimate_extrinsic_, std::move(meas));
   models.push_back(model_.get());
@@ -57,10 +73,16 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
 }
 
 void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mode mode, bool valid) {
-  if (!cfg_.enabled || !cfg_.estimate_scale) return;
-  scale_.predict(dt);
-  if (mode == Mode::kLIW || !valid) return;
+  if (!cfg_.enabled) return;
   const Eigen::Matrix3d Pv = P.block<3, 3>(idx::kVel, idx::kVel);
+  Eigen::Matrix<double, 3, 15> H_k;
+  v_post_prev_ = forward_speed(x, gyro_k_, &H_k);
+  has_post_ = true;
+  slip_.set_posterior(v_post_prev_, (H_k.block<1, 3>(0, 3) * Pv * H_k.block<1, 3>(0, 3).transpose())(0, 0));
+  if (!cfg_.estimate_scale) return;
+  scale_.predict(dt);
+  if (verdict_.scale) scale_.reset(*verdict_.scale, verdict_.scale_var);
+  if (mode == Mode::kLIW || !valid || verdict_.health != WheelHealth::kOk) return;
   // The filter's velocity error is correlated over about kScaleCorrelationTime (a LiDAR that slides along a weak
   // axis does so for seconds): the samples of that span count as one, or a slide would teach the scale at once.
   constexpr double kScaleCorrelationTime = 1.0;  // [s]

@@ -163,6 +163,22 @@ void visit_config(V& v, C& c) {
     v.number("min_speed_for_scale", c.wheel.min_speed_for_scale, non_negative("m/s"),
              "slower samples do not teach the scale");
     v.number("max_age", c.wheel.max_age, positive("s"), "samples older than this at the update are dropped");
+    v.flag("slip_detect", c.wheel.slip_detect,
+           "watch the wheel for slips and a stuck wheel: its forward speed is then not fused until it agrees with "
+           "the IMU again, and its scale is re-learnt (opt-in: docs/robustness.md section 5)");
+    v.number("slip_window", c.wheel.slip_window, positive("s"),
+             "span over which the change of the wheel's speed is compared with the IMU's");
+    v.number("slip_threshold", c.wheel.slip_threshold, positive(),
+             "a slip is a change beyond this many sigmas of the learnt spread ...");
+    v.number("slip_min_change", c.wheel.slip_min_change, non_negative(), "... and beyond this fraction of the speed");
+    v.number("slip_settle", c.wheel.slip_settle, positive("s"),
+             "the wheel must be steady this long after a slip before its scale is re-learnt");
+    v.number("stuck_speed", c.wheel.stuck_speed, non_negative("m/s"),
+             "a wheel slower than this while the IMU says the vehicle moves is stuck");
+    v.number("slip_max_time", c.wheel.slip_max_time, positive("s"),
+             "a slip that has not settled after this long ends: the IMU alone cannot carry the speed for long");
+    v.number("slip_max_change", c.wheel.slip_max_change, positive(),
+             "a re-learnt scale further than this fraction from the old one is refused (the old one is kept)");
   });
   v.section("degeneracy", "Degeneracy detection from the pose covariance, eq. (15)-(17).", [&] {
     v.choice("covariance", c.degeneracy.covariance, degeneracy_covariances(),

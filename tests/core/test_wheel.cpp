@@ -67,7 +67,7 @@ ImuTrajectory straight_at(double v, double t0, double t1) {
 
 TEST(WheelUpdater, FusesOnlyInLiwAndLearnsTheScaleElsewhere) {
   WheelConfig c;
-  WheelUpdater up(c, false);
+  WheelUpdater up(c, false, ImuConfig{}.accel_noise);
   for (int i = 1; i <= 50; ++i) {
     WheelSample s;
     s.t = 0.02 * i;

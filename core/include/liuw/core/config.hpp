@@ -149,6 +149,17 @@ struct WheelConfig {
   double scale_rw = 1e-4;             ///< [scale_rw] random walk of the scale per sqrt(s)
   double min_speed_for_scale = 0.1;   ///< [min_speed_for_scale] [m/s]
   double max_age = 0.2;               ///< [max_age] [s]
+  // Slip and stuck-wheel detection (wheel_slip.hpp, docs/robustness.md): the change of the wheel's speed over
+  // slip_window against the IMU's.
+  bool slip_detect = false;           ///< [slip_detect] watch the wheel for slips and a stuck wheel (opt-in:
+                                      ///< docs/robustness.md section 5 says where it helps and where it fails)
+  double slip_window = 3.0;           ///< [slip_window] span over which the speed changes are compared [s]
+  double slip_threshold = 5.0;        ///< [slip_threshold] a slip is a change beyond this many learnt sigmas ...
+  double slip_min_change = 0.04;      ///< [slip_min_change] ... and beyond this fraction of the speed
+  double slip_settle = 2.0;           ///< [slip_settle] the wheel must be steady this long before its scale is re-learnt [s]
+  double stuck_speed = 0.02;          ///< [stuck_speed] a wheel below this while the IMU says it moves is stuck [m/s]
+  double slip_max_time = 15.0;        ///< [slip_max_time] a slip not settled after this long: the wheel is fused again [s]
+  double slip_max_change = 0.5;       ///< [slip_max_change] a re-learnt scale further than this fraction from the old is refused
 };
 
 /// Degeneracy detection from the pose covariance, eq. (15)-(17).  [degeneracy]

@@ -9,6 +9,7 @@
 #include "liuw/core/filter_state.hpp"
 #include "liuw/core/mode.hpp"
 #include "liuw/core/types.hpp"
+#include "liuw/core/wheel_slip.hpp"
 
 namespace liuw {
 
@@ -35,6 +36,7 @@ struct EpochResult {
   int uwb_positions_used = 0, uwb_positions_rejected = 0;
   int wheel_used = 0;
   double wheel_scale = 1.0;
+  WheelHealth wheel_health = WheelHealth::kOk;  ///< the slip detector's verdict (wheel_slip.hpp)
   double ms_preprocess = 0.0, ms_update = 0.0, ms_map = 0.0, ms_total = 0.0;
   std::string event;               ///< e.g. "init", "imu_gap", "reinit", "lidar_blackout"
 };

@@ -20,6 +20,7 @@ struct WheelMeas {
   Eigen::Matrix3d dR = Eigen::Matrix3d::Identity();
   Eigen::Vector3d dv = Eigen::Vector3d::Zero();
   Eigen::Vector3d extra_var = Eigen::Vector3d::Zero();  ///< added variance (e.g. from the scale uncertainty)
+  bool use_forward = true;  ///< false: the forward row is not fused (a slipping wheel), the NHC rows are
 };
 
 /// eq. (12): predicted wheel-frame velocity; Jacobian (3 x 15) over

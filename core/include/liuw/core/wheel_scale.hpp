@@ -16,6 +16,11 @@ class WheelScaleEstimator {
   /// One observation: measured forward speed z, filter's forward speed v with variance var_v; the noise variance is
   /// multiplied by `inflation` (>= 1) for samples whose errors are correlated in time.
   void update(double z, double v, double var_v, double inflation = 1.0);
+  /// Replaces the estimate (a scale re-learnt after a slip, wheel_slip.hpp).
+  void reset(double scale, double variance) {
+    s_ = scale;
+    var_ = variance;
+  }
   double scale() const { return s_; }
   double variance() const { return var_; }
   int updates() const { return updates_; }

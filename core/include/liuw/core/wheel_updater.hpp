@@ -1,7 +1,9 @@
 // The wheel's part of an epoch (eq. 10-13): buffers the samples, and per epoch compensates those taken in the
 // window to t_k once (rotation and velocity change from the IMU trajectory, the gyro at the sample's time). In LIW
 // (or with wheel.fuse_in "always") they become the NHC velocity model, the forward speed divided by the learnt
-// wheel scale; in LIU / LIO they teach the wheel-scale estimator after the update (beyond the paper).
+// wheel scale; in LIU / LIO they teach the wheel-scale estimator after the update (beyond the paper). In every mode
+// the slip detector (wheel_slip.hpp) compares the wheel's speed changes with the IMU's: while it finds a slip or a
+// stuck wheel, the forward row is not fused and the scale not taught; afterwards the scale is re-learnt.
 #pragma once
 
 #include <memory>
@@ -14,22 +16,28 @@
 #include "liuw/core/timed_buffer.hpp"
 #include "liuw/core/wheel_model.hpp"
 #include "liuw/core/wheel_scale.hpp"
+#include "liuw/core/wheel_slip.hpp"
 
 namespace liuw {
 
 class WheelUpdater {
  public:
-  /// `config` must outlive the updater.
-  WheelUpdater(const WheelConfig& config, bool estimate_extrinsic);
+  /// `config` must outlive the updater; `accel_noise` is imu.accel_noise (the slip detector's starting spread).
+  WheelUpdater(const WheelConfig& config, bool estimate_extrinsic, double accel_noise);
   /// Buffers a sample; false (dropped) when it is not finite, a duplicate, or taken more than wheel.max_age before
   /// the last processed epoch (a late sample within max_age joins the next epoch).
   bool add(const WheelSample& sample, double last_epoch);
   /// Compensates the samples of (t_prev - max_age, t_k] to t_k with the epoch's IMU trajectory and the prior's gyro bias, and
-  /// appends the velocity model to `models` when `mode` fuses the wheel. Returns the number of samples fused.
+  /// appends the velocity model to `models` when `mode` fuses the wheel. Runs the slip detector on the samples
+  /// against the IMU's speed change since the last posterior; its verdict is in slip(). Returns the number of
+  /// samples fused.
   int collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, Mode mode,
               std::vector<MeasurementModel*>& models);
-  /// After the update: the scale's random walk over the epoch, and in LIU / LIO (a `valid` posterior) one scale
-  /// observation per collected sample against the posterior's forward velocity.
+  /// This epoch's verdict of the slip detector (event and log line on a change).
+  const WheelSlipVerdict& slip() const { return verdict_; }
+  /// After the update: the scale's random walk over the epoch, the posterior's forward speed for the slip
+  /// detector, a scale re-learnt after a slip, and in LIU / LIO (a `valid` posterior, the wheel not slipping) one
+  /// scale observation per collected sample against the posterior's forward velocity.
   void learn_scale(double dt, const State& x, const StateMat& P, Mode mode, bool valid);
   double scale() const { return scale_.scale(); }
   /// Drops the samples at or before t (consumed).
@@ -43,6 +51,11 @@ class WheelUpdater {
   bool estimate_extrinsic_;
   TimedBuffer<WheelSample> buffer_;
   WheelScaleEstimator scale_;
+  WheelSlipDetector slip_;
+  WheelSlipVerdict verdict_;
+  Eigen::Vector3d gyro_k_ = Eigen::Vector3d::Zero();  // raw gyro at t_k (the forward speed's lever-arm term)
+  double v_post_prev_ = 0.0;                          // the last posterior's forward speed
+  bool has_post_ = false;
   std::vector<WheelMeas> epoch_;    // this epoch's samples compensated to t_k, measured forward speed in v_W.x()
   std::unique_ptr<WheelModel> model_;
 };

@@ -1,0 +1,105 @@
+// Wheel slip and stuck-wheel detection (beyond the paper). In LIW the wheel is the only sensor along the roadway,
+// and a wheel that slips on a wet floor reads more than the vehicle moves. A constant scale error is invisible to
+// the IMU (WheelScaleEstimator learns it where LiDAR or UWB constrain the motion), but a change of the scale is
+// not: the wheel's speed changes while the IMU feels no acceleration.
+//
+// Where the wheel's forward speed is fused (LIW, or always with wheel.fuse_in: always), per epoch the detector
+// compares the change of the wheel's forward speed over `wheel.slip_window` seconds (the
+// mean of the samples of the last 0.5 s against the mean of the 0.5 s that ended slip_window earlier, divided by
+// the scale) with the change of the forward speed that the IMU propagation alone gives over the same span (the
+// prior of each epoch minus the posterior of the one before, summed: no wheel, LiDAR or UWB correction enters
+// it). Their difference D is zero-mean while the scale holds. Its spread sigma_D is learnt online on the clean
+// drive (starting from the configured wheel and accelerometer noise, so that a fresh start is conservative). A
+// |D| above max(slip_threshold * sigma_D, slip_min_change * |v|) is a slip, or a stuck wheel when the wheel
+// reads below `stuck_speed` while the IMU says the vehicle moves.
+//
+// While a slip lasts the wheel's forward row is not fused (its NHC rows stay) and the IMU carries the along-track
+// speed from the posterior of the last epoch before the change. When the wheel has been steady for slip_settle
+// seconds (the change of its speed between the two halves of that span agrees with the IMU's), the scale is
+// re-learnt as the ratio of the wheel's speed to that IMU-carried speed, with the variance of both; a ratio within
+// 3 sigma of the old scale keeps the old one (a stuck wheel that turns again), one within 3 sigma of the scale
+// before the slip restores that one (the end of a slip patch), one further than slip_max_change
+// is refused. A wheel that reads zero while the IMU says the vehicle stands is right whatever its scale: the slip
+// ends there too; and after slip_max_time the wheel is fused again whatever it reads (the IMU's speed drifts).
+// In LIU and LIO the detector tests nothing: without the wheel's aiding there the IMU's tilt, held by a
+// weak LiDAR alone, wanders enough (±0.03 m/s over 3 s on slip_tunnel's plain LIO stretch) to look like slips,
+// while the velocity that LiDAR or UWB pin down keeps the scale estimator's own 3-sigma gate honest.
+#pragma once
+
+#include <deque>
+#include <optional>
+#include <string>
+
+#include "liuw/core/config.hpp"
+
+namespace liuw {
+
+enum class WheelHealth { kOk, kSlip, kStuck };
+const char* to_string(WheelHealth h);
+
+/// The wheel samples of one epoch: their count, and the sum and sum of squares of their measured forward speeds
+/// (raw, before the scale).
+struct WheelEpochStats {
+  int n = 0;
+  double sum = 0.0, sum_sq = 0.0;
+  void add(double speed) {
+    ++n;
+    sum += speed;
+    sum_sq += speed * speed;
+  }
+};
+
+struct WheelSlipVerdict {
+  WheelHealth health = WheelHealth::kOk;  ///< kOk: this epoch's forward speed may be fused
+  const char* event = nullptr;            ///< "wheel_slip", "wheel_stuck" or "wheel_ok" when the state changed
+  std::string message;                    ///< the log line of a change
+  std::optional<double> scale;            ///< a re-learnt scale (with "wheel_ok" after a slip)
+  double scale_var = 0.0;                 ///< its variance
+};
+
+class WheelSlipDetector {
+ public:
+  /// `accel_noise`: imu.accel_noise, the start of the learnt spread.
+  WheelSlipDetector(const WheelConfig& config, double accel_noise);
+  /// One epoch at t: its wheel samples, the forward-speed change of the IMU propagation over the epoch, the scale
+  /// in use with its variance, and whether the wheel's forward speed is fused in this epoch's mode (`watch`):
+  /// elsewhere (LIU, LIO) nothing is tested, a slip ends, and the windows start afresh when it is fused again.
+  WheelSlipVerdict observe(double t, const WheelEpochStats& wheel, double imu_dv, double scale, double scale_var,
+                           bool watch = true);
+  /// The posterior's forward speed at the epoch just observed and its variance: the speed a slip falls back to.
+  void set_posterior(double v, double var);
+  WheelHealth health() const { return health_; }
+  /// The learnt spread of D [m/s] and the wheel's per-sample noise [m/s].
+  double sigma_d() const;
+  double wheel_noise() const;
+
+ private:
+  struct Epoch {
+    double t = 0.0;
+    WheelEpochStats wheel;
+    double track = 0.0;  ///< cumulative forward-speed change of the IMU propagation
+    double v_post = 0.0, var_post = 0.0;
+  };
+  /// Sample-weighted means over the epochs in (t0, t1]: the wheel's speed, and the IMU track; false if no sample.
+  bool window(double t0, double t1, double& speed, double& track, int& n) const;
+  void check_onset(double t, double scale, double scale_var, WheelSlipVerdict& v);
+  void check_recovery(double t, double scale, double scale_var, WheelSlipVerdict& v);
+  void learn_spread(double d);
+  double threshold(double speed) const;
+
+  const WheelConfig& cfg_;
+  std::deque<Epoch> hist_;
+  WheelHealth health_ = WheelHealth::kOk;
+  double var_d_;                 ///< learnt variance of D
+  double var_d_start_;           ///< its start from the configured noise, also its ceiling
+  double var_wheel_;             ///< learnt per-sample wheel noise variance
+  double valid_from_ = -1e300;   ///< D is tested only on windows after this time (the last change)
+  // The slip in progress: when it began, and the IMU-carried speed's anchor (the last epoch before the change).
+  double t_onset_ = 0.0, t_ref_ = 0.0, track_ref_ = 0.0, v_ref_ = 0.0, var_ref_ = 0.0, scale_before_ = 1.0;
+  // The scale before the first of a series of slips (the one LiDAR / UWB taught): when the wheel's ratio comes
+  // back to it, it is restored rather than re-learnt from the IMU.
+  double baseline_ = 1.0, baseline_var_ = 0.0;
+  bool relearnt_ = false;
+};
+
+}  // namespace liuw

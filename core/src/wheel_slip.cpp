@@ -1,0 +1,223 @@
+#include "liuw/core/wheel_slip.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace liuw {
+namespace {
+
+constexpr double kAverage = 0.5;        // [s] the wheel's speed is the mean of this span's samples
+constexpr double kSpreadTime = 20.0;    // [s] time constant of the learnt spread of D
+constexpr double kEpsilon = 1e-9;
+
+template <class... Args>
+std::string format(const char* fmt, Args... args) {
+  char buf[320];
+  std::snprintf(buf, sizeof buf, fmt, args...);
+  return buf;
+}
+
+}  // namespace
+
+const char* to_string(WheelHealth h) {
+  switch (h) {
+    case WheelHealth::kOk: return "ok";
+    case WheelHealth::kSlip: return "slip";
+    case WheelHealth::kStuck: return "stuck";
+  }
+  return "ok";
+}
+
+WheelSlipDetector::WheelSlipDetector(const WheelConfig& config, double accel_noise)
+    : cfg_(config),
+      // D of a clean drive: two means of ~25 samples with the configured wheel noise, and the configured
+      // accelerometer noise integrated over the window; learnt down (or up) from there.
+      var_d_(config.noise_std.x() * config.noise_std.x() * (2.0 / 25.0) +
+             accel_noise * accel_noise * config.slip_window),
+      var_d_start_(var_d_),
+      var_wheel_(config.noise_std.x() * config.noise_std.x()) {}
+
+double WheelSlipDetector::sigma_d() const { return std::sqrt(var_d_); }
+double WheelSlipDetector::wheel_noise() const { return std::sqrt(var_wheel_); }
+
+bool WheelSlipDetector::window(double t0, double t1, double& speed, double& track, int& n) const {
+  double sum = 0.0, sum_track = 0.0;
+  n = 0;
+  for (const Epoch& e : hist_) {
+    if (e.t <= t0 + kEpsilon || e.t > t1 + kEpsilon || e.wheel.n == 0) continue;
+    n += e.wheel.n;
+    sum += e.wheel.sum;
+    sum_track += e.wheel.n * e.track;
+  }
+  if (n == 0) return false;
+  speed = sum / n;
+  track = sum_track / n;
+  return true;
+}
+
+double WheelSlipDetector::threshold(double speed) const {
+  return std::max(cfg_.slip_threshold * std::sqrt(var_d_), cfg_.slip_min_change * std::abs(speed));
+}
+
+void WheelSlipDetector::learn_spread(double d) {
+  const double dt = hist_.size() >= 2 ? hist_.back().t - hist_[hist_.size() - 2].t : 0.0;
+  const double a = std::clamp(dt / kSpreadTime, 0.0, 1.0);
+  // A value beyond 3 sigma counts as 3 sigma, and the spread never exceeds its configured start: a change that
+  // builds up slowly cannot inflate it without bound.
+  var_d_ = std::min(var_d_ + a * (std::min(d * d, 9.0 * var_d_) - var_d_), var_d_start_);
+}
+
+WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& wheel, double imu_dv, double scale,
+                                            double scale_var, bool watch) {
+  WheelSlipVerdict v;
+  if (!cfg_.slip_detect || !(scale > 0.0)) return v;
+  Epoch e;
+  e.t = t;
+  e.wheel = wheel;
+  e.track = (hist_.empty() ? 0.0 : hist_.back().track) + (std::isfinite(imu_dv) ? imu_dv : 0.0);
+  if (!hist_.empty()) {  // the posterior of the epoch before stays the fallback until set_posterior
+    e.v_post = hist_.back().v_post;
+    e.var_post = hist_.back().var_post;
+  }
+  hist_.push_back(e);
+  const double keep = std::max(cfg_.slip_window, cfg_.slip_settle) + kAverage + 1.0;
+  while (!hist_.empty() && hist_.front().t < t - keep) hist_.pop_front();
+  if (wheel.n >= 2) {  // the wheel's noise from the spread of the epoch's samples (the speed barely changes in it)
+    const double var = (wheel.sum_sq - wheel.sum * wheel.sum / wheel.n) / (wheel.n - 1);
+    if (std::abs(wheel.sum / wheel.n) > cfg_.stuck_speed && var >= 0.0) var_wheel_ += 0.02 * (var - var_wheel_);
+  }
+  if (!watch) {  // the wheel's forward speed is not fused: LiDAR / UWB hold the speed, the scale's gate the scale
+    valid_from_ = t;
+    if (health_ != WheelHealth::kOk) {
+      v.event = "wheel_ok";
+      v.message = format("wheel: the slip ends after %.1f s: LiDAR / UWB constrain the motion (the scale %.4f is "
+                         "learnt from them)",
+                         t - t_onset_, relearnt_ ? baseline_ : scale);
+      if (relearnt_) {
+        v.scale = baseline_;
+        v.scale_var = baseline_var_;
+        relearnt_ = false;
+      }
+      health_ = WheelHealth::kOk;
+    }
+  } else if (health_ == WheelHealth::kOk) {
+    check_onset(t, scale, scale_var, v);
+  } else {
+    check_recovery(t, scale, scale_var, v);
+  }
+  v.health = health_;
+  return v;
+}
+
+void WheelSlipDetector::set_posterior(double v, double var) {
+  if (hist_.empty()) return;
+  hist_.back().v_post = v;
+  hist_.back().var_post = var;
+}
+
+void WheelSlipDetector::check_onset(double t, double scale, double scale_var, WheelSlipVerdict& v) {
+  const double t_b = t - cfg_.slip_window;
+  if (t_b - kAverage < valid_from_ || hist_.front().t > t_b - kAverage + kEpsilon) return;  // not enough clean history
+  double u_a, track_a, u_b, track_b;
+  int n_a, n_b;
+  if (!window(t - kAverage, t, u_a, track_a, n_a) || !window(t_b - kAverage, t_b, u_b, track_b, n_b)) return;
+  const double v_b = u_b / scale;
+  const double imu_change = track_a - track_b;
+  const double speed_now = v_b + imu_change;  // what the IMU says the speed is now
+  const double d = (u_a - u_b) / scale - imu_change;
+  if (std::max(std::abs(v_b), std::abs(speed_now)) < cfg_.min_speed_for_scale) return;
+  if (std::abs(d) <= threshold(speed_now)) {
+    learn_spread(d);
+    return;
+  }
+  // The anchor of the IMU-carried speed: the last epoch of the older window, before the change.
+  const Epoch* ref = &hist_.front();
+  for (const Epoch& e : hist_) {
+    if (e.t <= t_b + kEpsilon) ref = &e;
+  }
+  t_onset_ = t;
+  t_ref_ = ref->t;
+  track_ref_ = ref->track;
+  v_ref_ = ref->v_post;
+  var_ref_ = ref->var_post;
+  scale_before_ = scale;
+  if (!relearnt_) {  // the scale LiDAR / UWB taught (or the prior): a slip that ends returns to it
+    baseline_ = scale;
+    baseline_var_ = scale_var;
+  }
+  const Epoch& last = hist_.back();
+  const bool stuck = last.wheel.n > 0 && std::abs(last.wheel.sum / last.wheel.n / scale) < cfg_.stuck_speed &&
+                     std::abs(speed_now) > cfg_.min_speed_for_scale;
+  health_ = stuck ? WheelHealth::kStuck : WheelHealth::kSlip;
+  v.event = stuck ? "wheel_stuck" : "wheel_slip";
+  v.message = format(stuck ? "wheel: stuck (reads %.3f m/s while the IMU says %.3f; its speed changed by %+.3f m/s "
+                             "against the IMU over the window, %.1f sigma): its forward speed is not fused until it agrees again"
+                           : "wheel: slip (reads %.3f m/s where the IMU says %.3f; its speed changed by %+.3f m/s "
+                             "against the IMU over the window, %.1f sigma): its forward speed is not fused until it agrees again",
+                     u_a / scale, speed_now, d, std::abs(d) / std::sqrt(var_d_));
+}
+
+void WheelSlipDetector::check_recovery(double t, double scale, double scale_var, WheelSlipVerdict& v) {
+  const double lasted = t - t_onset_;
+  if (lasted > cfg_.slip_max_time) {  // the IMU alone cannot carry the speed for long: back to the wheel
+    v.event = "wheel_ok";
+    v.message = format("wheel: no steady reading %.1f s after the slip (wheel.slip_max_time); its forward speed is "
+                       "fused again with the scale %.4f",
+                       lasted, scale);
+    health_ = WheelHealth::kOk;
+    valid_from_ = t;
+    return;
+  }
+  const double t0 = t - cfg_.slip_settle;
+  if (t0 < t_onset_ - kEpsilon) return;  // a settle span entirely after the onset
+  const double t_half = t - 0.5 * cfg_.slip_settle;
+  double u, track, u1, track1, u2, track2;
+  int n, n1, n2;
+  if (!window(t0, t, u, track, n) || !window(t0, t_half, u1, track1, n1) || !window(t_half, t, u2, track2, n2)) return;
+  const double speed_imu = v_ref_ + (track - track_ref_);  // the IMU-carried speed over the span
+  const bool rest = std::abs(u / scale) < cfg_.stuck_speed && std::abs(speed_imu) < cfg_.min_speed_for_scale;
+  // Steady: neither the wheel's speed nor its difference to the IMU's changed between the halves of the span (the
+  // IMU's tilt, disturbed while the filter still fused the slipping wheel, must not make a ramp look steady).
+  const double limit = threshold(speed_imu) / 3.0;
+  const bool steady = std::abs((u2 - u1) / scale) < limit && std::abs((u2 - u1) / scale - (track2 - track1)) < limit;
+  const bool turning = std::abs(u / scale) > cfg_.stuck_speed && std::abs(speed_imu) > cfg_.min_speed_for_scale;
+  if (!rest && !(steady && turning)) return;
+  v.event = "wheel_ok";
+  if (rest) {
+    v.message = format("wheel: agrees again after %.1f s (at rest); scale %.4f kept", lasted, scale);
+  } else {
+    // The ratio of the wheel's speed to the IMU-carried one; the latter's variance grows from the anchor's as
+    // D's learnt spread does over its window.
+    const double s_new = u / speed_imu;
+    const double var_speed = var_ref_ + var_d_ * (t - t_ref_) / cfg_.slip_window;
+    const double var_new = (var_wheel_ / n + s_new * s_new * var_speed) / (speed_imu * speed_imu);
+    if (!(std::abs(s_new / scale - 1.0) <= cfg_.slip_max_change)) {
+      v.message = format("wheel: agrees again after %.1f s; scale %.4f kept (the wheel's ratio to the IMU-carried "
+                         "speed, %.4f, is more than wheel.slip_max_change from it)",
+                         lasted, scale, s_new);
+    } else if (relearnt_ && std::abs(s_new - baseline_) <= 3.0 * std::sqrt(var_new + baseline_var_)) {
+      v.scale = baseline_;
+      v.scale_var = baseline_var_;
+      relearnt_ = false;
+      v.message = format("wheel: agrees again after %.1f s; back to the scale before the slip, %.4f -> %.4f (the "
+                         "wheel's ratio to the IMU-carried speed is %.4f)",
+                         lasted, scale, baseline_, s_new);
+    } else if (std::abs(s_new - scale) <= 3.0 * std::sqrt(var_new + scale_var)) {
+      v.message = format("wheel: agrees again after %.1f s; scale %.4f kept (the wheel's ratio to the IMU-carried "
+                         "speed is %.4f +- %.4f)",
+                         lasted, scale, s_new, std::sqrt(var_new));
+    } else {
+      v.scale = s_new;
+      v.scale_var = var_new;
+      relearnt_ = true;
+      v.message = format("wheel: agrees again after %.1f s; scale %.4f -> %.4f +- %.4f (the wheel's ratio to the "
+                         "IMU-carried speed)",
+                         lasted, scale_before_, s_new, std::sqrt(var_new));
+    }
+  }
+  health_ = WheelHealth::kOk;
+  valid_from_ = t0;
+}
+
+}  // namespace liuw

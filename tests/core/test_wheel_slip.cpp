@@ -1,0 +1,161 @@
+// The slip detector on synthetic epochs (10 Hz, five wheel samples each with white noise, an IMU whose speed
+// change per epoch is the true one plus noise): a step and a ramp in the wheel's scale, a stuck wheel, a drive
+// with speed changes and clean noise for false alarms, the end at rest and after wheel.slip_max_time.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "liuw/core/wheel_slip.hpp"
+
+using namespace liuw;
+
+namespace {
+
+struct Event {
+  double t;
+  std::string name;
+  std::optional<double> scale;
+  std::string message;
+  double scale_var = 0.0;
+};
+// (the message is printed by the assertions that need it)
+
+/// Drives the detector from t = 0 to t_end: `speed(t)` the true forward speed, `factor(t)` the wheel's reading
+/// over the truth (its scale times any slip). The scale in use starts at `scale0` and takes every re-learnt value.
+struct Drive {
+  std::function<double(double)> speed = [](double) { return 0.3; };
+  std::function<double(double)> factor = [](double) { return 1.02; };
+  double wheel_noise = 0.01, imu_noise = 2e-4, scale0 = 1.02;
+  unsigned seed = 1;
+  WheelConfig cfg = [] {
+    WheelConfig c;
+    c.noise_std.x() = 0.02;  // a configured noise twice the true one, as the simulator's config.yaml has
+    c.slip_detect = true;
+    return c;
+  }();
+
+  std::vector<Event> run(double t_end, std::vector<WheelHealth>* health = nullptr) {
+    WheelSlipDetector det(cfg, 2e-3);
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> n(0.0, 1.0);
+    std::vector<Event> events;
+    double scale = scale0, v_prev = speed(0.0);
+    for (int k = 1; k * 0.1 <= t_end + 1e-9; ++k) {
+      const double t = 0.1 * k;
+      WheelEpochStats stats;
+      for (int j = 4; j >= 0; --j) {
+        const double tj = t - 0.02 * j;
+        const double v = speed(tj);
+        stats.add(v == 0.0 ? 0.0 : factor(tj) * v + wheel_noise * n(rng));  // encoders read 0 at rest
+      }
+      const double v_true = speed(t);
+      const WheelSlipVerdict verdict = det.observe(t, stats, v_true - v_prev + imu_noise * n(rng), scale, 1e-6);
+      det.set_posterior(v_true + 0.002 * n(rng), 4e-6);
+      v_prev = v_true;
+      if (verdict.event) events.push_back({t, verdict.event, verdict.scale, verdict.message, verdict.scale_var});
+      if (verdict.scale) scale = *verdict.scale;
+      if (health) health->push_back(verdict.health);
+    }
+    return events;
+  }
+};
+
+}  // namespace
+
+TEST(WheelSlip, CleanDriveWithSpeedChangesGivesNoAlarm) {
+  Drive d;
+  // Stop-and-go: 0 -> 0.3 -> 1.0 -> 0.3 -> 0 m/s with 3 s ramps, repeated; the wheel and the IMU agree.
+  d.speed = [](double t) {
+    const double c = std::fmod(t, 120.0);
+    auto ramp = [](double x) { return std::clamp(x / 3.0, 0.0, 1.0); };
+    return 0.3 * ramp(c - 5.0) + 0.7 * ramp(c - 40.0) - 0.7 * ramp(c - 70.0) - 0.3 * ramp(c - 110.0);
+  };
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    d.seed = seed;
+    const std::vector<Event> events = d.run(1200.0);
+    EXPECT_TRUE(events.empty()) << "seed " << seed << ": " << events.size() << " alarms, first "
+                                << (events.empty() ? "" : events.front().name) << " at t = "
+                                << (events.empty() ? 0.0 : events.front().t);
+  }
+}
+
+TEST(WheelSlip, AStepInTheScaleIsFoundAndTheNewScaleLearnt) {
+  Drive d;
+  d.factor = [](double t) { return t >= 100.0 ? 1.02 * 1.2 : 1.02; };
+  const std::vector<Event> events = d.run(130.0);
+  ASSERT_GE(events.size(), 2u);
+  EXPECT_EQ(events[0].name, "wheel_slip");
+  EXPECT_GE(events[0].t, 100.0);
+  EXPECT_LE(events[0].t, 100.5) << "a 20 % step shows within half a second";
+  EXPECT_EQ(events[1].name, "wheel_ok");
+  ASSERT_TRUE(events[1].scale.has_value());
+  EXPECT_NEAR(*events[1].scale, 1.02 * 1.2, 3.0 * std::sqrt(events[1].scale_var)) << events[1].message;
+  EXPECT_LT(std::sqrt(events[1].scale_var), 0.025);
+  EXPECT_EQ(events.size(), 2u);
+}
+
+TEST(WheelSlip, ARampInTheScaleIsFoundWhileItRises) {
+  // +20 % over 1 m at 0.3 m/s (3.3 s), the slip_tunnel's onset; and back down 40 s later.
+  Drive d;
+  auto slip = [](double t) {
+    const double w = std::clamp(std::min(t - 100.0, 140.0 - t) / 3.33, 0.0, 1.0);
+    return 1.02 * (1.0 + 0.2 * w);
+  };
+  d.factor = slip;
+  const std::vector<Event> events = d.run(170.0);
+  ASSERT_EQ(events.size(), 4u);
+  EXPECT_EQ(events[0].name, "wheel_slip");
+  EXPECT_GT(events[0].t, 100.0);
+  EXPECT_LT(events[0].t, 102.5) << "found within 2.5 s of the ramp's start";
+  EXPECT_EQ(events[1].name, "wheel_ok");
+  ASSERT_TRUE(events[1].scale.has_value());
+  EXPECT_NEAR(*events[1].scale, 1.02 * 1.2, 0.012) << "re-learnt after the ramp, not in it";
+  EXPECT_EQ(events[2].name, "wheel_slip");
+  EXPECT_GT(events[2].t, 136.6);
+  EXPECT_LT(events[2].t, 139.0);
+  ASSERT_TRUE(events[3].scale.has_value());
+  EXPECT_DOUBLE_EQ(*events[3].scale, 1.02) << "back to the scale before the slip: " << events[3].message;
+}
+
+TEST(WheelSlip, AStuckWheelIsFoundAtOnceAndTheScaleKeptWhenItTurnsAgain) {
+  Drive d;
+  d.factor = [](double t) { return (t >= 100.0 && t < 103.0) ? 0.0 : 1.02; };
+  std::vector<WheelHealth> health;
+  const std::vector<Event> events = d.run(120.0, &health);
+  ASSERT_EQ(events.size(), 2u);
+  EXPECT_EQ(events[0].name, "wheel_stuck");
+  EXPECT_LE(events[0].t, 100.3) << "found within 0.3 s";
+  EXPECT_EQ(events[1].name, "wheel_ok");
+  EXPECT_FALSE(events[1].scale.has_value()) << "the ratio after the stuck span is the old scale";
+  EXPECT_GT(events[1].t, 103.0);
+  EXPECT_LT(events[1].t, 106.0);
+  EXPECT_EQ(health[1002], WheelHealth::kStuck) << "t = 100.3 s";
+}
+
+TEST(WheelSlip, ASlipEndsAtRestAndAfterTheLongestTime) {
+  Drive d;
+  // The wheel over-reads more and more (never steady); at t = 160 the vehicle stops.
+  d.factor = [](double t) { return t >= 100.0 ? 1.02 * (1.0 + 0.05 * (t - 100.0)) : 1.02; };
+  d.speed = [](double t) { return t < 160.0 ? 0.3 : (t < 163.0 ? 0.3 * (163.0 - t) / 3.0 : 0.0); };
+  d.cfg.slip_max_time = 15.0;
+  const std::vector<Event> events = d.run(175.0);
+  ASSERT_GE(events.size(), 2u);
+  EXPECT_EQ(events[0].name, "wheel_slip");
+  EXPECT_EQ(events[1].name, "wheel_ok");
+  EXPECT_NEAR(events[1].t - events[0].t, 15.0, 0.25) << "ended by wheel.slip_max_time: " << events[1].message;
+  EXPECT_FALSE(events.back().scale.has_value() && events.back().name == "wheel_ok" && events.back().t > 163.0)
+      << "a slip that ends at rest keeps the scale";
+}
+
+TEST(WheelSlip, OffWhenDisabled) {
+  Drive d;
+  d.cfg.slip_detect = false;
+  d.factor = [](double t) { return t >= 100.0 ? 1.5 : 1.02; };
+  EXPECT_TRUE(d.run(120.0).empty());
+}
