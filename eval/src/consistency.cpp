@@ -28,6 +28,11 @@ struct Row {
   Eigen::Matrix3d info = Eigen::Matrix3d::Constant(std::numeric_limits<double>::quiet_NaN());  ///< info_* in G
 };
 
+/// The name of covariance entry (i, j), i <= j, of the scans CSV.
+std::string cov_column(int i, int j) {
+  return i == j ? std::string("var_") + kCovAxes[i] : std::string("cov_") + kCovAxes[i] + "_" + kCovAxes[j];
+}
+
 std::vector<Row> read_rows(const std::string& path) {
   CsvReader csv(path, "scans CSV");
   const std::string hint = "a scans.csv of liuw run with the full pose covariance: var_* and cov_*";
@@ -37,9 +42,7 @@ std::vector<Row> read_rows(const std::string& path) {
   std::size_t cov_idx[6][6];
   for (int i = 0; i < 6; ++i)
     for (int j = i; j < 6; ++j) {
-      const std::string name = i == j ? std::string("var_") + kCovAxes[i]
-                                      : std::string("cov_") + kCovAxes[i] + "_" + kCovAxes[j];
-      cov_idx[i][j] = cov_idx[j][i] = csv.column(name, hint);
+      cov_idx[i][j] = cov_idx[j][i] = csv.column(cov_column(i, j), hint);
     }
   const std::size_t mode_idx = csv.column("mode", hint);
   const char* xyz = "xyz";
@@ -121,6 +124,14 @@ void summarise(ConsistencyResult& r) {
 }  // namespace
 
 double AxisConsistency::rms_normalized() const { return n ? std::sqrt(sum_sq_normalized / double(n)) : 0.0; }
+
+bool has_pose_covariance(const std::string& scans_path) {
+  const CsvReader csv(scans_path, "scans CSV");
+  for (int i = 0; i < 6; ++i)
+    for (int j = i; j < 6; ++j)
+      if (!csv.has(cov_column(i, j))) return false;
+  return true;
+}
 
 ConsistencyResult evaluate_consistency(const std::string& scans_path, const Trajectory& gt) {
   if (!gt.has_stamps()) throw EvalError("--scans needs a TUM ground truth (with times)");

@@ -111,15 +111,12 @@ void write_series(const RunFolder& run, const Trajectory* gt, const std::string&
 
 /// Per scan of a run with the full pose covariance in scans.csv: error and sigma on the six axes of
 /// evaluate_consistency (metres, radians). Returns false (nothing written) when the run has no ground truth or its
-/// scans.csv lacks the covariance columns (folders of older versions).
+/// scans.csv lacks the covariance columns (folders of older versions); any other problem of the file is an
+/// EvalError naming it, not a figure silently left out.
 bool write_consistency(const RunFolder& run, const Trajectory* gt, const std::string& path) {
-  if (gt == nullptr) return false;
-  ConsistencyResult c;
-  try {
-    c = evaluate_consistency((fs::path(run.dir) / "scans.csv").string(), *gt);
-  } catch (const EvalError&) {
-    return false;
-  }
+  const std::string scans = (fs::path(run.dir) / "scans.csv").string();
+  if (gt == nullptr || !has_pose_covariance(scans)) return false;
+  const ConsistencyResult c = evaluate_consistency(scans, *gt);
   std::ofstream out = open_output(path);
   out << "t";
   for (const char* axis : kConsistencyAxes) out << ",e_" << axis << ",s_" << axis;

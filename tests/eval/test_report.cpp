@@ -153,6 +153,39 @@ TEST(Report, ConsistencySeriesAndFigure) {
   }
 }
 
+// A scans.csv with the covariance columns but a broken row is an error naming the file and line, not a
+// consistency figure silently left out (only folders without the columns are skipped).
+TEST(Report, ABrokenCovarianceRowIsAnErrorNotAMissingFigure) {
+  TempDir dir;
+  write_ground_truth(dir);
+  const char* axes[] = {"rx", "ry", "rz", "px", "py", "pz"};
+  std::string header(kScansHeader);
+  header.erase(header.size() - std::string("event\n").size());
+  for (int i = 0; i < 6; ++i)
+    for (int j = i + 1; j < 6; ++j) header += std::string("cov_") + axes[i] + "_" + axes[j] + ",";
+  header += "event\n";
+  std::ostringstream tum, scans;
+  for (int i = 10; i <= 20; ++i) {
+    const double t = 0.1 * i;
+    tum << t << ' ' << t << " 0.5 0 0 0 0 1\n";
+    scans << t << ",LIO," << t << ",0.5,0,0,0,0,1,1e-4,1e-4,1e-4,0.04,0.09,0.16,0.01,0.001,1,0,0,0,1000,900,800,3,1,4,0,"
+          << "1,0,1,1,1,2,3,6,";
+    for (int c = 0; c < 15; ++c) scans << (i == 15 && c == 7 ? "oops," : "0,");
+    scans << "\n";
+  }
+  dir.write("out/full/trajectory.tum", tum.str());
+  dir.write("out/full/scans.csv", header + scans.str());
+  dir.write("out/full/run_info.json", "{\"label\": \"full\", \"groundtruth\": \"" + dir.path("sim/groundtruth.tum") + "\"}");
+  ReportOptions o;
+  o.run_dirs = {dir.path("out/full")};
+  o.script = std::string(LIUW_SOURCE_DIR) + "/scripts/report.py";
+  o.figures = false;
+  std::ostringstream out, err;
+  EXPECT_NE(run_report(o, out, err), 0);
+  EXPECT_NE(err.str().find("scans.csv"), std::string::npos) << err.str();
+  EXPECT_NE(err.str().find(":7"), std::string::npos) << "the line of the broken row: " << err.str();
+}
+
 TEST(Report, FiguresArePngFiles) {
   if (!have_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 has no matplotlib";
   TempDir dir;

@@ -64,6 +64,10 @@ struct ConsistencyResult {
   std::size_t skipped = 0;  ///< scans outside the ground truth's span, or with a covariance that is not positive definite
 };
 
+/// Whether the header of `scans_path` has the full pose covariance (var_* and cov_* of liuw run; folders of older
+/// versions lack it). Throws EvalError when the file cannot be read.
+bool has_pose_covariance(const std::string& scans_path);
+
 /// Reads the scans of `scans_path` and evaluates them against the TUM ground truth `gt` (interpolated: linear
 /// position, slerp rotation). Rows with mode INIT are skipped. Throws EvalError naming file and line on bad input,
 /// and when no scan can be evaluated.
