@@ -6,6 +6,7 @@ add_library(liuw_core
   src/voxel_map.cpp
   src/lidar_model.cpp
   src/uwb_model.cpp
+  src/wheel_delayed_model.cpp
   src/wheel_model.cpp
   src/degeneracy.cpp
   src/mode_switch.cpp

@@ -88,7 +88,8 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
     if (std::abs(wheel.sum / wheel.n) > cfg_.stuck_speed && var >= 0.0) var_wheel_ += 0.02 * (var - var_wheel_);
   }
   if (!watch) {  // the wheel's forward speed is not fused: LiDAR / UWB hold the speed, the scale's gate the scale
-    valid_from_ = t;
+    // Testing starts once the wheel aids the IMU again (after wheel.forward_delay, when its speed is fused late).
+    valid_from_ = t + cfg_.forward_delay;
     if (health_ != WheelHealth::kOk) {
       v.event = "wheel_ok";
       v.message = format("wheel: the slip ends after %.1f s: LiDAR / UWB constrain the motion (the scale %.4f is "
@@ -137,10 +138,12 @@ void WheelSlipDetector::check_onset(double t, double scale, double scale_var, Wh
     if (e.t <= t_b + kEpsilon) ref = &e;
   }
   t_onset_ = t;
+  // The IMU-carried speed starts from the wheel's own speed before the change (the older window's mean with the
+  // scale then; the posterior there may itself be IMU-carried when the wheel is fused late).
   t_ref_ = ref->t;
-  track_ref_ = ref->track;
-  v_ref_ = ref->v_post;
-  var_ref_ = ref->var_post;
+  track_ref_ = track_b;
+  v_ref_ = v_b;
+  var_ref_ = var_wheel_ / n_b + v_b * v_b * scale_var / (scale * scale);
   scale_before_ = scale;
   if (!relearnt_) {  // the scale LiDAR / UWB taught (or the prior): a slip that ends returns to it
     baseline_ = scale;

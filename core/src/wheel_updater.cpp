@@ -38,7 +38,9 @@ bool WheelUpdater::fuses(Mode mode) const {
 int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, Mode mode,
                           std::vector<MeasurementModel*>& models) {
   model_.reset();
+  delayed_model_.reset();
   epoch_.clear();
+  epoch_t_.clear();
   verdict_ = WheelSlipVerdict{};
   if (!cfg_.enabled) return 0;
   const auto [b, e] = buffer_.window(t_prev - cfg_.max_age, t_k);  // late samples up to max_age
@@ -50,6 +52,7 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
     Eigen::Vector3d dp;
     traj.relative(t_k, it->t, m.dR, dp, m.dv);
     epoch_.push_back(m);
+    epoch_t_.push_back(it->t);
     stats.add(it->v_W.x());
   }
   // The slip detector: the forward-speed change of the IMU propagation alone over the epoch.
@@ -57,7 +60,9 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   const double imu_dv = has_post_ ? forward_speed(x_prior, gyro_k_, nullptr) - v_post_prev_ : 0.0;
   verdict_ = slip_.observe(t_k, stats, imu_dv, cfg_.estimate_scale ? scale_.scale() : 1.0,
                            cfg_.estimate_scale ? scale_.variance() : 0.0, fuses(mode));
-  const bool forward_ok = verdict_.health == WheelHealth::kOk;
+  const bool delayed = cfg_.forward_delay > 0.0;
+  const bool forward_ok = verdict_.health == WheelHealth::kOk && !delayed;
+  if (delayed) collect_delayed(t_prev, t_k, traj, x_prior, mode, models);
   if (!fuses(mode) || epoch_.empty()) return 0;
   const double s = cfg_.estimate_scale ? scale_.scale() : 1.0;
   const double var_s = cfg_.estimate_scale ? scale_.variance() : 0.0;
@@ -65,11 +70,58 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   for (WheelMeas& m : meas) {
     m.v_W.x() /= s;
     m.extra_var = Eigen::Vector3d(m.v_W.x() * m.v_W.x() * var_s / (s * s), 0.0, 0.0);
-    m.use_forward = forward_ok;  // a slipping or stuck wheel keeps its NHC rows only
+    m.use_forward = forward_ok;  // a slipping or stuck wheel keeps its NHC rows only (so does a delayed one)
   }
   model_ = std::make_unique<WheelModel>(cfg_, estimate_extrinsic_, std::move(meas));
   models.push_back(model_.get());
   return static_cast<int>(epoch_.size());
+}
+
+void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior,
+                                   Mode mode, std::vector<MeasurementModel*>& models) {
+  if (!fuses(mode) || traj.empty()) {
+    pending_.clear();
+    return;
+  }
+  // The waiting samples' preintegration, extended by this epoch (wheel_delayed_model.hpp); this epoch's samples
+  // start theirs at their own time.
+  Eigen::Matrix3d dR_e;
+  Eigen::Vector3d dp, dv_e;
+  traj.relative(t_k, t_prev, dR_e, dp, dv_e);  // dv_e = v(t_prev) - v(t_k)
+  for (PendingSpeed& q : pending_) q.m.extend(dR_e, -dv_e, x_prior.R_G_I, x_prior.g_G, t_k - t_prev);
+  for (size_t i = 0; i < epoch_.size(); ++i) {
+    PendingSpeed q;
+    q.t = epoch_t_[i];
+    q.m.speed = epoch_[i].v_W.x();
+    q.m.gyro = epoch_[i].gyro;
+    q.m.b_a_lin = x_prior.b_a;
+    q.m.extend(epoch_[i].dR, -epoch_[i].dv, x_prior.R_G_I, x_prior.g_G, t_k - q.t);
+    pending_.push_back(q);
+  }
+  // A slip found now began after the detector's reference epoch: its samples never reach the state; when it
+  // ends, only the samples of the steady span that ended it do.
+  if (verdict_.event) {
+    const bool onset = verdict_.health != WheelHealth::kOk;
+    const double t_cut = onset ? slip_.reference_time() : slip_.valid_from();
+    pending_.erase(std::remove_if(pending_.begin(), pending_.end(),
+                                  [&](const PendingSpeed& q) { return onset ? q.t > t_cut : q.t < t_cut; }),
+                   pending_.end());
+  }
+  const double s = cfg_.estimate_scale ? scale_.scale() : 1.0;
+  const double var_s = cfg_.estimate_scale ? scale_.variance() : 0.0;
+  std::vector<WheelDelayedMeas> due;
+  while (!pending_.empty() && pending_.front().t <= t_k - cfg_.forward_delay + 1e-9) {
+    if (verdict_.health == WheelHealth::kOk) {  // what came due during a slip is dropped
+      WheelDelayedMeas m = pending_.front().m;
+      m.speed /= s;
+      m.extra_var = m.speed * m.speed * var_s / (s * s);
+      due.push_back(m);
+    }
+    pending_.pop_front();
+  }
+  if (due.empty()) return;
+  delayed_model_ = std::make_unique<WheelDelayedModel>(cfg_, std::move(due));
+  models.push_back(delayed_model_.get());
 }
 
 void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mode mode, bool valid) {

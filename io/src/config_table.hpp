@@ -177,6 +177,9 @@ void visit_config(V& v, C& c) {
              "a wheel slower than this while the IMU says the vehicle moves is stuck");
     v.number("slip_max_time", c.wheel.slip_max_time, positive("s"),
              "a slip that has not settled after this long ends: the IMU alone cannot carry the speed for long");
+    v.number("forward_delay", c.wheel.forward_delay, non_negative("s"),
+             "fuse the wheel's forward speed this late (with the IMU's motion over the delay), so that the slip "
+             "detector has seen the seconds after a sample before it reaches the state (0: at once, the paper)");
     v.number("slip_max_change", c.wheel.slip_max_change, positive(),
              "a re-learnt scale further than this fraction from the old one is refused (the old one is kept)");
   });

@@ -9,6 +9,7 @@
 #include "liuw/core/lidar_model.hpp"
 #include "liuw/core/so3.hpp"
 #include "liuw/core/uwb_model.hpp"
+#include "liuw/core/wheel_delayed_model.hpp"
 #include "liuw/core/wheel_model.hpp"
 
 using namespace liuw;
@@ -129,6 +130,57 @@ TEST(UwbModel, PositionGateRejectsOutlier) {
   EXPECT_EQ(c.used, 1);
   EXPECT_EQ(c.rejected, 1);
   EXPECT_EQ(ne.rows, 3);
+}
+
+TEST(WheelDelayedModel, JacobianAndTheTiltOfTheDelay) {
+  std::mt19937 rng(29);
+  for (int trial = 0; trial < 10; ++trial) {
+    const State x = random_state(rng);
+    WheelDelayedMeas m;
+    m.speed = 0.3;
+    m.gyro = Eigen::Vector3d(0.05, -0.02, 0.1 + 0.03 * trial);
+    m.dR = so3::Exp(Eigen::Vector3d(0.01, -0.02, 0.05 * trial));
+    m.alpha = Eigen::Vector3d(0.02, -0.01, 9.81 * 0.3 * trial);
+    m.L = 0.5 + 0.2 * trial;
+    m.K = m.L * (Eigen::Matrix3d::Identity() + m.dR.transpose()) / 2.0;
+    m.b_a_lin = x.b_a + Eigen::Vector3d(0.01, -0.02, 0.005);  // off the state: the bias term is exercised
+    Eigen::Matrix<double, 1, 9> H;
+    predicted_delayed_forward_speed(x, m, &H);
+    const auto J = numeric_jacobian<1>(x, {idx::kRot, idx::kVel, idx::kBa}, [&](const State& s) {
+      return Eigen::Matrix<double, 1, 1>(predicted_delayed_forward_speed(s, m, nullptr));
+    });
+    EXPECT_NEAR((H - J).norm(), 0.0, 1e-6 * (1.0 + H.norm())) << "trial " << trial;
+  }
+}
+
+// The preintegration against a closed form: 2 s of a level drive accelerating at 0.1 m/s^2 along x while turning
+// at 0.05 rad/s, extended epoch by epoch (10 Hz) from the exact trajectory; the prediction at the true state is the
+// true forward speed at t_w, and a pitch error of 1 mrad in the state shows as g L 1e-3 = 0.0196 m/s.
+TEST(WheelDelayedModel, PreintegrationOverEpochsGivesTheSpeedAtTheSampleTime) {
+  const Eigen::Vector3d g(0.0, 0.0, -9.81);
+  const double a = 0.1, w = 0.05, v0 = 0.3;
+  auto R_at = [&](double t) -> Eigen::Matrix3d { return so3::Exp(Eigen::Vector3d(0.0, 0.0, w * t)); };
+  auto v_at = [&](double t) -> Eigen::Vector3d { return R_at(t) * Eigen::Vector3d(v0 + a * t, 0.0, 0.0); };
+  WheelDelayedMeas m;
+  m.speed = v0;
+  for (int e = 0; e < 20; ++e) {
+    const double t0 = 0.1 * e, t1 = 0.1 * (e + 1);
+    const Eigen::Matrix3d dR_e = R_at(t1).transpose() * R_at(t0);
+    const Eigen::Vector3d dv_e = v_at(t1) - v_at(t0);
+    // extend() takes the epoch's velocity change and the rotation: the trajectory is exact, so it is too.
+    m.extend(dR_e, dv_e, R_at(t1), g, t1 - t0);
+  }
+  State x;
+  x.R_G_I = R_at(2.0);
+  x.v_G_I = v_at(2.0);
+  x.g_G = g;
+  const double z = predicted_delayed_forward_speed(x, m, nullptr);
+  EXPECT_NEAR(z, v0, 2e-3) << "the forward speed at t_w = 0";
+  State tilted = x;
+  tilted.R_G_I = x.R_G_I * so3::Exp(Eigen::Vector3d(0.0, 1e-3, 0.0));
+  // +1 mrad about y tips the forward axis down: the state's gravity then has a forward component the IMU did not
+  // feel, and the speed the state implies 2 s earlier is g L 1e-3 lower.
+  EXPECT_NEAR(predicted_delayed_forward_speed(tilted, m, nullptr) - z, -9.81 * 2.0 * 1e-3, 2e-4);
 }
 
 TEST(WheelModel, VelocityJacobianAndNhc) {

@@ -95,3 +95,52 @@ TEST(WheelUpdater, FusesOnlyInLiwAndLearnsTheScaleElsewhere) {
   up.learn_scale(0.5, x, P, Mode::kLIW, true);
   EXPECT_EQ(up.scale(), s) << "LIW does not learn the scale from itself";
 }
+
+// wheel.forward_delay: the NHC rows are fused at once, the forward speeds of the samples taken forward_delay ago
+// (and only those) as delayed rows whose preintegration over the epochs since predicts them exactly on a straight
+// drive at constant speed.
+TEST(WheelUpdater, DelayedForwardSpeedsArriveLateAndAgreeWithTheTrajectory) {
+  WheelConfig c;
+  c.estimate_scale = false;
+  c.forward_delay = 0.3;
+  WheelUpdater up(c, false, ImuConfig{}.accel_noise);
+  for (int i = 1; i <= 75; ++i) {  // 50 Hz for 1.5 s
+    WheelSample s;
+    s.t = 0.02 * i;
+    s.v_W = Eigen::Vector3d(0.3, 0.0, 0.0);
+    ASSERT_TRUE(up.add(s, 0.0));
+  }
+  StateMat P = StateMat::Identity() * 1e-6;
+  int delayed_rows = 0;
+  for (int k = 1; k <= 15; ++k) {
+    const double t_prev = 0.1 * (k - 1), t_k = 0.1 * k;
+    State x;
+    x.v_G_I = Eigen::Vector3d(0.3, 0.0, 0.0);
+    x.p_G_I = Eigen::Vector3d(0.3 * t_k, 0.0, 0.0);
+    std::vector<MeasurementModel*> models;
+    const ImuTrajectory traj = straight_at(0.3, t_prev, t_k);
+    EXPECT_EQ(up.collect(t_prev, t_k, traj, x, Mode::kLIW, models), 5);
+    MeasurementModel* nhc_model = nullptr;
+    MeasurementModel* delayed = nullptr;
+    for (MeasurementModel* m : models) (dynamic_cast<WheelDelayedModel*>(m) ? delayed : nhc_model) = m;
+    ASSERT_NE(nhc_model, nullptr);
+    NormalEquations nhc;
+    LinearizeContext ctx;
+    nhc_model->linearize(x, ctx, nhc);
+    EXPECT_EQ(nhc.rows, 15) << "t_k = " << t_k << ": five samples' rows, the forward ones with no weight";
+    EXPECT_EQ(nhc.HtWH(idx::kVel, idx::kVel), 0.0) << "no forward information at once (the body x is G's x)";
+    if (t_k < 0.3 + 0.02 - 1e-9) {
+      EXPECT_EQ(delayed, nullptr) << "t_k = " << t_k << ": nothing is old enough yet";
+    } else {
+      ASSERT_NE(delayed, nullptr) << "t_k = " << t_k;
+      NormalEquations ne;
+      const RowCounts counts = delayed->linearize(x, ctx, ne);
+      delayed_rows += counts.used;
+      EXPECT_LT(ne.cost, 1e-12) << "t_k = " << t_k << ": the speed 0.3 s back is the speed now";
+      EXPECT_GT(ne.HtWH(idx::kVel, idx::kVel), 0.0);
+    }
+    up.learn_scale(0.1, x, P, Mode::kLIW, true);
+    up.prune_through(t_k);
+  }
+  EXPECT_EQ(delayed_rows, 60) << "the samples of t <= 1.2 s: 1.5 s - forward_delay";
+}

@@ -151,14 +151,16 @@ struct WheelConfig {
   double max_age = 0.2;               ///< [max_age] [s]
   // Slip and stuck-wheel detection (wheel_slip.hpp, docs/robustness.md): the change of the wheel's speed over
   // slip_window against the IMU's.
-  bool slip_detect = false;           ///< [slip_detect] watch the wheel for slips and a stuck wheel (opt-in:
-                                      ///< docs/robustness.md section 5 says where it helps and where it fails)
+  bool slip_detect = false;           ///< [slip_detect] watch the wheel for slips and a stuck wheel (opt-in, with
+                                      ///< forward_delay: 2; docs/robustness.md section 5 says where it helps)
   double slip_window = 3.0;           ///< [slip_window] span over which the speed changes are compared [s]
   double slip_threshold = 5.0;        ///< [slip_threshold] a slip is a change beyond this many learnt sigmas ...
   double slip_min_change = 0.04;      ///< [slip_min_change] ... and beyond this fraction of the speed
   double slip_settle = 2.0;           ///< [slip_settle] the wheel must be steady this long before its scale is re-learnt [s]
   double stuck_speed = 0.02;          ///< [stuck_speed] a wheel below this while the IMU says it moves is stuck [m/s]
   double slip_max_time = 15.0;        ///< [slip_max_time] a slip not settled after this long: the wheel is fused again [s]
+  double forward_delay = 0.0;         ///< [forward_delay] fuse the forward speed this late, after the slip detector
+                                      ///< has seen the seconds after it (0 = at once, the paper) [s]
   double slip_max_change = 0.5;       ///< [slip_max_change] a re-learnt scale further than this fraction from the old is refused
 };
 

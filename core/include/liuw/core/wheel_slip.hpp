@@ -69,6 +69,10 @@ class WheelSlipDetector {
   /// The posterior's forward speed at the epoch just observed and its variance: the speed a slip falls back to.
   void set_posterior(double v, double var);
   WheelHealth health() const { return health_; }
+  /// During a slip: the epoch whose posterior anchors the IMU-carried speed (the last before the change).
+  double reference_time() const { return t_ref_; }
+  /// Samples before this time belong to a slip (or to a span the detector could not test): not to be fused late.
+  double valid_from() const { return valid_from_; }
   /// The learnt spread of D [m/s] and the wheel's per-sample noise [m/s].
   double sigma_d() const;
   double wheel_noise() const;

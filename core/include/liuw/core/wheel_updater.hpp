@@ -3,9 +3,12 @@
 // (or with wheel.fuse_in "always") they become the NHC velocity model, the forward speed divided by the learnt
 // wheel scale; in LIU / LIO they teach the wheel-scale estimator after the update (beyond the paper). In every mode
 // the slip detector (wheel_slip.hpp) compares the wheel's speed changes with the IMU's: while it finds a slip or a
-// stuck wheel, the forward row is not fused and the scale not taught; afterwards the scale is re-learnt.
+// stuck wheel, the forward row is not fused and the scale not taught; afterwards the scale is re-learnt. With
+// wheel.forward_delay > 0 the forward rows are fused that much later (wheel_delayed_model.hpp), once the detector
+// has seen the seconds after them; the NHC rows stay at once.
 #pragma once
 
+#include <deque>
 #include <memory>
 #include <vector>
 
@@ -14,6 +17,7 @@
 #include "liuw/core/ieskf.hpp"
 #include "liuw/core/mode.hpp"
 #include "liuw/core/timed_buffer.hpp"
+#include "liuw/core/wheel_delayed_model.hpp"
 #include "liuw/core/wheel_model.hpp"
 #include "liuw/core/wheel_scale.hpp"
 #include "liuw/core/wheel_slip.hpp"
@@ -47,6 +51,10 @@ class WheelUpdater {
 
  private:
   bool fuses(Mode mode) const;
+  /// wheel.forward_delay > 0: this epoch's samples wait, those taken forward_delay ago are fused (unless a slip
+  /// was found meanwhile) as WheelDelayedModel rows.
+  void collect_delayed(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, Mode mode,
+                       std::vector<MeasurementModel*>& models);
   const WheelConfig& cfg_;
   bool estimate_extrinsic_;
   TimedBuffer<WheelSample> buffer_;
@@ -58,6 +66,13 @@ class WheelUpdater {
   bool has_post_ = false;
   std::vector<WheelMeas> epoch_;    // this epoch's samples compensated to t_k, measured forward speed in v_W.x()
   std::unique_ptr<WheelModel> model_;
+  std::vector<double> epoch_t_;  // the stamps of epoch_
+  struct PendingSpeed {
+    double t = 0.0;
+    WheelDelayedMeas m;  // raw speed; IMU motion back from the latest epoch
+  };
+  std::deque<PendingSpeed> pending_;
+  std::unique_ptr<WheelDelayedModel> delayed_model_;
 };
 
 }  // namespace liuw
