@@ -76,10 +76,6 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
   e.t = t;
   e.wheel = wheel;
   e.track = (hist_.empty() ? 0.0 : hist_.back().track) + (std::isfinite(imu_dv) ? imu_dv : 0.0);
-  if (!hist_.empty()) {  // the posterior of the epoch before stays the fallback until set_posterior
-    e.v_post = hist_.back().v_post;
-    e.var_post = hist_.back().var_post;
-  }
   hist_.push_back(e);
   const double keep = std::max(cfg_.slip_window, cfg_.slip_settle) + kAverage + 1.0;
   while (!hist_.empty() && hist_.front().t < t - keep) hist_.pop_front();
@@ -109,12 +105,6 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
   }
   v.health = health_;
   return v;
-}
-
-void WheelSlipDetector::set_posterior(double v, double var) {
-  if (hist_.empty()) return;
-  hist_.back().v_post = v;
-  hist_.back().var_post = var;
 }
 
 void WheelSlipDetector::check_onset(double t, double scale, double scale_var, WheelSlipVerdict& v) {

@@ -15,11 +15,11 @@ Eigen::Vector3d gyro_at(const ImuTrajectory& traj, double t, const Eigen::Vector
   return s.omega_I + b_g;
 }
 
-/// The forward speed of the wheel origin at the state's time (eq. 12 with the gyro `gyro`), and its Jacobian.
-double forward_speed(const State& x, const Eigen::Vector3d& gyro, Eigen::Matrix<double, 3, 15>* H) {
+/// The forward speed of the wheel origin at the state's time (eq. 12 with the gyro `gyro`).
+double forward_speed(const State& x, const Eigen::Vector3d& gyro) {
   WheelMeas m;
   m.gyro = gyro;
-  return predicted_wheel_velocity(x, m, H).x();
+  return predicted_wheel_velocity(x, m, nullptr).x();
 }
 
 }  // namespace
@@ -57,15 +57,13 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   }
   // The slip detector: the forward-speed change of the IMU propagation alone over the epoch.
   gyro_k_ = traj.empty() ? x_prior.b_g : gyro_at(traj, t_k, x_prior.b_g);
-  const double imu_dv = has_post_ ? forward_speed(x_prior, gyro_k_, nullptr) - v_post_prev_ : 0.0;
-  verdict_ = slip_.observe(t_k, stats, imu_dv, cfg_.estimate_scale ? scale_.scale() : 1.0,
-                           cfg_.estimate_scale ? scale_.variance() : 0.0, fuses(mode));
+  const double imu_dv = has_post_ ? forward_speed(x_prior, gyro_k_) - v_post_prev_ : 0.0;
+  verdict_ = slip_.observe(t_k, stats, imu_dv, scale_in_use(), scale_variance_in_use(), fuses(mode));
   const bool delayed = cfg_.forward_delay > 0.0;
   const bool forward_ok = verdict_.health == WheelHealth::kOk && !delayed;
   if (delayed) collect_delayed(t_prev, t_k, traj, x_prior, mode, models);
   if (!fuses(mode) || epoch_.empty()) return 0;
-  const double s = cfg_.estimate_scale ? scale_.scale() : 1.0;
-  const double var_s = cfg_.estimate_scale ? scale_.variance() : 0.0;
+  const double s = scale_in_use(), var_s = scale_variance_in_use();
   std::vector<WheelMeas> meas = epoch_;
   for (WheelMeas& m : meas) {
     m.v_W.x() /= s;
@@ -107,8 +105,7 @@ void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajector
                                   [&](const PendingSpeed& q) { return onset ? q.t > t_cut : q.t < t_cut; }),
                    pending_.end());
   }
-  const double s = cfg_.estimate_scale ? scale_.scale() : 1.0;
-  const double var_s = cfg_.estimate_scale ? scale_.variance() : 0.0;
+  const double s = scale_in_use(), var_s = scale_variance_in_use();
   std::vector<WheelDelayedMeas> due;
   while (!pending_.empty() && pending_.front().t <= t_k - cfg_.forward_delay + 1e-9) {
     if (verdict_.health == WheelHealth::kOk) {  // what came due during a slip is dropped
@@ -126,12 +123,10 @@ void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajector
 
 void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mode mode, bool valid) {
   if (!cfg_.enabled) return;
-  const Eigen::Matrix3d Pv = P.block<3, 3>(idx::kVel, idx::kVel);
-  Eigen::Matrix<double, 3, 15> H_k;
-  v_post_prev_ = forward_speed(x, gyro_k_, &H_k);
+  v_post_prev_ = forward_speed(x, gyro_k_);
   has_post_ = true;
-  slip_.set_posterior(v_post_prev_, (H_k.block<1, 3>(0, 3) * Pv * H_k.block<1, 3>(0, 3).transpose())(0, 0));
   if (!cfg_.estimate_scale) return;
+  const Eigen::Matrix3d Pv = P.block<3, 3>(idx::kVel, idx::kVel);
   scale_.predict(dt);
   if (verdict_.scale) scale_.reset(*verdict_.scale, verdict_.scale_var);
   if (mode == Mode::kLIW || !valid || verdict_.health != WheelHealth::kOk) return;

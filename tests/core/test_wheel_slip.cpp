@@ -56,7 +56,7 @@ struct Drive {
       }
       const double v_true = speed(t);
       const WheelSlipVerdict verdict = det.observe(t, stats, v_true - v_prev + imu_noise * n(rng), scale, 1e-6);
-      det.set_posterior(v_true + 0.002 * n(rng), 4e-6);
+      n(rng);  // keeps the noise sequence the assertions were set on (a draw the detector no longer uses)
       v_prev = v_true;
       if (verdict.event) events.push_back({t, verdict.event, verdict.scale, verdict.message, verdict.scale_var});
       if (verdict.scale) scale = *verdict.scale;

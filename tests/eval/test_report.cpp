@@ -23,6 +23,16 @@ const char* kScansHeader =
     "uwb_positions_used,uwb_positions_rejected,wheel_used,wheel_scale,ms_preprocess,ms_update,ms_map,ms_total,"
     "event\n";
 
+/// kScansHeader with the 15 cov_* columns of today's scans.csv before `event`.
+std::string covariance_header() {
+  const char* axes[] = {"rx", "ry", "rz", "px", "py", "pz"};
+  std::string header(kScansHeader);
+  header.erase(header.size() - std::string("event\n").size());
+  for (int i = 0; i < 6; ++i)
+    for (int j = i + 1; j < 6; ++j) header += std::string("cov_") + axes[i] + "_" + axes[j] + ",";
+  return header + "event\n";
+}
+
 /// A run moving at 1 m/s along x, 10 Hz for 4 s, offset from the ground truth by (0, dy, 0).
 void write_run(const TempDir& dir, const std::string& name, const std::string& label, double dy) {
   std::ostringstream tum, scans;
@@ -95,12 +105,7 @@ TEST(Report, TableWithClosedFormNumbersAndDataFiles) {
 TEST(Report, ConsistencySeriesAndFigure) {
   TempDir dir;
   write_ground_truth(dir);
-  const char* axes[] = {"rx", "ry", "rz", "px", "py", "pz"};
-  std::string header(kScansHeader);
-  header.erase(header.size() - std::string("event\n").size());
-  for (int i = 0; i < 6; ++i)
-    for (int j = i + 1; j < 6; ++j) header += std::string("cov_") + axes[i] + "_" + axes[j] + ",";
-  header += "event\n";
+  const std::string header = covariance_header();
   std::ostringstream tum, scans;
   for (int i = 10; i <= 40; ++i) {
     const double t = 0.1 * i;
@@ -158,12 +163,7 @@ TEST(Report, ConsistencySeriesAndFigure) {
 TEST(Report, ABrokenCovarianceRowIsAnErrorNotAMissingFigure) {
   TempDir dir;
   write_ground_truth(dir);
-  const char* axes[] = {"rx", "ry", "rz", "px", "py", "pz"};
-  std::string header(kScansHeader);
-  header.erase(header.size() - std::string("event\n").size());
-  for (int i = 0; i < 6; ++i)
-    for (int j = i + 1; j < 6; ++j) header += std::string("cov_") + axes[i] + "_" + axes[j] + ",";
-  header += "event\n";
+  const std::string header = covariance_header();
   std::ostringstream tum, scans;
   for (int i = 10; i <= 20; ++i) {
     const double t = 0.1 * i;

@@ -14,7 +14,7 @@
 // reads below `stuck_speed` while the IMU says the vehicle moves.
 //
 // While a slip lasts the wheel's forward row is not fused (its NHC rows stay) and the IMU carries the along-track
-// speed from the posterior of the last epoch before the change. When the wheel has been steady for slip_settle
+// speed from the wheel's own speed before the change. When the wheel has been steady for slip_settle
 // seconds (the change of its speed between the two halves of that span agrees with the IMU's), the scale is
 // re-learnt as the ratio of the wheel's speed to that IMU-carried speed, with the variance of both; a ratio within
 // 3 sigma of the old scale keeps the old one (a stuck wheel that turns again), one within 3 sigma of the scale
@@ -66,8 +66,6 @@ class WheelSlipDetector {
   /// elsewhere (LIU, LIO) nothing is tested, a slip ends, and the windows start afresh when it is fused again.
   WheelSlipVerdict observe(double t, const WheelEpochStats& wheel, double imu_dv, double scale, double scale_var,
                            bool watch = true);
-  /// The posterior's forward speed at the epoch just observed and its variance: the speed a slip falls back to.
-  void set_posterior(double v, double var);
   WheelHealth health() const { return health_; }
   /// During a slip: the epoch whose posterior anchors the IMU-carried speed (the last before the change).
   double reference_time() const { return t_ref_; }
@@ -82,7 +80,6 @@ class WheelSlipDetector {
     double t = 0.0;
     WheelEpochStats wheel;
     double track = 0.0;  ///< cumulative forward-speed change of the IMU propagation
-    double v_post = 0.0, var_post = 0.0;
   };
   /// Sample-weighted means over the epochs in (t0, t1]: the wheel's speed, and the IMU track; false if no sample.
   bool window(double t0, double t1, double& speed, double& track, int& n) const;

@@ -39,8 +39,8 @@ class WheelUpdater {
               std::vector<MeasurementModel*>& models);
   /// This epoch's verdict of the slip detector (event and log line on a change).
   const WheelSlipVerdict& slip() const { return verdict_; }
-  /// After the update: the scale's random walk over the epoch, the posterior's forward speed for the slip
-  /// detector, a scale re-learnt after a slip, and in LIU / LIO (a `valid` posterior, the wheel not slipping) one
+  /// After the update: the scale's random walk over the epoch, the posterior's forward speed (the start of the
+  /// next epoch's IMU speed change for the slip detector), a scale re-learnt after a slip, and in LIU / LIO (a `valid` posterior, the wheel not slipping) one
   /// scale observation per collected sample against the posterior's forward velocity.
   void learn_scale(double dt, const State& x, const StateMat& P, Mode mode, bool valid);
   double scale() const { return scale_.scale(); }
@@ -51,6 +51,9 @@ class WheelUpdater {
 
  private:
   bool fuses(Mode mode) const;
+  /// The scale the forward speed is divided by (1 without wheel.estimate_scale), and its variance.
+  double scale_in_use() const { return cfg_.estimate_scale ? scale_.scale() : 1.0; }
+  double scale_variance_in_use() const { return cfg_.estimate_scale ? scale_.variance() : 0.0; }
   /// wheel.forward_delay > 0: this epoch's samples wait, those taken forward_delay ago are fused (unless a slip
   /// was found meanwhile) as WheelDelayedModel rows.
   void collect_delayed(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, Mode mode,
