@@ -84,8 +84,10 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
     if (std::abs(wheel.sum / wheel.n) > cfg_.stuck_speed && var >= 0.0) var_wheel_ += 0.02 * (var - var_wheel_);
   }
   if (!watch) {  // the wheel's forward speed is not fused: LiDAR / UWB hold the speed, the scale's gate the scale
-    // Testing starts once the wheel aids the IMU again (after wheel.forward_delay, when its speed is fused late).
-    valid_from_ = t + cfg_.forward_delay;
+    // Testing starts once the wheel has aided the IMU for a while (its speed fused for slip_settle seconds, after
+    // wheel.forward_delay when it is fused late): on entering LIW the tilt that LiDAR alone held is off by a
+    // milliradian or two, and the IMU's speed change over the first window would look like a slip.
+    valid_from_ = t + cfg_.forward_delay + cfg_.slip_settle;
     if (health_ != WheelHealth::kOk) {
       v.event = "wheel_ok";
       v.message = format("wheel: the slip ends after %.1f s: LiDAR / UWB constrain the motion (the scale %.4f is "
@@ -117,8 +119,11 @@ void WheelSlipDetector::check_onset(double t, double scale, double scale_var, Wh
   const double imu_change = track_a - track_b;
   const double speed_now = v_b + imu_change;  // what the IMU says the speed is now
   const double d = (u_a - u_b) / scale - imu_change;
-  if (std::max(std::abs(v_b), std::abs(speed_now)) < cfg_.min_speed_for_scale) return;
-  if (std::abs(d) <= threshold(speed_now)) {
+  const double speed_max = std::max(std::abs(v_b), std::abs(speed_now));
+  if (speed_max < cfg_.min_speed_for_scale) return;
+  // The floor on the larger speed of the window: a scale that is a few per cent off turns a braking from 1.2 m/s
+  // into a D of that fraction of the whole change, which is no slip.
+  if (std::abs(d) <= threshold(speed_max)) {
     learn_spread(d);
     return;
   }

@@ -31,6 +31,8 @@ struct Event {
 struct Drive {
   std::function<double(double)> speed = [](double) { return 0.3; };
   std::function<double(double)> factor = [](double) { return 1.02; };
+  std::function<bool(double)> watch = [](double) { return true; };  // the wheel's forward speed fused (LIW)
+  std::function<double(double)> imu_error = [](double) { return 0.0; };  // IMU acceleration error [m/s^2]
   double wheel_noise = 0.01, imu_noise = 2e-4, scale0 = 1.02;
   unsigned seed = 1;
   WheelConfig cfg = [] {
@@ -55,7 +57,8 @@ struct Drive {
         stats.add(v == 0.0 ? 0.0 : factor(tj) * v + wheel_noise * n(rng));  // encoders read 0 at rest
       }
       const double v_true = speed(t);
-      const WheelSlipVerdict verdict = det.observe(t, stats, v_true - v_prev + imu_noise * n(rng), scale, 1e-6);
+      const WheelSlipVerdict verdict =
+          det.observe(t, stats, v_true - v_prev + imu_error(t) * 0.1 + imu_noise * n(rng), scale, 1e-6, watch(t));
       n(rng);  // keeps the noise sequence the assertions were set on (a draw the detector no longer uses)
       v_prev = v_true;
       if (verdict.event) events.push_back({t, verdict.event, verdict.scale, verdict.message, verdict.scale_var});
@@ -83,6 +86,42 @@ TEST(WheelSlip, CleanDriveWithSpeedChangesGivesNoAlarm) {
                                 << (events.empty() ? "" : events.front().name) << " at t = "
                                 << (events.empty() ? 0.0 : events.front().t);
   }
+}
+
+TEST(WheelSlip, BrakingWithAScaleAFewPerCentOffIsNoSlip) {
+  // 1.2 m/s, then a stop over 4 s (long_tunnel's end), with the scale in use 3 % off the wheel's true factor:
+  // D is 3 % of the whole change, more than the learnt 5 sigma at the low speed near the stop.
+  Drive d;
+  d.speed = [](double t) { return t < 100.0 ? 1.2 : (t < 104.0 ? 1.2 * (104.0 - t) / 4.0 : 0.0); };
+  d.scale0 = 1.02 * 1.03;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    d.seed = seed;
+    const std::vector<Event> events = d.run(115.0);
+    EXPECT_TRUE(events.empty()) << "seed " << seed << ": " << events.front().name << " at t = " << events.front().t
+                                << ": " << events.front().message;
+  }
+}
+
+TEST(WheelSlip, TheTiltLiDarLeftIsNoSlipWhenLiwBegins) {
+  // LIW, then LIO for t = 50-100 s (not watched), then LIW again with the IMU's tilt 3 mrad off (0.03 m/s^2),
+  // corrected with a 1.5 s time constant once the wheel aids it: the first window after t = 100 s would see
+  // 0.03 m/s, beyond the threshold; testing starts slip_settle seconds later.
+  Drive d;
+  d.watch = [](double t) { return t < 50.0 || t >= 100.0; };
+  d.imu_error = [](double t) { return t < 100.0 ? 0.0 : 0.03 * std::exp(-(t - 100.0) / 1.5); };
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    d.seed = seed;
+    const std::vector<Event> events = d.run(130.0);
+    EXPECT_TRUE(events.empty()) << "seed " << seed << ": " << events.front().name << " at t = " << events.front().t
+                                << ": " << events.front().message;
+  }
+  // The same error in the middle of LIW is found (a tilt jump the filter does not explain is a fault).
+  d.watch = [](double) { return true; };
+  d.seed = 1;
+  const std::vector<Event> events = d.run(130.0);
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events[0].name, "wheel_slip");
+  EXPECT_LT(events[0].t, 104.0);
 }
 
 TEST(WheelSlip, AStepInTheScaleIsFoundAndTheNewScaleLearnt) {

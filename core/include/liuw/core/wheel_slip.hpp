@@ -23,7 +23,9 @@
 // ends there too; and after slip_max_time the wheel is fused again whatever it reads (the IMU's speed drifts).
 // In LIU and LIO the detector tests nothing: without the wheel's aiding there the IMU's tilt, held by a
 // weak LiDAR alone, wanders enough (±0.03 m/s over 3 s on slip_tunnel's plain LIO stretch) to look like slips,
-// while the velocity that LiDAR or UWB pin down keeps the scale estimator's own 3-sigma gate honest.
+// while the velocity that LiDAR or UWB pin down keeps the scale estimator's own 3-sigma gate honest. For the same
+// reason testing starts only once the wheel has aided the IMU for slip_settle seconds after entering LIW (after
+// forward_delay + slip_settle): on slip_tunnel with other seeds a test from the start of LIW found slips there.
 #pragma once
 
 #include <deque>
