@@ -1,7 +1,7 @@
 // The folder one odometry run leaves, written the same way by `liuw run` and by liuw_node:
 //   trajectory.tum  the IMU pose in G at every epoch (TUM: absolute stamps)
 //   scans.csv       one row per epoch (scan_columns()): absolute time t, t_rel = t - t0, mode, pose,
-//                   covariance, degeneracy, counts, timing, event
+//                   covariance, degeneracy, counts, timing, event, the wheel's NHC innovation monitor
 //   map.pcd         the global map (GlobalMap), binary PCD, x y z float32; its points stream to map.pcd.part as
 //                   they come (removed when the run's output is closed after a save)
 //   run_info.json   what ran on what, the time origin t0 and window, timing, and whether the run completed

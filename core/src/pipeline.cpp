@@ -137,7 +137,8 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   res.ms_preprocess = ms_since(t0);
   const auto t1 = Clock::now();
   counters.uwb_dropped += uwb.collect(t_prev, t_k, traj, mode_now, models);
-  res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, mode_now, models);
+  res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, prior.P, mode_now, models);
+  res.wheel_nhc_nis = wheel.nhc_nis();
   note_wheel_health(res);
   const UpdateResult up = models.empty() ? UpdateResult{} : iterated_update(belief.x, belief.P, models, iekf);
   res.iterations = up.iterations;  // what the models used and rejected

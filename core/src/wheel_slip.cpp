@@ -9,6 +9,9 @@ namespace {
 
 constexpr double kAverage = 0.5;        // [s] the wheel's speed is the mean of this span's samples
 constexpr double kSpreadTime = 20.0;    // [s] time constant of the learnt spread of D
+// [s] of watched drive before the first test of a run: the wheel's aiding teaches the IMU's tilt and bias first
+// (a short drive that started in LIW found a "slip" 8 s in, with the IMU 0.045 m/s off over the window).
+constexpr double kWarmup = 20.0;
 constexpr double kEpsilon = 1e-9;
 
 template <class... Args>
@@ -72,6 +75,7 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
                                             double scale_var, bool watch) {
   WheelSlipVerdict v;
   if (!cfg_.slip_detect || !(scale > 0.0)) return v;
+  if (watch && !hist_.empty()) watched_ += std::clamp(t - hist_.back().t, 0.0, 1.0);
   Epoch e;
   e.t = t;
   e.wheel = wheel;
@@ -103,7 +107,7 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
   } else if (health_ == WheelHealth::kOk) {
     check_onset(t, scale, scale_var, v);
   } else {
-    check_recovery(t, scale, scale_var, v);
+    check_recovery(t, scale, v);
   }
   v.health = health_;
   return v;
@@ -111,6 +115,7 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
 
 void WheelSlipDetector::check_onset(double t, double scale, double scale_var, WheelSlipVerdict& v) {
   const double t_b = t - cfg_.slip_window;
+  if (watched_ < kWarmup) return;
   if (t_b - kAverage < valid_from_ || hist_.front().t > t_b - kAverage + kEpsilon) return;  // not enough clean history
   double u_a, track_a, u_b, track_b;
   int n_a, n_b;
@@ -138,7 +143,8 @@ void WheelSlipDetector::check_onset(double t, double scale, double scale_var, Wh
   t_ref_ = ref->t;
   track_ref_ = track_b;
   v_ref_ = v_b;
-  var_ref_ = var_wheel_ / n_b + v_b * v_b * scale_var / (scale * scale);
+  var_anchor_ = var_wheel_ / n_b;
+  var_ref_ = var_anchor_ + v_b * v_b * scale_var / (scale * scale);
   scale_before_ = scale;
   if (!relearnt_) {  // the scale LiDAR / UWB taught (or the prior): a slip that ends returns to it
     baseline_ = scale;
@@ -156,7 +162,7 @@ void WheelSlipDetector::check_onset(double t, double scale, double scale_var, Wh
                      u_a / scale, speed_now, d, std::abs(d) / std::sqrt(var_d_));
 }
 
-void WheelSlipDetector::check_recovery(double t, double scale, double scale_var, WheelSlipVerdict& v) {
+void WheelSlipDetector::check_recovery(double t, double scale, WheelSlipVerdict& v) {
   const double lasted = t - t_onset_;
   if (lasted > cfg_.slip_max_time) {  // the IMU alone cannot carry the speed for long: back to the wheel
     v.event = "wheel_ok";
@@ -190,6 +196,11 @@ void WheelSlipDetector::check_recovery(double t, double scale, double scale_var,
     const double s_new = u / speed_imu;
     const double var_speed = var_ref_ + var_d_ * (t - t_ref_) / cfg_.slip_window;
     const double var_new = (var_wheel_ / n + s_new * s_new * var_speed) / (speed_imu * speed_imu);
+    // s_new / scale without the scale's own uncertainty: the IMU-carried speed starts from the wheel's speed
+    // divided by that scale, so both carry the same scale error (a run whose scale LiDAR / UWB never taught
+    // would otherwise keep the old scale through a real slip, and fuse the slipping wheel).
+    const double var_rel = (var_wheel_ / n + s_new * s_new * (var_anchor_ + var_d_ * (t - t_ref_) / cfg_.slip_window)) /
+                           (speed_imu * speed_imu * scale * scale);
     if (!(std::abs(s_new / scale - 1.0) <= cfg_.slip_max_change)) {
       v.message = format("wheel: agrees again after %.1f s; scale %.4f kept (the wheel's ratio to the IMU-carried "
                          "speed, %.4f, is more than wheel.slip_max_change from it)",
@@ -201,10 +212,10 @@ void WheelSlipDetector::check_recovery(double t, double scale, double scale_var,
       v.message = format("wheel: agrees again after %.1f s; back to the scale before the slip, %.4f -> %.4f (the "
                          "wheel's ratio to the IMU-carried speed is %.4f)",
                          lasted, scale, baseline_, s_new);
-    } else if (std::abs(s_new - scale) <= 3.0 * std::sqrt(var_new + scale_var)) {
+    } else if (std::abs(s_new / scale - 1.0) <= 3.0 * std::sqrt(var_rel)) {
       v.message = format("wheel: agrees again after %.1f s; scale %.4f kept (the wheel's ratio to the IMU-carried "
-                         "speed is %.4f +- %.4f)",
-                         lasted, scale, s_new, std::sqrt(var_new));
+                         "speed is %.4f, %.1f sigma from it)",
+                         lasted, scale, s_new, std::abs(s_new / scale - 1.0) / std::sqrt(var_rel));
     } else {
       v.scale = s_new;
       v.scale_var = var_new;

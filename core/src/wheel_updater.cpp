@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace liuw {
 namespace {
@@ -35,13 +36,14 @@ bool WheelUpdater::fuses(Mode mode) const {
   return cfg_.enabled && (mode == Mode::kLIW || cfg_.fuse_in == WheelFusion::kAlways);
 }
 
-int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, Mode mode,
-                          std::vector<MeasurementModel*>& models) {
+int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior,
+                          const StateMat& P_prior, Mode mode, std::vector<MeasurementModel*>& models) {
   model_.reset();
   delayed_model_.reset();
   epoch_.clear();
   epoch_t_.clear();
   verdict_ = WheelSlipVerdict{};
+  nhc_nis_ = std::numeric_limits<double>::quiet_NaN();
   if (!cfg_.enabled) return 0;
   const auto [b, e] = buffer_.window(t_prev - cfg_.max_age, t_k);  // late samples up to max_age
   WheelEpochStats stats;
@@ -55,6 +57,7 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
     epoch_t_.push_back(it->t);
     stats.add(it->v_W.x());
   }
+  if (!epoch_.empty()) nhc_nis_ = nhc_monitor(x_prior, P_prior);
   // The slip detector: the forward-speed change of the IMU propagation alone over the epoch.
   gyro_k_ = traj.empty() ? x_prior.b_g : gyro_at(traj, t_k, x_prior.b_g);
   const double imu_dv = has_post_ ? forward_speed(x_prior, gyro_k_) - v_post_prev_ : 0.0;
@@ -73,6 +76,26 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   model_ = std::make_unique<WheelModel>(cfg_, estimate_extrinsic_, std::move(meas));
   models.push_back(model_.get());
   return static_cast<int>(epoch_.size());
+}
+
+double WheelUpdater::nhc_monitor(const State& x, const StateMat& P) const {
+  // The prior's covariance over the columns the NHC rows see (rotation, velocity, gyro bias; eq. 13's Jacobian).
+  constexpr int kCols[3] = {idx::kRot, idx::kVel, idx::kBg};
+  Eigen::Matrix<double, 9, 9> P9;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) P9.block<3, 3>(3 * a, 3 * b) = P.block<3, 3>(kCols[a], kCols[b]);
+  const Eigen::Vector2d var_nhc = cfg_.noise_std.tail<2>().cwiseProduct(cfg_.noise_std.tail<2>());
+  double sum = 0.0;
+  for (const WheelMeas& m : epoch_) {
+    Eigen::Matrix<double, 3, 15> H;
+    const Eigen::Vector3d v = predicted_wheel_velocity(x, m, &H);
+    const Eigen::Matrix<double, 2, 9> H2 = H.block<2, 9>(1, 0);
+    Eigen::Matrix2d S = H2 * P9 * H2.transpose();
+    S.diagonal() += var_nhc;
+    const Eigen::Vector2d r = m.v_W.tail<2>() - v.tail<2>();  // the NHC: lateral and vertical speed 0
+    sum += r.dot(S.ldlt().solve(r));
+  }
+  return sum / static_cast<double>(epoch_.size());
 }
 
 void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior,

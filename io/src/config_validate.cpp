@@ -103,6 +103,11 @@ void check_consistency(const Checker& k, const Config& c) {
                               choice_name(c.uwb.measurement, uwb_measurements()) +
                               "\" needs anchors (or set uwb.enabled: false)");
   }
+  if (c.wheel.slip_detect && !(c.wheel.forward_delay > 0.0)) {
+    k.fail("wheel.slip_detect", "needs wheel.forward_delay > 0 (2 s): without it the first second of a slip reaches "
+                                "the state before it is found, and the scale re-learnt from the IMU can run away "
+                                "(docs/robustness.md section 5)");
+  }
   if (c.modes.sphere_margin >= c.uwb.sphere_radius) k.fail("modes.sphere_margin", "must be smaller than uwb.sphere_radius");
   const std::pair<const char*, const ExtrinsicConfig*> extrinsics[] = {
       {"extrinsics.T_I_L", &c.T_I_L}, {"extrinsics.T_I_U", &c.T_I_U}, {"extrinsics.T_I_W", &c.T_I_W}};

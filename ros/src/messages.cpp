@@ -133,6 +133,7 @@ diagnostic_msgs::DiagnosticArray to_status(const EpochResult& result, const Node
       kv("wheel_used", text(result.wheel_used)),
       kv("wheel_scale", text(result.wheel_scale)),
       kv("wheel_health", to_string(result.wheel_health)),
+      kv("wheel_nhc_nis", text(result.wheel_nhc_nis)),
       kv("event", result.event),
       kv("queue_size", text(stats.queue_size)),
       kv("clouds_dropped", text(stats.clouds_dropped)),

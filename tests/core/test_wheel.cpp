@@ -2,6 +2,7 @@
 // WheelUpdater: one pass over the epoch's samples, the model only in LIW (or always), scale learning in LIU/LIO.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "liuw/core/wheel_scale.hpp"
@@ -79,12 +80,12 @@ TEST(WheelUpdater, FusesOnlyInLiwAndLearnsTheScaleElsewhere) {
   x.v_G_I = Eigen::Vector3d(0.3, 0.0, 0.0);
   StateMat P = StateMat::Identity() * 1e-6;
   std::vector<MeasurementModel*> models;
-  EXPECT_EQ(up.collect(0.0, 0.5, traj, x, Mode::kLIO, models), 0);
+  EXPECT_EQ(up.collect(0.0, 0.5, traj, x, P, Mode::kLIO, models), 0);
   EXPECT_TRUE(models.empty()) << "the paper fuses the wheel only in LIW";
   up.learn_scale(0.5, x, P, Mode::kLIO, true);
   EXPECT_GT(up.scale(), 1.0) << "25 samples at +5 % move the scale up";
   up.prune_through(0.5);
-  EXPECT_EQ(up.collect(0.5, 1.0, traj, x, Mode::kLIW, models), 25);
+  EXPECT_EQ(up.collect(0.5, 1.0, traj, x, P, Mode::kLIW, models), 25);
   ASSERT_EQ(models.size(), 1u);
   NormalEquations ne;
   LinearizeContext ctx;
@@ -119,7 +120,7 @@ TEST(WheelUpdater, DelayedForwardSpeedsArriveLateAndAgreeWithTheTrajectory) {
     x.p_G_I = Eigen::Vector3d(0.3 * t_k, 0.0, 0.0);
     std::vector<MeasurementModel*> models;
     const ImuTrajectory traj = straight_at(0.3, t_prev, t_k);
-    EXPECT_EQ(up.collect(t_prev, t_k, traj, x, Mode::kLIW, models), 5);
+    EXPECT_EQ(up.collect(t_prev, t_k, traj, x, P, Mode::kLIW, models), 5);
     MeasurementModel* nhc_model = nullptr;
     MeasurementModel* delayed = nullptr;
     for (MeasurementModel* m : models) (dynamic_cast<WheelDelayedModel*>(m) ? delayed : nhc_model) = m;
@@ -143,4 +144,38 @@ TEST(WheelUpdater, DelayedForwardSpeedsArriveLateAndAgreeWithTheTrajectory) {
     up.prune_through(t_k);
   }
   EXPECT_EQ(delayed_rows, 60) << "the samples of t <= 1.2 s: 1.5 s - forward_delay";
+}
+
+// The NHC innovation monitor: per sample the 2-dof NIS of the lateral and vertical rows against the prior, in
+// every mode, against its closed form on a straight drive with the prior's velocity 5 cm/s off sideways.
+TEST(WheelUpdater, NhcMonitorIsTheClosedFormNisInEveryMode) {
+  WheelConfig c;
+  c.noise_std = Eigen::Vector3d(0.05, 0.02, 0.03);
+  WheelUpdater up(c, false, ImuConfig{}.accel_noise);
+  for (int i = 1; i <= 25; ++i) {
+    WheelSample s;
+    s.t = 0.02 * i;
+    s.v_W = Eigen::Vector3d(0.3, 0.0, 0.0);
+    ASSERT_TRUE(up.add(s, 0.0));
+  }
+  const ImuTrajectory traj = straight_at(0.3, 0.0, 0.5);
+  State x;
+  x.v_G_I = Eigen::Vector3d(0.3, 0.05, 0.0);
+  const double p = 1e-6;
+  const StateMat P = StateMat::Identity() * p;
+  std::vector<MeasurementModel*> models;
+  up.collect(0.0, 0.5, traj, x, P, Mode::kLIO, models);
+  // S = H P H^T + R: the lateral row sees the velocity (weight 1) and the rotation through its row of hat(v_I),
+  // (v_z, 0, -v_x); the vertical row's (-v_y, v_x, 0) has no common column with it, so S is diagonal.
+  const double s_lat = p * (1.0 + 0.3 * 0.3) + 0.02 * 0.02;
+  EXPECT_NEAR(up.nhc_nis(), 0.05 * 0.05 / s_lat, 1e-9);
+  // No lateral error: 0; the wheel disabled: no value.
+  x.v_G_I = Eigen::Vector3d(0.3, 0.0, 0.0);
+  up.collect(0.0, 0.5, traj, x, P, Mode::kLIW, models);
+  EXPECT_NEAR(up.nhc_nis(), 0.0, 1e-12);
+  WheelConfig off = c;
+  off.enabled = false;
+  WheelUpdater none(off, false, ImuConfig{}.accel_noise);
+  none.collect(0.0, 0.5, traj, x, P, Mode::kLIW, models);
+  EXPECT_TRUE(std::isnan(none.nhc_nis()));
 }

@@ -3,7 +3,10 @@
 // scans.csv or trajectory.tum holds NaN, that the reaction shows in scans.csv, and a stated error bound.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <functional>
 #include <memory>
+#include <sstream>
 
 #include "fault_util.hpp"
 
@@ -13,13 +16,23 @@ namespace {
 /// Simulates `scenario_yaml` and runs liuw on it; the results stay in the temporary folder of the test.
 class RunFaults : public ::testing::Test {
  protected:
-  void simulate_and_run(const std::string& scenario_yaml, const std::string& run_flags = "") {
+  /// `edit_config` rewrites the simulator's config.yaml (which `liuw run` reads next to the bag) before the run.
+  void simulate_and_run(const std::string& scenario_yaml, const std::string& run_flags = "",
+                        const std::function<std::string(const std::string&)>& edit_config = {}) {
     const std::string scen = dir_.file("scenario.yaml");
     write_text(scen, scenario_yaml);
     sim_ = dir_.file("sim");
     out_ = dir_.file("out");
     simulate(scen, sim_, "", dir_.path().string());
     if (HasFatalFailure()) return;
+    if (edit_config) {
+      std::ifstream in(sim_ + "/config.yaml");
+      std::stringstream ss;
+      ss << in.rdbuf();
+      write_text(sim_ + "/config.sim.yaml", ss.str());
+      write_text(sim_ + "/config.yaml", edit_config(ss.str()));
+      if (HasFatalFailure()) return;
+    }
     const CmdResult r = liuw_run(sim_ + "/data.bag", out_, run_flags, dir_.path().string());
     ASSERT_FALSE(r.signaled) << "liuw crashed or hung (signal " << r.signal << "):\n" << r.err;
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -139,6 +152,51 @@ TEST_F(RunFaults, LiwUsesTheWheelThroughSlipAndStuckWheel) {
   // The wheel is used: the slip error is still there at the end, more than 0.1 m (measured 0.35 m). A run that
   // ignored the wheel in LIW would not carry it.
   EXPECT_GT(err_.at(23.5), 0.1);
+}
+
+// Issue 18 end to end: the plain tunnel in LIW for a minute (the slip detector's warm-up and learnt spread), then
+// +20 % wheel slip for t = 60-70 s and a stuck wheel for t = 80-83 s. With wheel.slip_detect and a 2 s
+// wheel.forward_delay both are found at once and cost next to nothing; with both off (the default) the slip is
+// believed.
+TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
+  auto both_on = [](const std::string& yaml) {
+    std::string y = yaml;
+    for (const auto& [from, to] : {std::pair<std::string, std::string>{"slip_detect: false", "slip_detect: true"},
+                                   {"forward_delay: 0.0", "forward_delay: 2.0"}}) {
+      const size_t at = y.find(from);
+      EXPECT_NE(at, std::string::npos) << "the simulator's config.yaml has no '" << from << "'";
+      if (at != std::string::npos) y.replace(at, from.size(), to);
+    }
+    return y;
+  };
+  simulate_and_run(std::string("name: wheel_slip_e2e\nseed: 25\nduration: 100.0\n") + kCommon + kPlainTunnel +
+                       "faults:\n"
+                       "  wheel_slip: [{t_begin: 60.0, t_end: 70.0, slip: 0.2}]\n"
+                       "  wheel_stuck: [{t_begin: 80.0, t_end: 83.0}]\n",
+                   "", both_on);
+  if (HasFatalFailure()) return;
+  EXPECT_GE(count_mode("LIW", 20.0, 100.0), rows_in(20.0, 100.0).size() * 9 / 10);
+  // Found within 1.5 s (measured 0.3 s), the slip's end too (the wheel's speed drops against the IMU's), the
+  // stuck wheel within 1 s (0.1 s); nothing else.
+  EXPECT_EQ(count_event("wheel_slip", 60.0, 61.5), 1u);
+  EXPECT_EQ(count_event("wheel_slip", 70.0, 71.5), 1u);
+  EXPECT_EQ(count_event("wheel_stuck", 80.0, 81.0), 1u);
+  EXPECT_EQ(count_event("wheel_slip") + count_event("wheel_stuck"), 3u) << "no false alarm";
+  // The scale re-learnt in the slip (1.2 times the one before, measured 1.2260 / 1.0219) and restored after it.
+  auto scale_at = [&](double t) { return sum_in("wheel_scale", t - 0.05, t + 0.05); };
+  ASSERT_GT(scale_at(59.0), 0.0);
+  EXPECT_NEAR(scale_at(66.0) / scale_at(59.0), 1.2, 0.03);
+  EXPECT_DOUBLE_EQ(scale_at(76.0), scale_at(59.0));
+  // Bounds: the slip adds < 0.1 m (measured 0.008 m), the stuck wheel < 0.1 m (0.03 m), max < 0.6 m (0.35 m).
+  EXPECT_LT(err_.at(76.0) - err_.at(59.0), 0.1);
+  EXPECT_LT(err_.at(86.0) - err_.at(79.0), 0.1);
+  EXPECT_LT(err_.max(), 0.6);
+  // The same bag with both keys off (the simulator's config): the slip costs more than 0.1 m (measured 0.17 m).
+  const std::string out_off = dir_.file("out_off");
+  const CmdResult r = liuw_run(sim_ + "/data.bag", out_off, "-c '" + sim_ + "/config.sim.yaml'", dir_.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ErrorSeries off = position_errors(io::read_tum(out_off + "/trajectory.tum"), *gt_);
+  EXPECT_GT(off.at(76.0) - off.at(59.0), 0.1) << "without slip_detect the slip must be believed";
 }
 
 TEST_F(RunFaults, ImuGap) {

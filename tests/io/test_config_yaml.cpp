@@ -119,9 +119,10 @@ class Mutator {
   size_t counter_ = 0;
 };
 
-/// A config that validates: the defaults with one anchor.
+/// A config that validates: the defaults with one anchor (and a wheel.forward_delay).
 Config base_config() {
   Config c;
+  c.wheel.forward_delay = 2.0;  // so that wheel.slip_detect may be flipped alone
   c.uwb.anchors = {{1, {0.5, -1.5, 2.25}}};
   return c;
 }
@@ -175,6 +176,11 @@ TEST(ConfigYaml, EveryKeyOfTheTableRoundTripsExactly) {
       ASSERT_TRUE(node.IsDefined()) << part;
     }
   }
+}
+
+TEST(ConfigYaml, SlipDetectWithoutForwardDelayIsAnError) {
+  expect_error(std::string(kNoUwb) + "wheel:\n  slip_detect: true\n", {"bad.yaml", "wheel.slip_detect", "forward_delay > 0"});
+  EXPECT_NO_THROW(parse_config(std::string(kNoUwb) + "wheel:\n  slip_detect: true\n  forward_delay: 2.0\n"));
 }
 
 TEST(ConfigYaml, AbsentOptionalKeysStayAbsent) {

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <limits>
 #include <string>
 
 #include "liuw/core/degeneracy.hpp"
@@ -37,6 +38,8 @@ struct EpochResult {
   int wheel_used = 0;
   double wheel_scale = 1.0;
   WheelHealth wheel_health = WheelHealth::kOk;  ///< the slip detector's verdict (wheel_slip.hpp)
+  /// Mean NIS of the epoch's wheel NHC rows against the prior (2 dof; WheelUpdater::nhc_nis), NaN without samples.
+  double wheel_nhc_nis = std::numeric_limits<double>::quiet_NaN();
   double ms_preprocess = 0.0, ms_update = 0.0, ms_map = 0.0, ms_total = 0.0;
   std::string event;               ///< e.g. "init", "imu_gap", "reinit", "lidar_blackout"
 };

@@ -17,7 +17,9 @@
 // speed from the wheel's own speed before the change. When the wheel has been steady for slip_settle
 // seconds (the change of its speed between the two halves of that span agrees with the IMU's), the scale is
 // re-learnt as the ratio of the wheel's speed to that IMU-carried speed, with the variance of both; a ratio within
-// 3 sigma of the old scale keeps the old one (a stuck wheel that turns again), one within 3 sigma of the scale
+// 3 sigma of the old scale (the sigma of the change alone: the IMU-carried speed starts from the wheel's speed
+// divided by the old scale, so the scale's own uncertainty is common to both) keeps the old one (a stuck wheel
+// that turns again), one within 3 sigma of the scale
 // before the slip restores that one (the end of a slip patch), one further than slip_max_change
 // is refused. A wheel that reads zero while the IMU says the vehicle stands is right whatever its scale: the slip
 // ends there too; and after slip_max_time the wheel is fused again whatever it reads (the IMU's speed drifts).
@@ -25,7 +27,8 @@
 // weak LiDAR alone, wanders enough (±0.03 m/s over 3 s on slip_tunnel's plain LIO stretch) to look like slips,
 // while the velocity that LiDAR or UWB pin down keeps the scale estimator's own 3-sigma gate honest. For the same
 // reason testing starts only once the wheel has aided the IMU for slip_settle seconds after entering LIW (after
-// forward_delay + slip_settle): on slip_tunnel with other seeds a test from the start of LIW found slips there.
+// forward_delay + slip_settle): on slip_tunnel with other seeds a test from the start of LIW found slips there;
+// and in a run, only after 20 s of watched drive (the IMU's tilt and bias are learnt first).
 #pragma once
 
 #include <deque>
@@ -86,7 +89,7 @@ class WheelSlipDetector {
   /// Sample-weighted means over the epochs in (t0, t1]: the wheel's speed, and the IMU track; false if no sample.
   bool window(double t0, double t1, double& speed, double& track, int& n) const;
   void check_onset(double t, double scale, double scale_var, WheelSlipVerdict& v);
-  void check_recovery(double t, double scale, double scale_var, WheelSlipVerdict& v);
+  void check_recovery(double t, double scale, WheelSlipVerdict& v);
   void learn_spread(double d);
   double threshold(double speed) const;
 
@@ -99,6 +102,8 @@ class WheelSlipDetector {
   double valid_from_ = -1e300;   ///< D is tested only on windows after this time (the last change)
   // The slip in progress: when it began, and the IMU-carried speed's anchor (the last epoch before the change).
   double t_onset_ = 0.0, t_ref_ = 0.0, track_ref_ = 0.0, v_ref_ = 0.0, var_ref_ = 0.0, scale_before_ = 1.0;
+  double var_anchor_ = 0.0;  ///< var_ref_ without the scale's uncertainty
+  double watched_ = 0.0;     ///< seconds watched since the start (the warm-up)
   // The scale before the first of a series of slips (the one LiDAR / UWB taught): when the wheel's ratio comes
   // back to it, it is restored rather than re-learnt from the IMU.
   double baseline_ = 1.0, baseline_var_ = 0.0;

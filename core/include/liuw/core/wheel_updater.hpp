@@ -31,12 +31,16 @@ class WheelUpdater {
   /// Buffers a sample; false (dropped) when it is not finite, a duplicate, or taken more than wheel.max_age before
   /// the last processed epoch (a late sample within max_age joins the next epoch).
   bool add(const WheelSample& sample, double last_epoch);
-  /// Compensates the samples of (t_prev - max_age, t_k] to t_k with the epoch's IMU trajectory and the prior's gyro bias, and
+  /// Compensates the samples of (t_prev - max_age, t_k] to t_k with the epoch's IMU trajectory and the prior's gyro bias, monitors their NHC rows (nhc_nis), and
   /// appends the velocity model to `models` when `mode` fuses the wheel. Runs the slip detector on the samples
   /// against the IMU's speed change since the last posterior; its verdict is in slip(). Returns the number of
   /// samples fused.
-  int collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, Mode mode,
-              std::vector<MeasurementModel*>& models);
+  int collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, const StateMat& P_prior,
+              Mode mode, std::vector<MeasurementModel*>& models);
+  /// This epoch's NHC innovation monitor (every mode): the mean over its samples of the normalised innovation
+  /// squared of the lateral and vertical rows against the prior (2 dof: about 2 when the covariance is honest and
+  /// the wheel does not skid); NaN without samples.
+  double nhc_nis() const { return nhc_nis_; }
   /// This epoch's verdict of the slip detector (event and log line on a change).
   const WheelSlipVerdict& slip() const { return verdict_; }
   /// After the update: the scale's random walk over the epoch, the posterior's forward speed (the start of the
@@ -51,6 +55,8 @@ class WheelUpdater {
 
  private:
   bool fuses(Mode mode) const;
+  /// The mean NIS of epoch_'s NHC rows against the prior (x, P).
+  double nhc_monitor(const State& x, const StateMat& P) const;
   /// The scale the forward speed is divided by (1 without wheel.estimate_scale), and its variance.
   double scale_in_use() const { return cfg_.estimate_scale ? scale_.scale() : 1.0; }
   double scale_variance_in_use() const { return cfg_.estimate_scale ? scale_.variance() : 0.0; }
@@ -67,6 +73,7 @@ class WheelUpdater {
   Eigen::Vector3d gyro_k_ = Eigen::Vector3d::Zero();  // raw gyro at t_k (the forward speed's lever-arm term)
   double v_post_prev_ = 0.0;                          // the last posterior's forward speed
   bool has_post_ = false;
+  double nhc_nis_ = 0.0;
   std::vector<WheelMeas> epoch_;    // this epoch's samples compensated to t_k, measured forward speed in v_W.x()
   std::unique_ptr<WheelModel> model_;
   std::vector<double> epoch_t_;  // the stamps of epoch_
