@@ -41,6 +41,11 @@ WheelSlipDetector::WheelSlipDetector(const WheelConfig& config, double accel_noi
       var_d_start_(var_d_),
       var_wheel_(config.noise_std.x() * config.noise_std.x()) {}
 
+double WheelSlipDetector::first_test() const {
+  const double t_last = hist_.empty() ? valid_from_ : hist_.back().t;
+  return std::max(valid_from_ + cfg_.slip_window + kAverage, t_last + std::max(0.0, kWarmup - watched_));
+}
+
 double WheelSlipDetector::sigma_d() const { return std::sqrt(var_d_); }
 double WheelSlipDetector::wheel_noise() const { return std::sqrt(var_wheel_); }
 

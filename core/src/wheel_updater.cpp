@@ -110,9 +110,17 @@ void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajector
   Eigen::Vector3d dp, dv_e;
   traj.relative(t_k, t_prev, dR_e, dp, dv_e);  // dv_e = v(t_prev) - v(t_k)
   for (PendingSpeed& q : pending_) q.m.extend(dR_e, -dv_e, x_prior.R_G_I, x_prior.g_G, t_k - t_prev);
+  // A sample that no test of the detector will see before it would come due gains nothing by waiting: until
+  // testing starts (slip_detect's warm-up, forward_delay + slip_settle after entering LIW) the delay grows from 0
+  // to forward_delay over 2 forward_delay, so that the forward speed never pauses (the due times advance at 1.5x
+  // the samples' during the ramp).
+  const double L = cfg_.forward_delay;
+  const double t_test = cfg_.slip_detect ? slip_.first_test() : -1e300;
   for (size_t i = 0; i < epoch_.size(); ++i) {
     PendingSpeed q;
     q.t = epoch_t_[i];
+    q.due = std::max(q.t + L * std::clamp(1.0 - (t_test - L - q.t) / (2.0 * L), 0.0, 1.0), last_due_);
+    last_due_ = q.due;
     q.m.speed = epoch_[i].v_W.x();
     q.m.gyro = epoch_[i].gyro;
     q.m.b_a_lin = x_prior.b_a;
@@ -130,7 +138,7 @@ void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajector
   }
   const double s = scale_in_use(), var_s = scale_variance_in_use();
   std::vector<WheelDelayedMeas> due;
-  while (!pending_.empty() && pending_.front().t <= t_k - cfg_.forward_delay + 1e-9) {
+  while (!pending_.empty() && pending_.front().due <= t_k + 1e-9) {
     if (verdict_.health == WheelHealth::kOk) {  // what came due during a slip is dropped
       WheelDelayedMeas m = pending_.front().m;
       m.speed /= s;

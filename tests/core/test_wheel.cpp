@@ -179,3 +179,47 @@ TEST(WheelUpdater, NhcMonitorIsTheClosedFormNisInEveryMode) {
   none.collect(0.0, 0.5, traj, x, P, Mode::kLIW, models);
   EXPECT_TRUE(std::isnan(none.nhc_nis()));
 }
+
+// With wheel.slip_detect the delay is worth something only once the detector tests: during its 20 s warm-up the
+// forward speeds are fused at once, then the delay ramps up to forward_delay without a pause in the rows, and at
+// the end every sample older than forward_delay has been fused, none younger.
+TEST(WheelUpdater, TheDelayRampsUpWhenTheSlipDetectorStartsTesting) {
+  WheelConfig c;
+  c.estimate_scale = false;
+  c.slip_detect = true;
+  c.forward_delay = 2.0;
+  WheelUpdater up(c, false, ImuConfig{}.accel_noise);
+  const StateMat P = StateMat::Identity() * 1e-6;
+  int total = 0, min_rows = 1000, first_epoch_rows = -1;
+  const int epochs = 300;  // 30 s at 10 Hz, 50 Hz wheel
+  for (int k = 1; k <= epochs; ++k) {
+    const double t_prev = 0.1 * (k - 1), t_k = 0.1 * k;
+    for (int j = 1; j <= 5; ++j) {
+      WheelSample s;
+      s.t = t_prev + 0.02 * j - 0.001;  // inside the epoch whatever the rounding
+      s.v_W = Eigen::Vector3d(0.3, 0.0, 0.0);
+      ASSERT_TRUE(up.add(s, t_prev));
+    }
+    State x;
+    x.v_G_I = Eigen::Vector3d(0.3, 0.0, 0.0);
+    x.p_G_I = Eigen::Vector3d(0.3 * t_k, 0.0, 0.0);
+    std::vector<MeasurementModel*> models;
+    EXPECT_EQ(up.collect(t_prev, t_k, straight_at(0.3, t_prev, t_k), x, P, Mode::kLIW, models), 5);
+    int rows = 0;
+    for (MeasurementModel* m : models) {
+      if (!dynamic_cast<WheelDelayedModel*>(m)) continue;
+      NormalEquations ne;
+      LinearizeContext ctx;
+      rows = m->linearize(x, ctx, ne).used;
+      EXPECT_LT(ne.cost, 1e-12) << "t_k = " << t_k;
+    }
+    if (k == 1) first_epoch_rows = rows;
+    if (k > 1) min_rows = std::min(min_rows, rows);
+    total += rows;
+    up.learn_scale(0.1, x, P, Mode::kLIW, true);
+    up.prune_through(t_k);
+  }
+  EXPECT_EQ(first_epoch_rows, 5) << "in the warm-up the forward speeds are fused at once";
+  EXPECT_GE(min_rows, 3) << "the forward speed never pauses while the delay ramps up (due times at 1.5x)";
+  EXPECT_EQ(total, 5 * epochs - 100) << "at the end all samples but the last forward_delay (100 of them) are fused";
+}

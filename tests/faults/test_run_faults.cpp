@@ -182,12 +182,12 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
   EXPECT_EQ(count_event("wheel_slip", 70.0, 71.5), 1u);
   EXPECT_EQ(count_event("wheel_stuck", 80.0, 81.0), 1u);
   EXPECT_EQ(count_event("wheel_slip") + count_event("wheel_stuck"), 3u) << "no false alarm";
-  // The scale re-learnt in the slip (1.2 times the one before, measured 1.2260 / 1.0219) and restored after it.
+  // The scale re-learnt in the slip (1.2 times the one before, measured 1.2279 / 1.0219) and restored after it.
   auto scale_at = [&](double t) { return sum_in("wheel_scale", t - 0.05, t + 0.05); };
   ASSERT_GT(scale_at(59.0), 0.0);
   EXPECT_NEAR(scale_at(66.0) / scale_at(59.0), 1.2, 0.03);
   EXPECT_DOUBLE_EQ(scale_at(76.0), scale_at(59.0));
-  // Bounds: the slip adds < 0.1 m (measured 0.008 m), the stuck wheel < 0.1 m (0.03 m), max < 0.6 m (0.35 m).
+  // Bounds: the slip adds < 0.1 m (measured 0.04 m), the stuck wheel < 0.1 m (0.02 m), max < 0.6 m (0.38 m).
   EXPECT_LT(err_.at(76.0) - err_.at(59.0), 0.1);
   EXPECT_LT(err_.at(86.0) - err_.at(79.0), 0.1);
   EXPECT_LT(err_.max(), 0.6);

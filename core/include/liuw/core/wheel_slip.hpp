@@ -76,6 +76,9 @@ class WheelSlipDetector {
   double reference_time() const { return t_ref_; }
   /// Samples before this time belong to a slip (or to a span the detector could not test): not to be fused late.
   double valid_from() const { return valid_from_; }
+  /// The earliest time the next onset test can run (the warm-up, a full window after valid_from); a past time
+  /// when testing runs.
+  double first_test() const;
   /// The learnt spread of D [m/s] and the wheel's per-sample noise [m/s].
   double sigma_d() const;
   double wheel_noise() const;

@@ -2,10 +2,12 @@
 // window to t_k once (rotation and velocity change from the IMU trajectory, the gyro at the sample's time). In LIW
 // (or with wheel.fuse_in "always") they become the NHC velocity model, the forward speed divided by the learnt
 // wheel scale; in LIU / LIO they teach the wheel-scale estimator after the update (beyond the paper). In every mode
-// the slip detector (wheel_slip.hpp) compares the wheel's speed changes with the IMU's: while it finds a slip or a
-// stuck wheel, the forward row is not fused and the scale not taught; afterwards the scale is re-learnt. With
+// their NHC rows' innovation is monitored (nhc_nis). Where the forward speed is fused, the slip detector
+// (wheel_slip.hpp) compares the wheel's speed changes with the IMU's: while it finds a slip or a stuck wheel, the
+// forward row is not fused and the scale not taught; afterwards the scale is re-learnt. With
 // wheel.forward_delay > 0 the forward rows are fused that much later (wheel_delayed_model.hpp), once the detector
-// has seen the seconds after them; the NHC rows stay at once.
+// has seen the seconds after them (until the detector's testing starts the delay ramps up from 0, so that the
+// forward speed never pauses); the NHC rows stay at once.
 #pragma once
 
 #include <deque>
@@ -79,9 +81,11 @@ class WheelUpdater {
   std::vector<double> epoch_t_;  // the stamps of epoch_
   struct PendingSpeed {
     double t = 0.0;
+    double due = 0.0;    // fused at the first epoch at or after this time
     WheelDelayedMeas m;  // raw speed; IMU motion back from the latest epoch
   };
   std::deque<PendingSpeed> pending_;
+  double last_due_ = -1e300;  // due times stay in the order of the samples
   std::unique_ptr<WheelDelayedModel> delayed_model_;
 };
 
