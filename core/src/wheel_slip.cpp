@@ -199,13 +199,16 @@ void WheelSlipDetector::check_recovery(double t, double scale, WheelSlipVerdict&
     // The ratio of the wheel's speed to the IMU-carried one; the latter's variance grows from the anchor's as
     // D's learnt spread does over its window.
     const double s_new = u / speed_imu;
-    const double var_speed = var_ref_ + var_d_ * (t - t_ref_) / cfg_.slip_window;
-    const double var_new = (var_wheel_ / n + s_new * s_new * var_speed) / (speed_imu * speed_imu);
+    // The ratio's variance from the anchor's variance `var_start`, grown as D's learnt spread over its window.
+    auto ratio_var = [&](double var_start) {
+      const double var_speed = var_start + var_d_ * (t - t_ref_) / cfg_.slip_window;
+      return (var_wheel_ / n + s_new * s_new * var_speed) / (speed_imu * speed_imu);
+    };
+    const double var_new = ratio_var(var_ref_);
     // s_new / scale without the scale's own uncertainty: the IMU-carried speed starts from the wheel's speed
     // divided by that scale, so both carry the same scale error (a run whose scale LiDAR / UWB never taught
     // would otherwise keep the old scale through a real slip, and fuse the slipping wheel).
-    const double var_rel = (var_wheel_ / n + s_new * s_new * (var_anchor_ + var_d_ * (t - t_ref_) / cfg_.slip_window)) /
-                           (speed_imu * speed_imu * scale * scale);
+    const double var_rel = ratio_var(var_anchor_) / (scale * scale);
     if (!(std::abs(s_new / scale - 1.0) <= cfg_.slip_max_change)) {
       v.message = format("wheel: agrees again after %.1f s; scale %.4f kept (the wheel's ratio to the IMU-carried "
                          "speed, %.4f, is more than wheel.slip_max_change from it)",

@@ -59,8 +59,11 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   }
   if (!epoch_.empty()) nhc_nis_ = nhc_monitor(x_prior, P_prior);
   // The slip detector: the forward-speed change of the IMU propagation alone over the epoch.
-  gyro_k_ = traj.empty() ? x_prior.b_g : gyro_at(traj, t_k, x_prior.b_g);
-  const double imu_dv = has_post_ ? forward_speed(x_prior, gyro_k_) - v_post_prev_ : 0.0;
+  double imu_dv = 0.0;
+  if (cfg_.slip_detect) {
+    gyro_k_ = traj.empty() ? x_prior.b_g : gyro_at(traj, t_k, x_prior.b_g);
+    if (has_post_) imu_dv = forward_speed(x_prior, gyro_k_) - v_post_prev_;
+  }
   verdict_ = slip_.observe(t_k, stats, imu_dv, scale_in_use(), scale_variance_in_use(), fuses(mode));
   const bool delayed = cfg_.forward_delay > 0.0;
   const bool forward_ok = verdict_.health == WheelHealth::kOk && !delayed;
@@ -154,8 +157,10 @@ void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajector
 
 void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mode mode, bool valid) {
   if (!cfg_.enabled) return;
-  v_post_prev_ = forward_speed(x, gyro_k_);
-  has_post_ = true;
+  if (cfg_.slip_detect) {
+    v_post_prev_ = forward_speed(x, gyro_k_);
+    has_post_ = true;
+  }
   if (!cfg_.estimate_scale) return;
   const Eigen::Matrix3d Pv = P.block<3, 3>(idx::kVel, idx::kVel);
   scale_.predict(dt);

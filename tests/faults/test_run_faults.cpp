@@ -3,10 +3,8 @@
 // scans.csv or trajectory.tum holds NaN, that the reaction shows in scans.csv, and a stated error bound.
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <functional>
 #include <memory>
-#include <sstream>
 
 #include "fault_util.hpp"
 
@@ -26,11 +24,9 @@ class RunFaults : public ::testing::Test {
     simulate(scen, sim_, "", dir_.path().string());
     if (HasFatalFailure()) return;
     if (edit_config) {
-      std::ifstream in(sim_ + "/config.yaml");
-      std::stringstream ss;
-      ss << in.rdbuf();
-      write_text(sim_ + "/config.sim.yaml", ss.str());
-      write_text(sim_ + "/config.yaml", edit_config(ss.str()));
+      const std::string original = slurp(sim_ + "/config.yaml");
+      write_text(sim_ + "/config.sim.yaml", original);
+      write_text(sim_ + "/config.yaml", edit_config(original));
       if (HasFatalFailure()) return;
     }
     const CmdResult r = liuw_run(sim_ + "/data.bag", out_, run_flags, dir_.path().string());
