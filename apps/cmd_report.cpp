@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "liuw/core/uwb_zones.hpp"
 #include "liuw/eval/eval_error.hpp"
 #include "liuw/eval/report.hpp"
 #include "liuw/io/config_yaml.hpp"
@@ -15,13 +16,15 @@
 namespace liuw::apps {
 namespace {
 
-/// The anchors and the coverage zone of a run's config for its map figure (the anchors are drawn even when the
-/// run had UWB off: they are where they are). One zone today, the sphere of eq. (18).
+/// The anchors and the coverage zones of a run's config for its map figure (the anchors are drawn even when the
+/// run had UWB off: they are where they are): every zone's sphere of eq. (18) (uwb_zones.hpp).
 eval::UwbLayout uwb_layout(const std::string& config_path) {
   const Config cfg = io::load_config(config_path);
   eval::UwbLayout layout;
   for (const Anchor& a : cfg.uwb.anchors) layout.anchors.push_back({a.id, a.p_G});
-  if (!cfg.uwb.anchors.empty()) layout.zones.push_back({cfg.uwb.sphere_center, cfg.uwb.sphere_radius});
+  if (!cfg.uwb.anchors.empty()) {
+    for (const UwbZone& z : uwb_zones(cfg.uwb)) layout.zones.push_back({z.center, z.radius});
+  }
   return layout;
 }
 

@@ -4,7 +4,9 @@ namespace liuw {
 
 ModeSwitch::ModeSwitch(const UwbConfig& uwb, const WheelConfig& wheel, const DegeneracyConfig& degeneracy,
                        const ModeConfig& modes)
-    : uwb_(uwb), wheel_(wheel), deg_(degeneracy), cfg_(modes) {}
+    : uwb_(uwb), wheel_(wheel), deg_(degeneracy), cfg_(modes) {
+  for (const UwbZone& z : uwb_zones(uwb_)) zones_.push_back({z});
+}
 
 bool ModeSwitch::clear_of_degeneracy(const DegeneracyResult& d) const {
   const bool clear_p = d.sigma_p_max() / deg_.threshold_p < cfg_.exit_ratio;
@@ -14,20 +16,36 @@ bool ModeSwitch::clear_of_degeneracy(const DegeneracyResult& d) const {
   return clear_p && clear_r;
 }
 
-Mode ModeSwitch::update(const Eigen::Vector3d& p, const DegeneracyResult& d) {
-  const double dist = (p - uwb_.sphere_center).norm();  // eq. (18)
-  const bool want_inside = inside_ ? dist <= uwb_.sphere_radius : dist <= uwb_.sphere_radius - cfg_.sphere_margin;
+void ModeSwitch::hear(int zone, double t) {
+  if (zone < 0 || zone >= static_cast<int>(zones_.size())) return;
+  ZoneState& z = zones_[static_cast<size_t>(zone)];
+  if (!z.inside && !z.by_ranges && t - z.last_heard > cfg_.zone_silence) z.by_ranges = true;
+  z.last_heard = t;
+}
+
+Mode ModeSwitch::update(const Eigen::Vector3d& p, const DegeneracyResult& d, double t) {
+  zone_ = 0;
+  for (size_t k = 0; k < zones_.size(); ++k) {
+    ZoneState& z = zones_[k];
+    const double dist = (p - z.sphere.center).norm();  // eq. (18)
+    if (first_) {
+      z.inside = dist <= z.sphere.radius;
+    } else {
+      const bool want_inside = z.inside ? dist <= z.sphere.radius : dist <= z.sphere.radius - cfg_.sphere_margin;
+      z.count = (want_inside != z.inside) ? z.count + 1 : 0;
+      if (z.count >= cfg_.min_scans) {
+        z.inside = want_inside;
+        z.count = 0;
+      }
+    }
+    if (z.inside || t - z.last_heard > cfg_.zone_silence) z.by_ranges = false;
+    if (zone_ == 0 && (z.inside || z.by_ranges)) zone_ = static_cast<int>(k) + 1;
+  }
   const bool want_degenerate = degenerate_ ? !clear_of_degeneracy(d) : d.degenerate;  // hysteresis
   if (first_) {
-    inside_ = dist <= uwb_.sphere_radius;
     degenerate_ = want_degenerate;
     first_ = false;
   } else {
-    inside_count_ = (want_inside != inside_) ? inside_count_ + 1 : 0;
-    if (inside_count_ >= cfg_.min_scans) {
-      inside_ = want_inside;
-      inside_count_ = 0;
-    }
     degenerate_count_ = (want_degenerate != degenerate_) ? degenerate_count_ + 1 : 0;
     if (degenerate_count_ >= cfg_.min_scans) {
       degenerate_ = want_degenerate;
@@ -35,7 +53,7 @@ Mode ModeSwitch::update(const Eigen::Vector3d& p, const DegeneracyResult& d) {
     }
   }
   // eq. (19)
-  if (uwb_.enabled && inside_)
+  if (uwb_.enabled && zone_ > 0)
     mode_ = Mode::kLIU;
   else if (wheel_.enabled && degenerate_)
     mode_ = Mode::kLIW;

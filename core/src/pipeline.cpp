@@ -132,6 +132,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   lidar.advance_anchor(belief, scan != nullptr);
   const FilterState prior = belief;
   const Mode mode_now = (mode == Mode::kInit) ? Mode::kLIO : modes.mode();
+  res.uwb_zone = (mode == Mode::kInit) ? 0 : modes.zone();
   std::vector<MeasurementModel*> models;
   if (scan) res.points_used = lidar.collect(*scan, t_k, traj, belief.x, mode_now, deg, models);
   res.ms_preprocess = ms_since(t0);
@@ -156,7 +157,8 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   // degenerate LIO velocity is off by more than its covariance says, and LIW would then trust the wrong scale.
   const bool constrained = !deg.degenerate && modes.clear_of_degeneracy(deg);
   wheel.learn_scale(t_k - t_prev, belief.x, belief.P, mode_now, valid && constrained);
-  modes.update(belief.x.p_G_I, deg);
+  for (const int zone : uwb.heard()) modes.hear(zone, t_k);
+  modes.update(belief.x.p_G_I, deg, t_k);
   end_epoch(t_k, mode_now, valid, res);
   res.ms_total = ms_since(t0);
   if (on_epoch && *on_epoch) (*on_epoch)(res);

@@ -46,7 +46,7 @@ RowCounts UwbRangeModel::linearize(const State& x, const LinearizeContext& ctx, 
   const double wr = 1.0 / (cfg_.range_std * cfg_.range_std);
   for (size_t i = 0; i < ranges_.size(); ++i) {
     Eigen::Matrix<double, 1, 9> H;
-    const double r = ranges_[i].range - cfg_.range_bias - predicted_range(x, ranges_[i], &H);  // eq. (9)
+    const double r = ranges_[i].range - ranges_[i].bias.value_or(cfg_.range_bias) - predicted_range(x, ranges_[i], &H);  // eq. (9)
     if (!estimate_lever_arm_) H.tail<3>().setZero();
     if (ctx.iteration == 0) {  // innovation gate
       const double S = (H * Pk * H.transpose())(0, 0) + cfg_.range_std * cfg_.range_std;

@@ -1,11 +1,17 @@
 #include "liuw/core/uwb_updater.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace liuw {
 UwbUpdater::UwbUpdater(const UwbConfig& config, bool estimate_lever_arm)
     : cfg_(config), estimate_lever_arm_(estimate_lever_arm) {
-  for (const auto& a : config.anchors) anchors_[a.id] = a.p_G;
+  zones_ = uwb_zones(config);
+  const std::vector<int> of = anchor_zones(config, zones_);
+  for (size_t i = 0; i < config.anchors.size(); ++i) {
+    const Anchor& a = config.anchors[i];
+    anchors_[a.id] = {a.p_G, a.bias, of[i]};
+  }
 }
 
 bool UwbUpdater::add(const UwbRange& r, double last_epoch) {
@@ -23,7 +29,10 @@ size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj,
                            std::vector<MeasurementModel*>& models) {
   range_model_.reset();
   position_model_.reset();
-  if (!cfg_.enabled || mode != Mode::kLIU) return 0;
+  heard_.clear();
+  if (!cfg_.enabled) return 0;
+  note_heard(t_prev, t_k);
+  if (mode != Mode::kLIU) return 0;
   const bool want_ranges = cfg_.measurement != UwbMeasurement::kPosition;
   const bool want_positions = cfg_.measurement != UwbMeasurement::kRanges;
   auto rel_of = [&](double t) {  // T_G_I(t) = T_G_I(t_k) (dR, dp)
@@ -43,7 +52,7 @@ size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj,
         ++unknown;
         continue;
       }
-      ranges.push_back({a->second, it->range, rel_of(it->t)});
+      ranges.push_back({a->second.p_G, it->range, rel_of(it->t), a->second.bias});
     }
   }
   std::vector<UwbPositionMeas> positions;
@@ -60,6 +69,24 @@ size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj,
     models.push_back(position_model_.get());
   }
   return unknown;
+}
+
+void UwbUpdater::note_heard(double t_prev, double t_k) {
+  const double t_from = t_prev - cfg_.max_age;
+  auto add = [&](int zone) {
+    if (zone >= 0 && std::find(heard_.begin(), heard_.end(), zone) == heard_.end()) heard_.push_back(zone);
+  };
+  const auto [rb, re] = ranges_.window(t_from, t_k);
+  for (auto it = rb; it != re; ++it) {
+    const auto a = anchors_.find(it->anchor_id);
+    if (a != anchors_.end()) add(a->second.zone);
+  }
+  const auto [pb, pe] = positions_.window(t_from, t_k);
+  for (auto it = pb; it != pe; ++it) {
+    for (size_t k = 0; k < zones_.size(); ++k) {
+      if ((it->p_G_U - zones_[k].center).norm() <= zones_[k].radius) add(static_cast<int>(k));
+    }
+  }
 }
 
 void UwbUpdater::record(const UpdateResult& update, const std::vector<MeasurementModel*>& models,

@@ -59,6 +59,14 @@ template <class V, class A>
 void visit_anchor(V& v, A& a) {
   v.integer("id", a.id, required(any()), "anchor id, as in the range messages' frame_id \"anchor_<id>\"");
   v.vec3("position", a.p_G, required(any("m")), "surveyed position p_G_f in G");
+  v.integer("zone", a.zone, at_least(0), "1-based index into uwb.zones (0: the zone whose sphere contains it)");
+  v.number("bias", a.bias, any("m"), "this anchor's range bias (absent: uwb.range_bias)");
+}
+
+template <class V, class Z>
+void visit_zone(V& v, Z& z) {
+  v.vec3("center", z.center, required(any("m")), "P0 of eq. (18)");
+  v.number("radius", z.radius, required(positive("m")), "r_max of eq. (18)");
 }
 
 /// Every key of Config. C is Config or const Config.
@@ -141,7 +149,7 @@ void visit_config(V& v, C& c) {
     v.flag("enabled", c.uwb.enabled, "false = the paper's \"w/o UWB\" ablation");
     v.choice("measurement", c.uwb.measurement, uwb_measurements(),
              "ranges (eq. 7-9), the tag position (eq. 5-6), or both");
-    v.list("anchors", c.uwb.anchors, "every anchor: {id, position: [x, y, z]} in G",
+    v.list("anchors", c.uwb.anchors, "every anchor: {id, position: [x, y, z]} in G, optional zone and bias",
            [](V& item, auto& a) { visit_anchor(item, a); });
     v.number("range_std", c.uwb.range_std, positive("m"), "range noise std");
     v.number("range_bias", c.uwb.range_bias, any("m"), "subtracted from every range");
@@ -149,8 +157,11 @@ void visit_config(V& v, C& c) {
     v.number("gate_chi2_range", c.uwb.gate_chi2_range, positive(), "chi-square gate of a range (99% of chi2(1): 6.63)");
     v.number("gate_chi2_position", c.uwb.gate_chi2_position, positive(),
              "chi-square gate of a position (99% of chi2(3): 11.34)");
-    v.vec3("sphere_center", c.uwb.sphere_center, any("m"), "P0 of eq. (18)");
-    v.number("sphere_radius", c.uwb.sphere_radius, positive("m"), "r_max of eq. (18)");
+    v.list("zones", c.uwb.zones, "coverage zones {center: [x, y, z], radius}, each a sphere of eq. (18) (or the "
+           "one-zone sphere_center / sphere_radius; neither: 21 m around the anchors' centroid)",
+           [](V& item, auto& z) { visit_zone(item, z); });
+    v.vec3("sphere_center", c.uwb.sphere_center, any("m"), "P0 of eq. (18), the one-zone shorthand (absent: see zones)");
+    v.number("sphere_radius", c.uwb.sphere_radius, positive("m"), "r_max of eq. (18), the one-zone shorthand (absent: 21)");
     v.number("max_age", c.uwb.max_age, positive("s"), "measurements older than this at the update are dropped");
   });
   v.section("wheel", "Wheel odometer with NHC and lever arm, eq. (10)-(13).", [&] {
@@ -202,10 +213,13 @@ void visit_config(V& v, C& c) {
   });
   v.section("modes", "Adaptive mode switching, eq. (18)-(19), with hysteresis.", [&] {
     v.number("sphere_margin", c.modes.sphere_margin, non_negative("m"),
-             "leave LIU at r_max, re-enter at r_max - margin (< uwb.sphere_radius)");
+             "leave LIU at r_max, re-enter at r_max - margin (< every zone's radius)");
     v.number("exit_ratio", c.modes.exit_ratio, in_range(0.0, 1.0, true, false),
              "leave LIW when sigma_max < ratio * threshold");
     v.integer("min_scans", c.modes.min_scans, at_least(1), "consecutive scans a new condition must hold before switching");
+    v.number("zone_silence", c.modes.zone_silence, positive("s"),
+             "ranges from a zone silent this long put the robot in LIU even while its estimate is outside the "
+             "zone's sphere (re-entry after drift); LIU by ranges ends when the zone is silent this long again");
   });
   v.section("pipeline", "Time ordering and buffering.", [&] {
     v.number("max_lidar_gap", c.pipeline.max_lidar_gap, positive("s"),

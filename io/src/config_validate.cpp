@@ -7,6 +7,7 @@
 
 #include "config_internal.hpp"
 #include "config_table.hpp"
+#include "liuw/core/uwb_zones.hpp"
 #include "liuw/io/config_yaml.hpp"
 
 namespace liuw::io::detail {
@@ -89,6 +90,35 @@ class Checker {
   std::vector<std::string> path_;
 };
 
+/// The UWB zones (uwb_zones.hpp): one form only, every anchor in a zone, the margin inside every sphere.
+void check_zones(const Checker& k, const Config& c) {
+  const UwbConfig& u = c.uwb;
+  if (!u.zones.empty() && (u.sphere_center || u.sphere_radius)) {
+    k.fail(u.sphere_center ? "uwb.sphere_center" : "uwb.sphere_radius",
+           "give either uwb.zones or the one-zone sphere_center / sphere_radius, not both");
+  }
+  const std::vector<UwbZone> zones = uwb_zones(u);
+  const std::vector<int> of = anchor_zones(u, zones);
+  for (size_t i = 0; i < u.anchors.size(); ++i) {
+    const std::string key = "uwb.anchors[" + std::to_string(i) + "]";
+    if (u.anchors[i].zone > static_cast<int>(zones.size())) {
+      k.fail(key + ".zone", "zone " + std::to_string(u.anchors[i].zone) + " does not exist (" +
+                                std::to_string(zones.size()) + (zones.size() == 1 ? " zone)" : " zones)"));
+    } else if (of[i] < 0) {
+      k.fail(key, "anchor " + std::to_string(u.anchors[i].id) +
+                      " lies in no zone's sphere: name its zone with zone: k (1-based)");
+    }
+  }
+  for (size_t z = 0; z < zones.size(); ++z) {
+    if (c.modes.sphere_margin >= zones[z].radius) {
+      k.fail("modes.sphere_margin", u.zones.empty() ? std::string("must be smaller than uwb.sphere_radius")
+                                                    : "must be smaller than uwb.zones[" + std::to_string(z) +
+                                                          "].radius");
+      break;
+    }
+  }
+}
+
 /// The rules that join keys.
 void check_consistency(const Checker& k, const Config& c) {
   if (c.lidar.max_range <= c.lidar.blind) k.fail("lidar.max_range", "must be greater than lidar.blind");
@@ -108,7 +138,7 @@ void check_consistency(const Checker& k, const Config& c) {
                                 "the state before it is found, and the scale re-learnt from the IMU can run away "
                                 "(docs/robustness.md section 5)");
   }
-  if (c.modes.sphere_margin >= c.uwb.sphere_radius) k.fail("modes.sphere_margin", "must be smaller than uwb.sphere_radius");
+  check_zones(k, c);
   const std::pair<const char*, const ExtrinsicConfig*> extrinsics[] = {
       {"extrinsics.T_I_L", &c.T_I_L}, {"extrinsics.T_I_U", &c.T_I_U}, {"extrinsics.T_I_W", &c.T_I_W}};
   for (const auto& [key, e] : extrinsics) {

@@ -130,6 +130,7 @@ diagnostic_msgs::DiagnosticArray to_status(const EpochResult& result, const Node
       kv("uwb_ranges_rejected", text(result.uwb_ranges_rejected)),
       kv("uwb_positions_used", text(result.uwb_positions_used)),
       kv("uwb_positions_rejected", text(result.uwb_positions_rejected)),
+      kv("uwb_zone", text(result.uwb_zone)),
       kv("wheel_used", text(result.wheel_used)),
       kv("wheel_scale", text(result.wheel_scale)),
       kv("wheel_health", to_string(result.wheel_health)),

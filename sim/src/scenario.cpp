@@ -231,10 +231,10 @@ Scenario default_scenario() {
   s.lidar.extrinsic.q_I_X = from_rpy_deg(Eigen::Vector3d(1.0, -1.5, 0.5));
   s.uwb.extrinsic.p_I_X = Eigen::Vector3d(0.0, 0.0, 0.5);
   s.wheel.extrinsic.p_I_X = Eigen::Vector3d(-0.2, 0.0, -0.35);
-  s.uwb.anchors = {{100, {11.376, 1.694, 2.249}},
-                   {101, {16.678, 1.769, 2.247}},
-                   {102, {16.550, -1.453, 2.224}},
-                   {103, {11.510, -1.532, 0.115}}};
+  s.uwb.anchors = {{100, {11.376, 1.694, 2.249}, 0, std::nullopt},
+                   {101, {16.678, 1.769, 2.247}, 0, std::nullopt},
+                   {102, {16.550, -1.453, 2.224}, 0, std::nullopt},
+                   {103, {11.510, -1.532, 0.115}, 0, std::nullopt}};
   return s;
 }
 

@@ -120,7 +120,7 @@ TEST(Ieskf, NonlinearEqualsBatchGaussNewton) {
                                       {11.5, -1.5, 0.1}, {14.0, 0.0, 3.0}, {9.0, 1.0, 0.5}};
   for (const auto& a : anchors) {
     const Eigen::Vector3d tag = x_true.R_G_I * x_true.p_I_U + x_true.p_G_I;
-    meas.push_back({a, (tag - a).norm() + 0.05 * n(rng), RelativePose{}});
+    meas.push_back({a, (tag - a).norm() + 0.05 * n(rng), RelativePose{}, std::nullopt});
   }
   UwbRangeModel model(cfg, false, meas);
   IekfOptions opt;
@@ -174,7 +174,7 @@ TEST(Ieskf, HeldStatesDoNotMove) {
   UwbConfig cfg;
   cfg.gate_chi2_range = 1e12;
   UwbRangeModel model(cfg, true,
-                      {{Eigen::Vector3d(5, 0, 0), 4.0, RelativePose{}}, {Eigen::Vector3d(0, 5, 0), 4.5, RelativePose{}}});
+                      {{Eigen::Vector3d(5, 0, 0), 4.0, RelativePose{}, std::nullopt}, {Eigen::Vector3d(0, 5, 0), 4.5, RelativePose{}, std::nullopt}});
   IekfOptions opt;
   for (int i = idx::kPosIU; i < idx::kPosIU + 3; ++i) opt.active[static_cast<size_t>(i)] = false;
   const UpdateResult res = iterated_update(x, P, {&model}, opt);

@@ -79,7 +79,7 @@ TEST(UwbModel, TagPositionAndRangeJacobians) {
     const auto Jp = numeric_jacobian<3>(x, {idx::kRot, idx::kPos, idx::kPosIU},
                                         [&](const State& s) { return tag_position(s, rel, nullptr); });
     EXPECT_NEAR((Hp - Jp).norm(), 0.0, 1e-6 * (1.0 + Hp.norm()));
-    const UwbRangeMeas m{Eigen::Vector3d(11.376, 1.694, 2.249), 5.0, rel};
+    const UwbRangeMeas m{Eigen::Vector3d(11.376, 1.694, 2.249), 5.0, rel, std::nullopt};
     Eigen::Matrix<double, 1, 9> Hr;
     predicted_range(x, m, &Hr);
     const auto Jr = numeric_jacobian<1>(x, {idx::kRot, idx::kPos, idx::kPosIU}, [&](const State& s) {
@@ -96,7 +96,7 @@ TEST(UwbModel, ChiSquareGateRejectsNlosOutlier) {
   UwbConfig cfg;
   const Eigen::Vector3d a(16.678, 1.769, 2.247);
   const double d = (x.p_G_I - a).norm();
-  UwbRangeModel model(cfg, false, {{a, d + 0.01, RelativePose{}}, {a, d + 1.2, RelativePose{}}});
+  UwbRangeModel model(cfg, false, {{a, d + 0.01, RelativePose{}, std::nullopt}, {a, d + 1.2, RelativePose{}, std::nullopt}});
   NormalEquations ne;
   LinearizeContext ctx;
   ctx.P_prior = &P;

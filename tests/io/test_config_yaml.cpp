@@ -123,7 +123,7 @@ class Mutator {
 Config base_config() {
   Config c;
   c.wheel.forward_delay = 2.0;  // so that wheel.slip_detect may be flipped alone
-  c.uwb.anchors = {{1, {0.5, -1.5, 2.25}}};
+  c.uwb.anchors = {{1, {0.5, -1.5, 2.25}, 0, std::nullopt}};
   return c;
 }
 
@@ -352,7 +352,8 @@ TEST(ConfigYaml, EveryKeyOfConfigHppIsInTheTable) {
   const auto sections = keys_in_config_hpp();
   ASSERT_GE(sections.size(), 14u);  // 11 sections and 3 extrinsics
   KeyCollector table;
-  const Config base = base_config();
+  Config base = base_config();
+  base.uwb.zones = {UwbZone{}};  // a list's keys are its items'
   detail::visit_config(table, base);
   const std::set<std::string> keys(table.keys.begin(), table.keys.end());
   size_t checked = 0;

@@ -219,7 +219,7 @@ TEST(SimBag, MessagesHaveTheDriversLayoutsAndTimeOrder) {
   ASSERT_EQ(cfg.uwb.anchors.size(), 4u);
   EXPECT_EQ(cfg.uwb.anchors[0].id, 100);
   EXPECT_EQ(cfg.lidar.time_policy, TimePolicy::kRequire);
-  EXPECT_NEAR(cfg.uwb.sphere_radius, 21.0, 1e-12);
+  EXPECT_NEAR(cfg.uwb.sphere_radius.value_or(0.0), 21.0, 1e-12);
   EXPECT_TRUE(fs::exists(tmp.path / "control_points.csv"));
 }
 

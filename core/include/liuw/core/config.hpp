@@ -122,6 +122,14 @@ struct IekfConfig {
 struct Anchor {
   int id = 0;
   Eigen::Vector3d p_G = Eigen::Vector3d::Zero();  ///< surveyed position p_G_f in G
+  int zone = 0;                  ///< [zone] 1-based index into uwb.zones; 0 = the zone whose sphere contains it
+  std::optional<double> bias;    ///< [bias] this anchor's range bias (absent: uwb.range_bias) [m]
+};
+
+/// One UWB coverage zone (an anchor cluster): the range sphere of eq. (18), R_U = {P : |P - center| <= radius}.
+struct UwbZone {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< [center] P0 [m]
+  double radius = 21.0;                              ///< [radius] r_max [m]
 };
 
 /// UWB measurements, eq. (5)-(9), and the range sphere of eq. (18).  [uwb]
@@ -134,8 +142,9 @@ struct UwbConfig {
   double position_std = 0.10;        ///< [position_std] per axis [m]
   double gate_chi2_range = 6.63;     ///< [gate_chi2_range] 99% of chi2(1)
   double gate_chi2_position = 11.34; ///< [gate_chi2_position] 99% of chi2(3)
-  Eigen::Vector3d sphere_center = Eigen::Vector3d::Zero();  ///< [sphere_center] P0 of eq. (18)
-  double sphere_radius = 21.0;       ///< [sphere_radius] r_max of eq. (18) [m]
+  std::vector<UwbZone> zones;        ///< [zones] the coverage zones (uwb_zones.hpp: which form applies)
+  std::optional<Eigen::Vector3d> sphere_center;  ///< [sphere_center] P0 of eq. (18): the one-zone shorthand
+  std::optional<double> sphere_radius;           ///< [sphere_radius] r_max of eq. (18) [m] (absent: 21)
   double max_age = 0.2;              ///< [max_age] measurements older than this at the update are dropped [s]
 };
 
@@ -184,6 +193,9 @@ struct ModeConfig {
   double sphere_margin = 0.5;   ///< [sphere_margin] leave LIU at r_max, re-enter at r_max - margin [m]
   double exit_ratio = 0.8;      ///< [exit_ratio] leave LIW when sigma_max < ratio * threshold
   int min_scans = 3;            ///< [min_scans] consecutive scans a new condition must hold before switching
+  double zone_silence = 2.0;    ///< [zone_silence] ranges from a zone silent this long put the robot in LIU even
+                                ///< while its estimate is outside the zone's sphere (re-entry after drift); LIU by
+                                ///< ranges ends when the zone is silent this long again [s]
 };
 
 /// Time ordering and buffering.  [pipeline]

@@ -35,6 +35,7 @@ struct EpochResult {
   bool converged = false;
   int uwb_ranges_used = 0, uwb_ranges_rejected = 0;
   int uwb_positions_used = 0, uwb_positions_rejected = 0;
+  int uwb_zone = 0;                ///< the 1-based UWB zone the epoch's mode was chosen in (0: outside every zone)
   int wheel_used = 0;
   double wheel_scale = 1.0;
   WheelHealth wheel_health = WheelHealth::kOk;  ///< the slip detector's verdict (wheel_slip.hpp)

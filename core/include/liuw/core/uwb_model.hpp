@@ -10,6 +10,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <vector>
 
 #include "liuw/core/config.hpp"
@@ -27,6 +28,7 @@ struct UwbRangeMeas {
   Eigen::Vector3d p_G_anchor;
   double range = 0.0;
   RelativePose rel;
+  std::optional<double> bias;  ///< the anchor's range bias (absent: uwb.range_bias)
 };
 
 struct UwbPositionMeas {
