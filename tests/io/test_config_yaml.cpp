@@ -297,6 +297,38 @@ TEST(ConfigYaml, AnchorErrorsNameTheAnchor) {
   expect_error("uwb:\n  enabled: true\n  measurement: ranges\n", {"uwb.anchors", "uwb.enabled: false"});
 }
 
+TEST(ConfigYaml, ZonesAnchorZonesAndBiases) {
+  const std::string zones =
+      "uwb:\n  zones:\n    - {center: [14, 0, 2], radius: 21}\n    - {center: [280, 0, 2], radius: 18}\n"
+      "  anchors:\n    - {id: 100, position: [11, 2, 2]}\n    - {id: 200, position: [277, 2, 2], bias: 0.05}\n"
+      "    - {id: 201, position: [150, 0, 2], zone: 2}\n";
+  const Config c = parse_config(zones);
+  ASSERT_EQ(c.uwb.zones.size(), 2u);
+  EXPECT_EQ(c.uwb.zones[1].center, Eigen::Vector3d(280, 0, 2));
+  EXPECT_EQ(c.uwb.zones[1].radius, 18.0);
+  EXPECT_FALSE(c.uwb.anchors[0].bias.has_value());
+  EXPECT_EQ(c.uwb.anchors[1].bias.value_or(0.0), 0.05);
+  EXPECT_EQ(c.uwb.anchors[2].zone, 2);
+  EXPECT_FALSE(c.uwb.sphere_center.has_value());
+  EXPECT_EQ(to_yaml(parse_config(to_yaml(c))), to_yaml(c));
+  EXPECT_EQ(to_yaml(c).find("sphere_center"), std::string::npos);  // absent keys are not written
+  EXPECT_EQ(to_yaml(c).find("sphere_radius"), std::string::npos);
+  // Both forms; an anchor in no sphere; a zone that does not exist; a zone without its radius; the margin.
+  expect_error(zones + "  sphere_center: [0, 0, 0]\n", {"bad.yaml", "uwb.sphere_center", "not both"});
+  expect_error(zones + "  sphere_radius: 20\n", {"uwb.sphere_radius", "not both"});
+  expect_error(zones + "    - {id: 300, position: [150, 0, 2]}\n",
+               {"bad.yaml:9:", "uwb.anchors[3]", "anchor 300 lies in no zone", "zone: k"});
+  expect_error(zones + "    - {id: 300, position: [150, 0, 2], zone: 3}\n",
+               {"bad.yaml:9:", "uwb.anchors[3].zone", "zone 3 does not exist (2 zones)"});
+  expect_error("uwb:\n  zones:\n    - {center: [14, 0, 2]}\n  anchors:\n    - {id: 1, position: [14, 0, 2]}\n",
+               {"uwb.zones[0].radius", "missing"});
+  expect_error(zones + "modes: {sphere_margin: 19}\n", {"modes.sphere_margin", "uwb.zones[1].radius"});
+  // The one-zone shorthand keeps every anchor, wherever it is; a second zone named there does not exist.
+  const std::string one = "uwb:\n  sphere_center: [0, 0, 0]\n  anchors:\n    - {id: 1, position: [500, 0, 0]}\n";
+  EXPECT_NO_THROW(parse_config(one));
+  expect_error(one + "    - {id: 2, position: [0, 0, 0], zone: 2}\n", {"uwb.anchors[1].zone", "(1 zone)"});
+}
+
 TEST(ConfigYaml, ExtrinsicErrors) {
   expect_error(
       std::string(kNoUwb) + "extrinsics:\n  T_I_L:\n    rpy_deg: [0, 0, 0]\n    quaternion_xyzw: [0, 0, 0, 1]\n",
