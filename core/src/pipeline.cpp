@@ -79,6 +79,7 @@ struct Pipeline::Impl {
   bool guard_update(const UpdateResult& up, const FilterState& prior, EpochResult& res);
   void end_epoch(double t_k, Mode mode_now, bool valid, EpochResult& res);
   void note_wheel_health(EpochResult& res);
+  void note_reentry(const FilterState& prior, EpochResult& res);
   void try_process();
 
   const Config cfg;
@@ -102,6 +103,7 @@ struct Pipeline::Impl {
   Mode mode = Mode::kInit;
   Counters counters;
   std::string pending_event;
+  bool left_zones = false;  // the robot has been outside every UWB zone since the start
   std::function<void(const EpochResult&)>* on_epoch = nullptr;
 };
 
@@ -137,7 +139,9 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   if (scan) res.points_used = lidar.collect(*scan, t_k, traj, belief.x, mode_now, deg, models);
   res.ms_preprocess = ms_since(t0);
   const auto t1 = Clock::now();
-  counters.uwb_dropped += uwb.collect(t_prev, t_k, traj, mode_now, models);
+  // LIU entered from outside every zone (not the run's start inside one): the zone's first ranges are checked jointly.
+  if (mode_now == Mode::kLIU && mode != Mode::kLIU && left_zones) uwb.begin_reentry(t_k);
+  counters.uwb_dropped += uwb.collect(t_prev, t_k, traj, belief.x, belief.P, mode_now, models);
   res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, prior.P, mode_now, models);
   res.wheel_nhc_nis = wheel.nhc_nis();
   note_wheel_health(res);
@@ -146,6 +150,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   res.converged = up.converged;
   res.matched = lidar.matched(up, models);
   uwb.record(up, models, res);
+  note_reentry(prior, res);
   if (scan) res.lidar_info_p_G = lidar.position_information_G(belief.x);
   const bool valid = guard_update(up, prior, res);
   res.ms_update = ms_since(t1);
@@ -159,6 +164,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   wheel.learn_scale(t_k - t_prev, belief.x, belief.P, mode_now, valid && constrained);
   for (const int zone : uwb.heard()) modes.hear(zone, t_k);
   modes.update(belief.x.p_G_I, deg, t_k);
+  if (modes.zone() == 0) left_zones = true;
   end_epoch(t_k, mode_now, valid, res);
   res.ms_total = ms_since(t0);
   if (on_epoch && *on_epoch) (*on_epoch)(res);
@@ -180,6 +186,30 @@ void Pipeline::Impl::note_wheel_health(EpochResult& res) {
   if (!v.event) return;
   add_event(res.event, v.event);
   log(v.health == WheelHealth::kOk ? LogLevel::kInfo : LogLevel::kWarn, rel(res.t) + ": " + v.message);
+}
+
+void Pipeline::Impl::note_reentry(const FilterState& prior, EpochResult& res) {
+  const UwbUpdater::Reentry& r = uwb.reentry();
+  if (!r.done) return;
+  char buf[256];
+  if (!r.ok) {
+    add_event(res.event, "uwb_reentry_failed");
+    std::snprintf(buf, sizeof buf, "uwb: zone %d: %d ranges held, no consistent set of %d from 3 anchors (try %d of 3)",
+                  res.uwb_zone, r.held, cfg.uwb.reentry_min_ranges, r.tries);
+    log(LogLevel::kWarn, rel(res.t) + ": " + buf);
+    return;
+  }
+  add_event(res.event, "uwb_reentry");
+  // The correction the checked ranges applied, and its part along the heading (the roadway).
+  const Eigen::Vector3d dp = belief.x.p_G_I - prior.x.p_G_I;
+  Eigen::Vector3d fwd = prior.x.R_G_I.col(0);
+  fwd.z() = 0.0;
+  const double along = fwd.norm() > 1e-6 ? dp.dot(fwd.normalized()) : 0.0;
+  std::snprintf(buf, sizeof buf,
+                "uwb: re-entered zone %d, %d of %d ranges consistent (from %d anchors), corrected %.2f m (%.2f m along "
+                "the heading)",
+                res.uwb_zone, r.used, r.held, r.anchors, dp.norm(), along);
+  log(LogLevel::kInfo, rel(res.t) + ": " + buf);
 }
 
 bool Pipeline::Impl::guard_update(const UpdateResult& up, const FilterState& prior, EpochResult& res) {

@@ -34,8 +34,13 @@ double predicted_range(const State& x, const UwbRangeMeas& m, Eigen::Matrix<doub
   return r;
 }
 
-UwbRangeModel::UwbRangeModel(const UwbConfig& config, bool estimate_lever_arm, std::vector<UwbRangeMeas> ranges)
-    : cfg_(config), estimate_lever_arm_(estimate_lever_arm), ranges_(std::move(ranges)), ok_(ranges_.size(), 1) {}
+UwbRangeModel::UwbRangeModel(const UwbConfig& config, bool estimate_lever_arm, std::vector<UwbRangeMeas> ranges,
+                             bool gate)
+    : cfg_(config),
+      estimate_lever_arm_(estimate_lever_arm),
+      ranges_(std::move(ranges)),
+      gate_on_(gate),
+      ok_(ranges_.size(), 1) {}
 
 RowCounts UwbRangeModel::linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) {
   const int nc = estimate_lever_arm_ ? 9 : 6;
@@ -50,7 +55,7 @@ RowCounts UwbRangeModel::linearize(const State& x, const LinearizeContext& ctx, 
     if (!estimate_lever_arm_) H.tail<3>().setZero();
     if (ctx.iteration == 0) {  // innovation gate
       const double S = (H * Pk * H.transpose())(0, 0) + cfg_.range_std * cfg_.range_std;
-      ok_[i] = (r * r / S) <= cfg_.gate_chi2_range;
+      ok_[i] = !gate_on_ || (r * r / S) <= cfg_.gate_chi2_range;
       (ok_[i] ? gate_.used : gate_.rejected)++;
     }
     if (!ok_[i]) continue;

@@ -1,5 +1,7 @@
 #include "liuw/core/uwb_updater.hpp"
 
+#include "liuw/core/uwb_reentry.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -25,14 +27,30 @@ bool UwbUpdater::add(const UwbPosition& p, double last_epoch) {
 
 size_t UwbUpdater::drop_before(double t) { return ranges_.prune_before(t) + positions_.prune_before(t); }
 
-size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, Mode mode,
-                           std::vector<MeasurementModel*>& models) {
+void UwbUpdater::begin_reentry(double t) {
+  checking_ = true;
+  check_t0_ = t;
+  held_.clear();
+  reentry_ = Reentry{};
+}
+
+size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x, const StateMat& P,
+                           Mode mode, std::vector<MeasurementModel*>& models) {
   range_model_.reset();
   position_model_.reset();
   heard_.clear();
+  reentry_.done = false;
   if (!cfg_.enabled) return 0;
   note_heard(t_prev, t_k);
-  if (mode != Mode::kLIU) return 0;
+  if (mode != Mode::kLIU) {
+    checking_ = false;
+    return 0;
+  }
+  size_t unknown = 0;
+  if (checking_) {
+    collect_reentry(t_prev - cfg_.max_age, t_k, traj, x, P, models, unknown);
+    return unknown;
+  }
   const bool want_ranges = cfg_.measurement != UwbMeasurement::kPosition;
   const bool want_positions = cfg_.measurement != UwbMeasurement::kRanges;
   auto rel_of = [&](double t) {  // T_G_I(t) = T_G_I(t_k) (dR, dp)
@@ -42,18 +60,9 @@ size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj,
     return rp;
   };
   const double t_from = t_prev - cfg_.max_age;
-  size_t unknown = 0;
   std::vector<UwbRangeMeas> ranges;
   if (want_ranges) {
-    const auto [b, e] = ranges_.window(t_from, t_k);
-    for (auto it = b; it != e; ++it) {
-      const auto a = anchors_.find(it->anchor_id);
-      if (a == anchors_.end()) {
-        ++unknown;
-        continue;
-      }
-      ranges.push_back({a->second.p_G, it->range, rel_of(it->t), a->second.bias});
-    }
+    for (const auto& [r, a] : known_ranges(t_from, t_k, unknown)) ranges.push_back({a->p_G, r->range, rel_of(r->t), a->bias});
   }
   std::vector<UwbPositionMeas> positions;
   if (want_positions) {
@@ -69,6 +78,75 @@ size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj,
     models.push_back(position_model_.get());
   }
   return unknown;
+}
+
+std::vector<std::pair<const UwbRange*, const UwbUpdater::AnchorInfo*>> UwbUpdater::known_ranges(double t_from,
+                                                                                             double t_k,
+                                                                                             size_t& unknown) const {
+  std::vector<std::pair<const UwbRange*, const AnchorInfo*>> out;
+  const auto [b, e] = ranges_.window(t_from, t_k);
+  for (auto it = b; it != e; ++it) {
+    const auto a = anchors_.find(it->anchor_id);
+    if (a == anchors_.end()) {
+      ++unknown;
+    } else {
+      out.emplace_back(&*it, &a->second);
+    }
+  }
+  return out;
+}
+
+void UwbUpdater::collect_reentry(double t_from, double t_k, const ImuTrajectory& traj, const State& x,
+                                 const StateMat& P, std::vector<MeasurementModel*>& models, size_t& unknown) {
+  for (const auto& [r, a] : known_ranges(t_from, t_k, unknown)) {
+    HeldRange h;
+    h.meas = {a->p_G, r->range, RelativePose{}, a->bias};
+    h.range_unbiased = r->range - a->bias.value_or(cfg_.range_bias);
+    h.anchor_id = r->anchor_id;
+    Eigen::Matrix3d dR;
+    Eigen::Vector3d dp, dv;
+    traj.relative(t_k, r->t, dR, dp, dv);  // T_G_I(t) = T_G_I(t_k) (dR, dp), as predicted now
+    h.R_G_I = x.R_G_I * dR;
+    h.p_G_I = x.R_G_I * dp + x.p_G_I;
+    held_.push_back(h);
+  }
+  if (t_k - check_t0_ < cfg_.reentry_window - 1e-9) return;
+  std::vector<ReentryRange> rs;
+  for (const HeldRange& h : held_) {
+    rs.push_back({h.meas.p_G_anchor, h.range_unbiased, h.R_G_I * x.p_I_U + h.p_G_I, h.anchor_id});
+  }
+  // The prior of the offset: the predicted position's covariance, at least (5 cm)^2 per axis.
+  const Eigen::Matrix3d P_p = P.block<3, 3>(idx::kPos, idx::kPos) + 0.05 * 0.05 * Eigen::Matrix3d::Identity();
+  const ReentryResult check = check_reentry(rs, P_p, cfg_.range_std, cfg_.reentry_gate, cfg_.reentry_min_ranges);
+  reentry_.done = true;
+  reentry_.ok = check.ok;
+  reentry_.held = static_cast<int>(held_.size());
+  reentry_.anchors = check.anchors;
+  reentry_.offset = check.offset;
+  ++reentry_.tries;
+  if (!check.ok) {
+    // Too few consistent ranges: the next window, three at most; then the ranges go through the gate.
+    reentry_.rejected = reentry_.held;
+    checking_ = reentry_.tries < 3;
+    check_t0_ = t_k;
+    held_.clear();
+    return;
+  }
+  // The consistent ranges, compensated to t_k with the predicted track (T_G_I(t_k)^-1 T_G_I(t)), without the gate.
+  std::vector<UwbRangeMeas> ranges;
+  for (size_t i = 0; i < held_.size(); ++i) {
+    if (!check.inlier[i]) continue;
+    UwbRangeMeas m = held_[i].meas;
+    m.rel.dR = x.R_G_I.transpose() * held_[i].R_G_I;
+    m.rel.dp = x.R_G_I.transpose() * (held_[i].p_G_I - x.p_G_I);
+    ranges.push_back(m);
+  }
+  reentry_.used = static_cast<int>(ranges.size());
+  reentry_.rejected = reentry_.held - reentry_.used;
+  checking_ = false;
+  held_.clear();
+  range_model_ = std::make_unique<UwbRangeModel>(cfg_, estimate_lever_arm_, std::move(ranges), false);
+  models.push_back(range_model_.get());
 }
 
 void UwbUpdater::note_heard(double t_prev, double t_k) {
@@ -94,7 +172,7 @@ void UwbUpdater::record(const UpdateResult& update, const std::vector<Measuremen
   const RowCounts ranges = counts_of(update, models, range_model_.get());
   const RowCounts positions = counts_of(update, models, position_model_.get());
   res.uwb_ranges_used = ranges.used;
-  res.uwb_ranges_rejected = ranges.rejected;
+  res.uwb_ranges_rejected = ranges.rejected + (reentry_.done ? reentry_.rejected : 0);
   res.uwb_positions_used = positions.used;
   res.uwb_positions_rejected = positions.rejected;
 }

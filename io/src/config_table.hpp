@@ -163,6 +163,13 @@ void visit_config(V& v, C& c) {
     v.vec3("sphere_center", c.uwb.sphere_center, any("m"), "P0 of eq. (18), the one-zone shorthand (absent: see zones)");
     v.number("sphere_radius", c.uwb.sphere_radius, positive("m"), "r_max of eq. (18), the one-zone shorthand (absent: 21)");
     v.number("max_age", c.uwb.max_age, positive("s"), "measurements older than this at the update are dropped");
+    v.number("reentry_window", c.uwb.reentry_window, positive("s"),
+             "after entering a zone from outside, its ranges are held this long and checked jointly (one common "
+             "offset of the predicted track, RANSAC) before they enter the filter without the chi-square gate");
+    v.number("reentry_gate", c.uwb.reentry_gate, positive(), "a held range is consistent within this many range_std");
+    v.integer("reentry_min_ranges", c.uwb.reentry_min_ranges, at_least(3),
+              "consistent ranges (from >= 3 anchors) the check needs; fewer: the next window is tried (3 at most), "
+              "then the ranges go through the gate");
   });
   v.section("wheel", "Wheel odometer with NHC and lever arm, eq. (10)-(13).", [&] {
     v.flag("enabled", c.wheel.enabled, "false = the paper's \"w/o wheel\" ablation");

@@ -2,8 +2,13 @@
 // the updater hears, and the mode switch's LIU inside any zone or entered by a zone's ranges (mode_switch.hpp).
 #include <gtest/gtest.h>
 
+#include <map>
+
 #include "liuw/core/mode_switch.hpp"
+#include <random>
+
 #include "liuw/core/uwb_model.hpp"
+#include "liuw/core/uwb_reentry.hpp"
 #include "liuw/core/uwb_updater.hpp"
 #include "liuw/core/uwb_zones.hpp"
 
@@ -99,11 +104,11 @@ TEST(UwbZones, TheUpdaterHearsTheZonesOfTheAnchorsThatRanged) {
   std::vector<MeasurementModel*> models;
   EXPECT_TRUE(upd.add(UwbRange{0.95, 200, 5.0}, 0.0));
   EXPECT_TRUE(upd.add(UwbRange{0.96, 999, 5.0}, 0.0));  // an unknown anchor: heard nowhere
-  EXPECT_EQ(upd.collect(0.9, 1.0, traj, Mode::kLIO, models), 0u);  // no models outside LIU ...
+  EXPECT_EQ(upd.collect(0.9, 1.0, traj, State{}, StateMat::Identity(), Mode::kLIO, models), 0u);  // no models outside LIU ...
   EXPECT_TRUE(models.empty());
   EXPECT_EQ(upd.heard(), std::vector<int>{1});  // ... but zone 2 is heard
   EXPECT_TRUE(upd.add(UwbPosition{1.0, Eigen::Vector3d(15, 0, 1)}, 0.0));  // a tag position inside zone 1
-  upd.collect(0.9, 1.0, traj, Mode::kLIU, models);
+  upd.collect(0.9, 1.0, traj, State{}, StateMat::Identity(), Mode::kLIU, models);
   EXPECT_EQ(upd.heard(), (std::vector<int>{1, 0}));
   ASSERT_EQ(models.size(), 1u);  // the known anchor's range (positions are not asked for by default)
   // Its bias is the anchor's: a state at 5.25 m from anchor 200 sees a zero residual.
@@ -115,6 +120,111 @@ TEST(UwbZones, TheUpdaterHearsTheZonesOfTheAnchorsThatRanged) {
   ctx.P_prior = &P;
   EXPECT_EQ(models[0]->linearize(x, ctx, ne).used, 1);
   EXPECT_NEAR(ne.cost, 0.0, 1e-12);
+}
+
+/// A second of ranges at 10 Hz, round robin over zone 2's anchors, from a tag driving along x at 0.3 m/s that
+/// is predicted `err` off; ranges listed in `nlos` get that much extra (NLOS).
+std::vector<ReentryRange> ranges_of_a_second(const Eigen::Vector3d& err, const std::map<int, double>& nlos,
+                                             std::mt19937& rng) {
+  const UwbConfig u = two_zones();
+  const std::vector<Eigen::Vector3d> anchors = {{277, 2, 2.2}, {283, 2, 2.2}, {283, -2, 2.2}, {277, -2, 0.1}};
+  std::normal_distribution<double> n(0.0, 0.04);
+  std::vector<ReentryRange> rs;
+  for (int i = 0; i < 10; ++i) {
+    const Eigen::Vector3d truth(262.0 + 0.03 * i, 0.2, 1.3);
+    ReentryRange r;
+    r.anchor_id = 200 + i % 4;
+    r.p_G_anchor = anchors[static_cast<size_t>(i % 4)];
+    r.q_G = truth - err;
+    r.range = (truth - r.p_G_anchor).norm() + n(rng) + (nlos.count(i) ? nlos.at(i) : 0.0);
+    rs.push_back(r);
+  }
+  return rs;
+}
+
+TEST(UwbReentry, TheJointCheckFindsTheDriftAndTheNlosRanges) {
+  std::mt19937 rng(5);
+  const Eigen::Matrix3d P_p = Eigen::Vector3d(1.0, 0.04, 0.04).asDiagonal();  // 1 m along, 0.2 m across
+  for (int trial = 0; trial < 20; ++trial) {
+    SCOPED_TRACE(trial);
+    const Eigen::Vector3d err(-3.0 + 0.3 * trial, 0.15, -0.05);  // metres behind or ahead along the roadway
+    const std::map<int, double> nlos = {{3, 0.4}, {6, 1.5}};
+    const std::vector<ReentryRange> rs = ranges_of_a_second(err, nlos, rng);
+    const ReentryResult c = check_reentry(rs, P_p, 0.05, 3.0, 6);
+    ASSERT_TRUE(c.ok);
+    EXPECT_LT(std::abs(c.offset.x() - err.x()), 0.10);
+    EXPECT_LT((c.offset - err).norm(), 0.3);  // lateral and vertical are weak from 15 m away: the prior holds them
+    EXPECT_FALSE(c.inlier[3]);
+    EXPECT_FALSE(c.inlier[6]);
+    EXPECT_GE(c.inliers, 7);  // of the 8 clean ones
+    EXPECT_EQ(c.anchors, 4);
+  }
+  // Ranges from two anchors only cannot be checked.
+  std::vector<ReentryRange> two = ranges_of_a_second(Eigen::Vector3d(2, 0, 0), {}, rng);
+  for (ReentryRange& r : two) r.anchor_id = 200 + r.anchor_id % 2;
+  EXPECT_FALSE(check_reentry(two, P_p, 0.05, 3.0, 6).ok);
+  // Nor a second where most ranges disagree (every other range NLOS).
+  std::map<int, double> half;
+  for (int i = 0; i < 10; i += 2) half[i] = 0.5 + 0.2 * i;
+  EXPECT_FALSE(check_reentry(ranges_of_a_second(Eigen::Vector3d(2, 0, 0), half, rng), P_p, 0.05, 3.0, 6).ok);
+}
+
+TEST(UwbReentry, TheUpdaterHoldsTheFirstSecondAndFusesOnlyTheConsistentRanges) {
+  UwbConfig u = two_zones();
+  u.anchors = {anchor(200, {277, 2, 2.2}), anchor(201, {283, 2, 2.2}), anchor(202, {283, -2, 2.2}),
+               anchor(203, {277, -2, 0.1})};
+  u.range_bias = 0.0;
+  UwbUpdater upd(u, false);
+  State x;  // predicted 3 m behind the truth, standing still
+  x.p_I_U.setZero();
+  const Eigen::Vector3d truth(265, 0.1, 1.3);
+  x.p_G_I = truth - Eigen::Vector3d(3, 0, 0);
+  ImuTrajectory traj;
+  TrajectorySample s;
+  s.p_G_I = x.p_G_I;
+  for (int k = 0; k <= 20; ++k) {
+    s.t = 0.1 * k;
+    traj.push(s);
+  }
+  StateMat P_prior = StateMat::Identity() * 0.01;
+  P_prior(idx::kPos, idx::kPos) = 1.0;  // 1 m along, 0.1 m across: the drift is 3 sigma along
+  upd.begin_reentry(0.0);
+  int models_seen = 0;
+  for (int k = 1; k <= 10; ++k) {
+    const double t = 0.1 * k;
+    const Eigen::Vector3d& a = u.anchors[static_cast<size_t>(k % 4)].p_G;
+    const double nlos = (k == 5) ? 0.8 : 0.0;
+    ASSERT_TRUE(upd.add(UwbRange{t - 0.05, 200 + k % 4, (truth - a).norm() + nlos}, t - 0.1));
+    std::vector<MeasurementModel*> models;
+    upd.collect(t - 0.1, t, traj, x, P_prior, Mode::kLIU, models);
+    upd.prune_through(t);
+    if (k < 10) {
+      EXPECT_TRUE(models.empty()) << "held at " << t;
+      EXPECT_FALSE(upd.reentry().done);
+      continue;
+    }
+    ASSERT_EQ(models.size(), 1u);
+    ++models_seen;
+    EXPECT_TRUE(upd.reentry().done);
+    EXPECT_TRUE(upd.reentry().ok);
+    EXPECT_EQ(upd.reentry().held, 10);
+    EXPECT_EQ(upd.reentry().used, 9);
+    EXPECT_EQ(upd.reentry().rejected, 1);
+    EXPECT_NEAR(upd.reentry().offset.x(), 3.0, 0.01);
+    // Ungated although the prior is 3 m off with a tight covariance: all nine enter.
+    StateMat P = StateMat::Identity() * 1e-4;
+    NormalEquations ne;
+    LinearizeContext ctx;
+    ctx.P_prior = &P;
+    EXPECT_EQ(models[0]->linearize(x, ctx, ne).used, 9);
+  }
+  EXPECT_EQ(models_seen, 1);
+  // Afterwards the normal path: gated ranges.
+  ASSERT_TRUE(upd.add(UwbRange{1.05, 200, 10.0}, 1.0));
+  std::vector<MeasurementModel*> models;
+  upd.collect(1.0, 1.1, traj, x, P_prior, Mode::kLIU, models);
+  EXPECT_FALSE(upd.reentry().done);
+  EXPECT_EQ(models.size(), 1u);
 }
 
 DegeneracyResult clear() {

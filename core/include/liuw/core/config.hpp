@@ -146,6 +146,10 @@ struct UwbConfig {
   std::optional<Eigen::Vector3d> sphere_center;  ///< [sphere_center] P0 of eq. (18): the one-zone shorthand
   std::optional<double> sphere_radius;           ///< [sphere_radius] r_max of eq. (18) [m] (absent: 21)
   double max_age = 0.2;              ///< [max_age] measurements older than this at the update are dropped [s]
+  double reentry_window = 1.0;       ///< [reentry_window] after entering a zone from outside, its ranges are held
+                                     ///< this long and checked jointly before they enter the filter [s]
+  double reentry_gate = 3.0;         ///< [reentry_gate] a held range is consistent within this many range_std
+  int reentry_min_ranges = 6;        ///< [reentry_min_ranges] consistent ranges (from >= 3 anchors) the check needs
 };
 
 /// Wheel odometer with NHC and lever arm, eq. (10)-(13).  [wheel]

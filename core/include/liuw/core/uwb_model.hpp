@@ -44,7 +44,8 @@ double predicted_range(const State& x, const UwbRangeMeas& m, Eigen::Matrix<doub
 /// Per-anchor ranges, eq. (7)-(9), with the chi-square gate (NLOS) at the first iteration.
 class UwbRangeModel : public MeasurementModel {
  public:
-  UwbRangeModel(const UwbConfig& config, bool estimate_lever_arm, std::vector<UwbRangeMeas> ranges);
+  /// `gate` false: no chi-square gate (ranges already checked, uwb_reentry.hpp).
+  UwbRangeModel(const UwbConfig& config, bool estimate_lever_arm, std::vector<UwbRangeMeas> ranges, bool gate = true);
   RowCounts linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
   bool empty() const { return ranges_.empty(); }
 
@@ -52,6 +53,7 @@ class UwbRangeModel : public MeasurementModel {
   const UwbConfig& cfg_;
   bool estimate_lever_arm_;
   std::vector<UwbRangeMeas> ranges_;
+  bool gate_on_;
   std::vector<char> ok_;
   RowCounts gate_;  // decided at the first iteration, kept for the later ones
 };

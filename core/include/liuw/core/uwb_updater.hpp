@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "liuw/core/config.hpp"
@@ -31,9 +32,20 @@ class UwbUpdater {
   bool add(const UwbPosition& position, double last_epoch);
   /// Drops measurements older than t (a bounded buffer when the epochs stop); returns how many.
   size_t drop_before(double t);
+  /// LIU was entered from outside every zone at t: the ranges of the next uwb.reentry_window are held and checked
+  /// jointly (uwb_reentry.hpp) before any UWB measurement enters the filter.
+  void begin_reentry(double t);
+  /// The joint check's outcome, in the epoch it ran (`done`).
+  struct Reentry {
+    bool done = false, ok = false;
+    int held = 0, used = 0, rejected = 0, anchors = 0, tries = 0;
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< the predicted track's error the ranges found [m]
+  };
+  const Reentry& reentry() const { return reentry_; }
   /// In LIU (and with UWB enabled), the models of the measurements taken in (t_prev - max_age, t_k], appended to
-  /// `models`. Returns the number of ranges from unknown anchors.
-  size_t collect(double t_prev, double t_k, const ImuTrajectory& traj, Mode mode,
+  /// `models`; during a re-entry check, the held ranges once checked. Returns the number
+  /// of ranges from unknown anchors. `x`, `P`: the prior at t_k.
+  size_t collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x, const StateMat& P, Mode mode,
                  std::vector<MeasurementModel*>& models);
   /// The zones (0-based) heard in the window of the last collect, in any mode.
   const std::vector<int>& heard() const { return heard_; }
@@ -45,6 +57,10 @@ class UwbUpdater {
  private:
   /// Fills heard_ from the measurements of (t_prev - max_age, t_k].
   void note_heard(double t_prev, double t_k);
+  /// The re-entry check's epoch: holds this epoch's ranges; at the window's end checks them and appends the
+  /// consistent ones as an ungated range model.
+  void collect_reentry(double t_from, double t_k, const ImuTrajectory& traj, const State& x, const StateMat& P,
+                       std::vector<MeasurementModel*>& models, size_t& unknown);
   const UwbConfig& cfg_;
   bool estimate_lever_arm_;
   struct AnchorInfo {
@@ -55,6 +71,20 @@ class UwbUpdater {
   std::map<int, AnchorInfo> anchors_;
   std::vector<UwbZone> zones_;
   std::vector<int> heard_;
+  struct HeldRange {
+    UwbRangeMeas meas;                     // rel filled at the check
+    double range_unbiased = 0.0;
+    int anchor_id = 0;
+    Eigen::Matrix3d R_G_I = Eigen::Matrix3d::Identity();  // the predicted pose at the range's time
+    Eigen::Vector3d p_G_I = Eigen::Vector3d::Zero();
+  };
+  /// The ranges of (t_from, t_k] from known anchors, with their anchor; the others are counted in `unknown`.
+  std::vector<std::pair<const UwbRange*, const AnchorInfo*>> known_ranges(double t_from, double t_k,
+                                                                          size_t& unknown) const;
+  bool checking_ = false;
+  double check_t0_ = 0.0;
+  std::vector<HeldRange> held_;
+  Reentry reentry_;
   TimedBuffer<UwbRange> ranges_;
   TimedBuffer<UwbPosition> positions_;
   std::unique_ptr<UwbRangeModel> range_model_;

@@ -1,0 +1,106 @@
+#include "liuw/core/uwb_reentry.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <set>
+
+namespace liuw {
+namespace {
+
+/// Gauss-Newton on the common offset over the ranges `use` with the prior information `L` (dp ~ N(0, L^-1));
+/// false when it does not converge.
+bool solve_offset(const std::vector<ReentryRange>& rs, const std::vector<size_t>& use, const Eigen::Matrix3d& L,
+                  double w, Eigen::Vector3d& dp) {
+  for (int it = 0; it < 20; ++it) {
+    Eigen::Matrix3d A = L;
+    Eigen::Vector3d b = -L * dp;
+    for (const size_t i : use) {
+      const Eigen::Vector3d d = rs[i].q_G + dp - rs[i].p_G_anchor;
+      const double n = d.norm();
+      if (n < 1e-6) return false;
+      const Eigen::Vector3d J = d / n;
+      A += w * J * J.transpose();
+      b += w * J * (rs[i].range - n);
+    }
+    const Eigen::Vector3d step = A.ldlt().solve(b);
+    if (!step.allFinite()) return false;
+    dp += step;
+    if (step.norm() < 1e-5) return dp.allFinite();
+  }
+  return false;
+}
+
+double residual(const ReentryRange& r, const Eigen::Vector3d& dp) {
+  return r.range - (r.q_G + dp - r.p_G_anchor).norm();
+}
+
+/// The ranges consistent with dp, and their sum of squared residuals.
+std::vector<size_t> consistent(const std::vector<ReentryRange>& rs, const Eigen::Vector3d& dp, double gate,
+                               double& sse) {
+  std::vector<size_t> in;
+  sse = 0.0;
+  for (size_t i = 0; i < rs.size(); ++i) {
+    const double e = residual(rs[i], dp);
+    if (std::abs(e) <= gate) {
+      in.push_back(i);
+      sse += e * e;
+    }
+  }
+  return in;
+}
+
+int distinct_anchors(const std::vector<ReentryRange>& rs, const std::vector<size_t>& use) {
+  std::set<int> ids;
+  for (const size_t i : use) ids.insert(rs[i].anchor_id);
+  return static_cast<int>(ids.size());
+}
+
+}  // namespace
+
+ReentryResult check_reentry(const std::vector<ReentryRange>& rs, const Eigen::Matrix3d& P_p, double range_std,
+                            double gate_sigmas, int min_ranges) {
+  ReentryResult out;
+  const double w = 1.0 / (range_std * range_std), gate = gate_sigmas * range_std;
+  const Eigen::Matrix3d L = P_p.inverse();
+  out.inlier.assign(rs.size(), 0);
+  std::vector<size_t> best;
+  double best_sse = INFINITY;
+  Eigen::Vector3d best_dp = Eigen::Vector3d::Zero();
+  const size_t n = rs.size();
+  for (size_t a = 0; a < n; ++a) {
+    for (size_t b = a + 1; b < n; ++b) {
+      if (rs[b].anchor_id == rs[a].anchor_id) continue;
+      for (size_t c = b + 1; c < n; ++c) {
+        if (rs[c].anchor_id == rs[a].anchor_id || rs[c].anchor_id == rs[b].anchor_id) continue;
+        Eigen::Vector3d dp = Eigen::Vector3d::Zero();
+        if (!solve_offset(rs, {a, b, c}, L, w, dp)) continue;
+        double sse = 0.0;
+        std::vector<size_t> in = consistent(rs, dp, gate, sse);
+        if (in.size() > best.size() || (in.size() == best.size() && sse < best_sse)) {
+          best = std::move(in);
+          best_sse = sse;
+          best_dp = dp;
+        }
+      }
+    }
+  }
+  if (best.size() < 3) return out;
+  // Refined on the consistent set, which is then taken again with the refined offset.
+  Eigen::Vector3d dp = best_dp;
+  if (solve_offset(rs, best, L, w, dp)) {
+    double sse = 0.0;
+    std::vector<size_t> in = consistent(rs, dp, gate, sse);
+    if (in.size() >= best.size()) best = std::move(in);
+    else dp = best_dp;
+  } else {
+    dp = best_dp;
+  }
+  out.offset = dp;
+  for (const size_t i : best) out.inlier[i] = 1;
+  out.inliers = static_cast<int>(best.size());
+  out.anchors = distinct_anchors(rs, best);
+  out.ok = out.inliers >= min_ranges && out.anchors >= 3;
+  return out;
+}
+
+}  // namespace liuw
