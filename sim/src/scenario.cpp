@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -35,6 +36,13 @@ template <class V>
 void visit_window(V& v, TimeWindow& w) {
   v.number("t_begin", w.t_begin, io::non_negative("s"), "start, from the first sample");
   v.number("t_end", w.t_end, io::non_negative("s"), "end (> t_begin)");
+}
+
+template <class V>
+void visit_anchor(V& v, Anchor& a) {
+  v.integer("id", a.id, io::required(io::any()), "");
+  v.vec3("position", a.p_G, io::required(io::any("m")), "");
+  v.number("bias", a.bias, io::any("m"), "this anchor's true range offset (absent: uwb.range_bias)");
 }
 
 template <class V>
@@ -136,13 +144,16 @@ void visit_scenario(V& v, Scenario& s) {
   v.section("uwb", "", [&] {
     UwbSpec& u = s.uwb;
     v.flag("enabled", u.enabled, "");
-    v.list("anchors", u.anchors, "", [](V& r, Anchor& a) {
-      r.integer("id", a.id, required(any()), "");
-      r.vec3("position", a.p_G, required(any("m")), "");
-    });
+    v.list("anchors", u.anchors, "", [](V& r, Anchor& a) { visit_anchor(r, a); });
     v.integers("silent", u.silent, any(), "");
     v.vec3("sphere_center", u.sphere_center, any("m"), "");
     v.number("sphere_radius", u.sphere_radius, positive("m"), "");
+    v.list("clusters", u.clusters, "", [](V& r, UwbCluster& c) {
+      r.vec3("center", c.center, io::required(io::any("m")), "");
+      r.number("radius", c.radius, io::positive("m"), "");
+      r.list("anchors", c.anchors, "", [](V& q, Anchor& a) { visit_anchor(q, a); });
+      r.number("nlos_prob", c.nlos_prob, io::non_negative(), "absent: uwb.nlos_prob");
+    });
     v.number("rate", u.rate, positive("Hz"), "");
     v.number("position_rate", u.position_rate, positive("Hz"), "");
     v.number("range_std", u.range_std, non_negative("m"), "");
@@ -172,10 +183,32 @@ void visit_scenario(V& v, Scenario& s) {
   });
 }
 
-/// The rules a field's range cannot say: named kinds, ordered windows.
+/// Every cluster has anchors, and every anchor id is given once over all clusters.
+template <class Fail>
+void check_anchors(const UwbSpec& u, const Fail& fail) {
+  std::map<int, std::string> seen;  // id -> key of its first anchor
+  auto check = [&](const std::vector<Anchor>& anchors, const std::string& key) {
+    for (size_t i = 0; i < anchors.size(); ++i) {
+      const std::string item = key + "[" + std::to_string(i) + "]";
+      const auto [it, fresh] = seen.emplace(anchors[i].id, item);
+      if (!fresh) fail(item + ".id", "anchor id " + std::to_string(anchors[i].id) + " is also " + it->second + "'s");
+    }
+  };
+  check(u.anchors, "uwb.anchors");
+  for (size_t k = 0; k < u.clusters.size(); ++k) {
+    const std::string key = "uwb.clusters[" + std::to_string(k) + "].anchors";
+    if (u.clusters[k].anchors.empty()) fail(key, "a cluster needs at least one anchor");
+    check(u.clusters[k].anchors, key);
+  }
+}
+
+/// The rules a field's range cannot say: named kinds, ordered windows, unique anchor ids.
 void check_scenario(const Scenario& s, const io::KeyLines& lines, const std::string& source) {
   auto fail = [&](const std::string& key, const std::string& why) {
-    const auto it = lines.find(key);
+    // The key's line, else (a key left out) the line of the nearest enclosing key that is given.
+    std::string at = key;
+    auto it = lines.find(at);
+    while (it == lines.end() && at.find('.') != std::string::npos) it = lines.find(at.erase(at.rfind('.')));
     io::config_fail(source, it == lines.end() ? 0 : it->second, key, why);
   };
   if (s.lidar.layout != "robosense" && s.lidar.layout != "velodyne") fail("lidar.layout", "must be robosense or velodyne");
@@ -192,6 +225,7 @@ void check_scenario(const Scenario& s, const io::KeyLines& lines, const std::str
       if (!(w.t_end > w.t_begin)) fail("faults." + key + "[" + std::to_string(i) + "].t_end", "must be > t_begin");
     }
   };
+  check_anchors(s.uwb, fail);
   const auto self = [](const TimeWindow& w) -> const TimeWindow& { return w; };
   windows("lidar_blackout", s.faults.lidar_blackout, self);
   windows("imu_gap", s.faults.imu_gap, self);
@@ -214,6 +248,16 @@ StartTruth draw_start(const Scenario& sc) {
   st.position_error = v3(sc.prior.pos_std);
   st.yaw_error_deg = sc.prior.yaw_std_deg * g(rng);
   return st;
+}
+
+std::vector<UwbCluster> uwb_clusters(const UwbSpec& u) {
+  std::vector<UwbCluster> out;
+  if (!u.anchors.empty()) out.push_back({u.sphere_center, u.sphere_radius, u.anchors, u.nlos_prob});
+  for (UwbCluster c : u.clusters) {
+    c.nlos_prob = c.nlos_prob.value_or(u.nlos_prob);
+    out.push_back(std::move(c));
+  }
+  return out;
 }
 
 Scenario default_scenario() {

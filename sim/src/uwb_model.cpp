@@ -41,8 +41,8 @@ bool anchor_dropped(const FaultSpec& f, int id, double t) {
   return false;
 }
 
-double nlos_probability(const Scenario& sc, double t) {
-  double p = sc.noise_free ? 0.0 : sc.uwb.nlos_prob;
+double nlos_probability(const Scenario& sc, double base, double t) {
+  double p = sc.noise_free ? 0.0 : base;
   for (const auto& b : sc.faults.uwb_nlos_burst) {
     if (b.window.contains(t)) p = std::max(p, b.prob);
   }
@@ -54,7 +54,8 @@ double nlos_probability(const Scenario& sc, double t) {
 UwbData simulate_uwb(const Scenario& sc, const Trajectory& traj, double duration) {
   UwbData out;
   const UwbSpec& u = sc.uwb;
-  if (!u.enabled || u.anchors.empty()) return out;
+  const std::vector<UwbCluster> clusters = uwb_clusters(u);
+  if (!u.enabled || clusters.empty()) return out;
   if (!(u.rate > 0.0) || !(u.position_rate > 0.0)) {
     throw ScenarioError("scenario " + sc.name + ": uwb.rate and uwb.position_rate must be > 0");
   }
@@ -66,44 +67,67 @@ UwbData simulate_uwb(const Scenario& sc, const Trajectory& traj, double duration
     const TrueState s = traj.state(t);
     return Eigen::Vector3d(s.p_G_I + s.R_G_I * p_I_U);
   };
-  auto inside = [&](const Eigen::Vector3d& p) { return (p - u.sphere_center).norm() <= u.sphere_radius; };
-  // Ranges and positions interleaved in time; the position solver uses the latest range of each anchor.
+  // The cluster whose sphere the tag is in (the first of several), -1 outside all.
+  auto cluster_of = [&](const Eigen::Vector3d& p) {
+    for (size_t k = 0; k < clusters.size(); ++k) {
+      if ((p - clusters[k].center).norm() <= clusters[k].radius) return static_cast<int>(k);
+    }
+    return -1;
+  };
+  // Ranges and positions interleaved in time; the position solver uses the latest range of each anchor of the
+  // tag's cluster.
   std::map<int, std::pair<double, double>> latest;  // id -> (t, range)
   const double dt_r = 1.0 / u.rate, dt_p = 1.0 / u.position_rate;
   size_t i_r = 0, i_p = 1;
-  Eigen::Vector3d guess = Eigen::Vector3d::Zero();
-  for (const Anchor& a : u.anchors) guess += a.p_G / static_cast<double>(u.anchors.size());
-  guess.z() -= 1.0;  // the tag is below most roof-mounted anchors: pick that side of a 3-anchor ambiguity
+  std::vector<Eigen::Vector3d> guess;  // per cluster
+  for (const UwbCluster& c : clusters) {
+    Eigen::Vector3d g = Eigen::Vector3d::Zero();
+    for (const Anchor& a : c.anchors) g += a.p_G / static_cast<double>(c.anchors.size());
+    g.z() -= 1.0;  // the tag is below most roof-mounted anchors: pick that side of a 3-anchor ambiguity
+    guess.push_back(g);
+  }
   while (true) {
     const double t_r = static_cast<double>(i_r) * dt_r, t_p = static_cast<double>(i_p) * dt_p;
     if (std::min(t_r, t_p) >= duration) break;
     if (t_r <= t_p) {
-      const Anchor& a = u.anchors[i_r % u.anchors.size()];
-      ++i_r;
-      const double n = gauss(rng), x = unif(rng), y = unif(rng);
+      const size_t slot = i_r++;
+      const double n = gauss(rng), x = unif(rng), y = unif(rng);  // drawn for every slot, answered or not
       const Eigen::Vector3d tag = tag_at(t_r);
+      const int k = cluster_of(tag);
+      if (k < 0) continue;
+      const UwbCluster& c = clusters[static_cast<size_t>(k)];
+      const Anchor& a = c.anchors[slot % c.anchors.size()];  // round robin over the cluster's anchors
       const bool silent = std::find(u.silent.begin(), u.silent.end(), a.id) != u.silent.end();
-      if (silent || !inside(tag) || anchor_dropped(sc.faults, a.id, t_r)) continue;
-      double r = (tag - a.p_G).norm();
-      if (!sc.noise_free) r += u.range_bias + u.range_std * n;
-      if (x < nlos_probability(sc, t_r)) r += u.nlos_min + (u.nlos_max - u.nlos_min) * y;
+      if (silent || anchor_dropped(sc.faults, a.id, t_r)) continue;
+      const double true_range = (tag - a.p_G).norm();
+      double r = true_range;
+      if (!sc.noise_free) {
+        r += a.bias.value_or(u.range_bias) + u.range_std * n;
+      } else if (a.bias) {
+        r += *a.bias;  // a surveyed property of the anchor, kept without noise (config.yaml states it)
+      }
+      const bool nlos = x < nlos_probability(sc, c.nlos_prob.value_or(u.nlos_prob), t_r);
+      if (nlos) r += u.nlos_min + (u.nlos_max - u.nlos_min) * y;
       out.ranges.push_back({sc.t0 + t_r, a.id, r});
+      out.range_truth.push_back({k + 1, true_range, nlos});
       latest[a.id] = {t_r, r};
     } else {
       ++i_p;
-      if (!inside(tag_at(t_p))) continue;
+      const int k = cluster_of(tag_at(t_p));
+      if (k < 0) continue;
       std::vector<Eigen::Vector3d> anchors;
       std::vector<double> ranges;
-      for (const Anchor& a : u.anchors) {
+      for (const Anchor& a : clusters[static_cast<size_t>(k)].anchors) {
         const auto it = latest.find(a.id);
         if (it != latest.end() && t_p - it->second.first <= 1.0) {
           anchors.push_back(a.p_G);
           ranges.push_back(it->second.second);
         }
       }
-      const auto p = trilaterate(anchors, ranges, guess);
+      Eigen::Vector3d& g = guess[static_cast<size_t>(k)];
+      const auto p = trilaterate(anchors, ranges, g);
       if (!p) continue;
-      guess = *p;
+      g = *p;
       out.positions.push_back({sc.t0 + t_p, *p});
     }
   }

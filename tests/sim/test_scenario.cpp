@@ -1,4 +1,4 @@
-// Scenario files: every shipped scenario loads and builds; errors name the file, key and line.
+// Scenario files: every shipped scenario loads and builds; UWB clusters; errors name the file, key and line.
 #include <gtest/gtest.h>
 
 #include "liuw/sim/scenario.hpp"
@@ -93,6 +93,78 @@ TEST(SimScenario, ErrorsNameKeyAndLine) {
   EXPECT_THROW(parse_scenario("tunnel: {segments: [{type: spiral}]}\n"), ScenarioError);
   EXPECT_THROW(parse_scenario("seed: [1\n"), ScenarioError);
   EXPECT_THROW(resolve_scenario("no_such_scenario"), ScenarioError);
+}
+
+TEST(SimScenario, UwbClustersParseAfterTheTopLevelOne) {
+  const Scenario sc = parse_scenario(
+      "uwb:\n"
+      "  nlos_prob: 0.05\n"
+      "  anchors: [{id: 1, position: [0, 1, 2]}, {id: 2, position: [4, 1, 2], bias: 0.03}]\n"
+      "  sphere_center: [2, 0, 2]\n"
+      "  sphere_radius: 8\n"
+      "  clusters:\n"
+      "    - {center: [50, 0, 2], radius: 10, nlos_prob: 0.15,\n"
+      "       anchors: [{id: 7, position: [49, 1, 2], bias: -0.02}, {id: 8, position: [51, 1, 2]}]}\n"
+      "    - {center: [90, 0, 2], anchors: [{id: 9, position: [90, 1, 2]}]}\n");
+  ASSERT_EQ(sc.uwb.clusters.size(), 2u);
+  EXPECT_EQ(sc.uwb.anchors[1].bias, std::optional<double>(0.03));
+  EXPECT_FALSE(sc.uwb.anchors[0].bias);
+  const std::vector<UwbCluster> clusters = uwb_clusters(sc.uwb);
+  ASSERT_EQ(clusters.size(), 3u);
+  EXPECT_EQ(clusters[0].center, Eigen::Vector3d(2, 0, 2));
+  EXPECT_EQ(clusters[0].radius, 8.0);
+  EXPECT_EQ(clusters[0].anchors.size(), 2u);
+  EXPECT_EQ(clusters[0].nlos_prob, std::optional<double>(0.05));
+  EXPECT_EQ(clusters[1].center, Eigen::Vector3d(50, 0, 2));
+  EXPECT_EQ(clusters[1].radius, 10.0);
+  EXPECT_EQ(clusters[1].nlos_prob, std::optional<double>(0.15));
+  ASSERT_EQ(clusters[1].anchors.size(), 2u);
+  EXPECT_EQ(clusters[1].anchors[0].id, 7);
+  EXPECT_EQ(clusters[1].anchors[0].bias, std::optional<double>(-0.02));
+  EXPECT_EQ(clusters[2].radius, 21.0);                            // the default r_max
+  EXPECT_EQ(clusters[2].nlos_prob, std::optional<double>(0.05));  // uwb.nlos_prob
+  // Without top-level anchors the clusters are all there is (the default anchors must be cleared for that).
+  const Scenario only = parse_scenario(
+      "uwb: {anchors: [], clusters: [{center: [5, 0, 2], anchors: [{id: 100, "
+      "position: [5, 1, 2]}]}]}\n");
+  ASSERT_EQ(uwb_clusters(only.uwb).size(), 1u);
+  EXPECT_EQ(uwb_clusters(only.uwb)[0].center, Eigen::Vector3d(5, 0, 2));
+  EXPECT_EQ(uwb_clusters(default_scenario().uwb).size(), 1u);
+}
+
+TEST(SimScenario, UwbClusterErrorsNameTheKey) {
+  auto error_of = [](const std::string& yaml) {
+    try {
+      parse_scenario(yaml, "bad.yaml");
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  auto expect_error = [&](const std::string& yaml, const std::vector<std::string>& parts) {
+    const std::string what = error_of(yaml);
+    for (const std::string& p : parts) EXPECT_NE(what.find(p), std::string::npos) << "'" << p << "' in: " << what;
+  };
+  // 101 is a default anchor of the top-level cluster.
+  expect_error(
+      "uwb:\n  clusters:\n    - center: [50, 0, 2]\n      anchors:\n        - {id: 7, position: [1, 1, 1]}\n"
+      "        - {id: 101, position: [2, 1, 1]}\n",
+      {"bad.yaml:6", "uwb.clusters[0].anchors[1].id", "anchor id 101 is also uwb.anchors[1]'s"});
+  expect_error(
+      "uwb:\n  clusters:\n    - {center: [50, 0, 2], anchors: [{id: 7, position: [1, 1, 1]}]}\n"
+      "    - {center: [90, 0, 2], anchors: [{id: 7, position: [1, 1, 1]}]}\n",
+      {"bad.yaml:4", "uwb.clusters[1].anchors[0].id", "also uwb.clusters[0].anchors[0]'s"});
+  expect_error("uwb: {clusters: [{center: [50, 0, 2], radius: 0, anchors: [{id: 7, position: [1, 1, 1]}]}]}\n",
+               {"bad.yaml:1", "uwb.clusters[0].radius", "> 0"});
+  expect_error("uwb: {clusters: [{center: [50, 0, 2], radius: -3, anchors: [{id: 7, position: [1, 1, 1]}]}]}\n",
+               {"uwb.clusters[0].radius"});
+  expect_error("uwb: {clusters: [{radius: 5, anchors: [{id: 7, position: [1, 1, 1]}]}]}\n",
+               {"uwb.clusters[0].center", "missing"});
+  expect_error("uwb:\n  clusters: [{center: [50, 0, 2]}]\n",
+               {"bad.yaml:2", "uwb.clusters[0].anchors", "at least one anchor"});
+  expect_error("uwb: {clusters: [{center: [50, 0, 2], anchors: [{id: 7, position: [1, 1, 1], zone: 2}]}]}\n",
+               {"uwb.clusters[0].anchors[0].zone", "unknown"});
+  expect_error("uwb: {anchors: [{id: 1, position: [0, 0, 0], bias: x}]}\n", {"uwb.anchors[0].bias"});
 }
 
 TEST(SimScenario, FaultsParse) {

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -112,12 +113,22 @@ struct WheelSpec {
   Extrinsic extrinsic;             ///< [extrinsic] T_I_W (W origin on the axle centre)
 };
 
+/// An anchor cluster with its own range sphere (a UWB coverage zone).  [uwb.clusters]
+struct UwbCluster {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  ///< [center] P0 of its sphere [m]
+  double radius = 21.0;                              ///< [radius] r_max [m]
+  /// [anchors] {id, position, bias}; bias = this anchor's true range offset (absent: uwb.range_bias) [m]
+  std::vector<Anchor> anchors;
+  std::optional<double> nlos_prob;  ///< [nlos_prob] probability of an NLOS outlier here (absent: uwb.nlos_prob)
+};
+
 struct UwbSpec {
   bool enabled = true;
-  std::vector<Anchor> anchors;          ///< [anchors] {id, position}
+  std::vector<Anchor> anchors;          ///< [anchors] {id, position, bias}: the first cluster (may be empty)
   std::vector<int> silent;              ///< [silent] anchor ids that never answer
-  Eigen::Vector3d sphere_center{13.963, 0.0, 2.249};  ///< [sphere_center] P0
-  double sphere_radius = 21.0;          ///< [sphere_radius] r_max
+  Eigen::Vector3d sphere_center{13.963, 0.0, 2.249};  ///< [sphere_center] P0 of the first cluster
+  double sphere_radius = 21.0;          ///< [sphere_radius] r_max of the first cluster
+  std::vector<UwbCluster> clusters;     ///< [clusters] further clusters {center, radius, anchors, nlos_prob}
   double rate = 10.0;                   ///< [rate] ranges per second (round robin)
   double position_rate = 5.0;           ///< [position_rate] trilaterated positions per second
   double range_std = 0.04;              ///< [range_std] [m]
@@ -170,7 +181,8 @@ struct Scenario {
   uint64_t seed = 1;            ///< [seed]
   double t0 = 1700000000.0;     ///< [t0] ROS time of the first sample [s]
   double duration = 0.0;        ///< [duration] cut the data after this many seconds (0 = whole drive)
-  bool noise_free = false;      ///< [noise_free] all noise, biases, dropouts, outliers and scale errors off
+  bool noise_free = false;      ///< [noise_free] all noise, biases, dropouts, outliers and scale errors off (an
+                                ///< anchor's own bias stays: a surveyed calibration)
   TunnelSpec tunnel;
   MotionSpec motion;
   LidarSpec lidar;
@@ -180,6 +192,10 @@ struct Scenario {
   UwbSpec uwb;
   FaultSpec faults;
 };
+
+/// The anchor clusters of `uwb` in order: the top-level anchors with sphere_center / sphere_radius first (unless it
+/// has no anchors), then uwb.clusters; a cluster's nlos_prob is filled in (uwb.nlos_prob where absent).
+std::vector<UwbCluster> uwb_clusters(const UwbSpec& uwb);
 
 /// The initial biases and the error of the configured start pose of `scenario` (zero when noise_free), drawn from
 /// its seed.

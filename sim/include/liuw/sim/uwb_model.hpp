@@ -1,7 +1,8 @@
-// A Time Domain P440-like UWB tag: ranges round-robin to the anchors (about 10 Hz in total) with Gaussian noise, a
-// small bias and positive NLOS outliers, only while the tag is inside the range sphere (P0, r_max); silent anchors,
-// dropout windows and NLOS bursts as faults. A position at 5 Hz by least-squares trilateration of the latest range
-// to each anchor, as the UWB system's own solver would report it.
+// A Time Domain P440-like UWB tag: ranges round-robin to the anchors of the cluster whose range sphere (P0, r_max)
+// the tag is in (about 10 Hz in total; the first cluster where spheres overlap) with Gaussian noise, a small bias
+// (per anchor or global) and positive NLOS outliers (per cluster or global); silent anchors, dropout windows and NLOS
+// bursts as faults. A position at 5 Hz by least-squares trilateration of the latest range to each anchor of that
+// cluster, as the UWB system's own solver would report it.
 #pragma once
 
 #include <optional>
@@ -14,8 +15,16 @@
 
 namespace liuw::sim {
 
+/// What the simulator knows of one range and the filter does not (ground truth, for scoring).
+struct RangeTruth {
+  int zone = 0;             ///< the anchor's cluster, 1-based (uwb_clusters order; the config's uwb.zones)
+  double true_range = 0.0;  ///< |tag - anchor| [m]
+  bool nlos = false;        ///< an NLOS outlier was added
+};
+
 struct UwbData {
   std::vector<UwbRange> ranges;
+  std::vector<RangeTruth> range_truth;  ///< one per range, in the same order
   std::vector<UwbPosition> positions;
 };
 
