@@ -62,6 +62,19 @@ void write_control_points(const Scenario& sc, const Trajectory& traj, double tra
   if (!f) throw std::runtime_error("sim: writing " + path.string() + " failed");
 }
 
+/// Every range of the bag with its ground truth: the anchor's zone, the true range and whether it is an NLOS outlier.
+void write_range_truth(const UwbData& uwb, const fs::path& path) {
+  std::ofstream f = open_out(path);
+  f << "t,anchor,zone,range,true_range,nlos\n";
+  for (size_t i = 0; i < uwb.ranges.size(); ++i) {
+    const UwbRange& r = uwb.ranges[i];
+    const RangeTruth& g = uwb.range_truth[i];
+    f << std::setprecision(6) << r.t << ',' << r.anchor_id << ',' << g.zone << ',' << r.range << ',' << g.true_range
+      << ',' << (g.nlos ? 1 : 0) << '\n';
+  }
+  if (!f) throw std::runtime_error("sim: writing " + path.string() + " failed");
+}
+
 /// The non-LiDAR messages merged in time order.
 struct SmallStreams {
   std::vector<ImuSample> imu;
@@ -124,12 +137,26 @@ Config make_config(const Scenario& sc) {
   c.init.accel_bias_std = honest(nf ? 0.0 : sc.prior.accel_bias_std, nf ? Eigen::Vector3d::Zero() : sc.imu.accel_bias, 1e-3);
   // Roll and pitch come from gravity at the stationary start: their error is the horizontal bias over g.
   c.init.rot_std = std::max(1e-3, c.init.accel_bias_std / sc.imu.gravity);
-  c.uwb.enabled = sc.uwb.enabled && !sc.uwb.anchors.empty();
-  c.uwb.anchors = sc.uwb.anchors;
+  const std::vector<UwbCluster> clusters = uwb_clusters(sc.uwb);
+  c.uwb.enabled = sc.uwb.enabled && !clusters.empty();
   c.uwb.range_std = std::max(0.01, sc.uwb.range_std);
   c.uwb.range_bias = sc.noise_free ? 0.0 : sc.uwb.range_bias;  // the range offset, as a UWB calibration gives it
-  c.uwb.sphere_center = sc.uwb.sphere_center;
-  c.uwb.sphere_radius = sc.uwb.sphere_radius;
+  // Anchors keep their own bias where the scenario gives one: a surveyed calibration (applied noise-free too).
+  if (clusters.size() <= 1) {  // the one-zone shorthand
+    const UwbCluster only =
+        clusters.empty() ? UwbCluster{sc.uwb.sphere_center, sc.uwb.sphere_radius, {}, {}} : clusters[0];
+    c.uwb.anchors = only.anchors;
+    c.uwb.sphere_center = only.center;
+    c.uwb.sphere_radius = only.radius;
+  } else {  // one zone per cluster, every anchor naming its zone
+    for (size_t k = 0; k < clusters.size(); ++k) {
+      c.uwb.zones.push_back({clusters[k].center, clusters[k].radius});
+      for (Anchor a : clusters[k].anchors) {
+        a.zone = static_cast<int>(k) + 1;
+        c.uwb.anchors.push_back(a);
+      }
+    }
+  }
   // The IMU's noise as a datasheet gives it (the simulated densities), inflated 3x for what the model leaves out,
   // as one would configure a real unit; floors keep a noise-free scenario's filter well-posed.
   c.imu.gyro_noise = std::max(1e-4, 3.0 * sc.imu.gyro_noise);
@@ -190,6 +217,7 @@ SimResult simulate(const Scenario& sc, const SimOptions& opt) {
   res.uwb_ranges = small.uwb.ranges.size(), res.uwb_positions = small.uwb.positions.size();
   write_groundtruth(sc, traj, T, dir / "groundtruth.tum");
   write_control_points(sc, traj, res.travel, dir / "control_points.csv");
+  write_range_truth(small.uwb, dir / "uwb_ranges_truth.csv");
   if (opt.write_config) io::save_config(make_config(sc, opt), (dir / "config.yaml").string());
 
   io::WriterOptions wo;
@@ -199,7 +227,10 @@ SimResult simulate(const Scenario& sc, const SimOptions& opt) {
   wo.layout = opt.livox                         ? io::CloudLayout::kLivox
               : sc.lidar.layout == "velodyne" ? io::CloudLayout::kVelodyne
                                               : io::CloudLayout::kRobosense;
-  wo.limits.max_range = static_cast<float>(sc.uwb.sphere_radius + 10.0);
+  const std::vector<UwbCluster> clusters = uwb_clusters(sc.uwb);
+  double r_max = clusters.empty() ? sc.uwb.sphere_radius : 0.0;
+  for (const UwbCluster& c : clusters) r_max = std::max(r_max, c.radius);
+  wo.limits.max_range = static_cast<float>(r_max + 10.0);
   res.bag_path = (dir / io::default_bag_name(opt.format)).string();
   const std::unique_ptr<io::SensorWriter> writer = io::open_writer(res.bag_path, wo);
   io::SensorWriter& bag = *writer;

@@ -1,5 +1,5 @@
 // End to end through the bag: the written messages (read back with rosbag), deskewing with the true per-point
-// poses against the world's surfaces, determinism of the bytes, and the real `rosbag info`.
+// poses against the world's surfaces, determinism of the bytes, the real `rosbag info`, and the UWB range truth file.
 #include <gtest/gtest.h>
 #include <geometry_msgs/PointStamped.h>
 #include <nav_msgs/Odometry.h>
@@ -18,6 +18,8 @@
 #include "liuw/sim/scenario.hpp"
 #include "liuw/sim/simulator.hpp"
 #include "liuw/sim/trajectory.hpp"
+#include "liuw/sim/uwb_model.hpp"
+#include "two_clusters.hpp"
 
 namespace liuw::sim {
 namespace {
@@ -221,6 +223,65 @@ TEST(SimBag, MessagesHaveTheDriversLayoutsAndTimeOrder) {
   EXPECT_EQ(cfg.lidar.time_policy, TimePolicy::kRequire);
   EXPECT_NEAR(cfg.uwb.sphere_radius.value_or(0.0), 21.0, 1e-12);
   EXPECT_TRUE(fs::exists(tmp.path / "control_points.csv"));
+  EXPECT_TRUE(fs::exists(tmp.path / "uwb_ranges_truth.csv"));
+}
+
+TEST(SimBag, RangeTruthFileHoldsEveryRangeOfTheBagAndTheConfigTheZones) {
+  TempDir tmp;
+  const Scenario sc = two_cluster_scenario();
+  const SimResult res = run(sc, tmp.path);
+  struct Row {
+    double t, range, true_range;
+    int anchor, zone, nlos;
+  };
+  std::ifstream f(tmp.path / "uwb_ranges_truth.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(f, line));
+  EXPECT_EQ(line, "t,anchor,zone,range,true_range,nlos");
+  std::vector<Row> rows;
+  while (std::getline(f, line)) {
+    Row r{};
+    ASSERT_EQ(
+        std::sscanf(line.c_str(), "%lf,%d,%d,%lf,%lf,%d", &r.t, &r.anchor, &r.zone, &r.range, &r.true_range, &r.nlos),
+        6)
+        << line;
+    rows.push_back(r);
+  }
+  rosbag::Bag bag((tmp.path / "data.bag").string());
+  rosbag::View view(bag, rosbag::TopicQuery("/uwb/range"));
+  size_t i = 0;
+  for (const rosbag::MessageInstance& m : view) {
+    const auto g = m.instantiate<sensor_msgs::Range>();
+    ASSERT_LT(i, rows.size());
+    EXPECT_NEAR(rows[i].t, g->header.stamp.toSec(), 1e-6);
+    EXPECT_EQ(g->header.frame_id, "anchor_" + std::to_string(rows[i].anchor));
+    EXPECT_NEAR(rows[i].range, g->range, 1e-5);
+    ++i;
+  }
+  EXPECT_EQ(i, rows.size());
+  EXPECT_EQ(rows.size(), res.uwb_ranges);
+  // Zones, true ranges and NLOS flags are the model's (whose flags mark the injected outliers: test_sim_uwb).
+  const Trajectory traj(sc);
+  const UwbData d = simulate_uwb(sc, traj, res.data_duration);
+  ASSERT_EQ(d.range_truth.size(), rows.size());
+  size_t nlos[2] = {0, 0};
+  for (size_t k = 0; k < rows.size(); ++k) {
+    EXPECT_EQ(rows[k].zone, d.range_truth[k].zone);
+    EXPECT_NEAR(rows[k].true_range, d.range_truth[k].true_range, 1e-6);
+    EXPECT_EQ(rows[k].nlos, d.range_truth[k].nlos ? 1 : 0);
+    if (rows[k].nlos) ++nlos[rows[k].zone - 1];
+  }
+  EXPECT_GE(nlos[1], 10u);  // 30 % in the second cluster
+  // config.yaml: a zone per cluster, every anchor with its zone and (where the scenario gives one) bias.
+  const Config cfg = io::load_config((tmp.path / "config.yaml").string());
+  ASSERT_EQ(cfg.uwb.zones.size(), 2u);
+  EXPECT_FALSE(cfg.uwb.sphere_center);
+  ASSERT_EQ(cfg.uwb.anchors.size(), 7u);
+  EXPECT_EQ(cfg.uwb.anchors[3].id, 200);
+  EXPECT_EQ(cfg.uwb.anchors[3].zone, 2);
+  EXPECT_EQ(cfg.uwb.anchors[3].bias, std::optional<double>(0.05));
+  EXPECT_EQ(cfg.uwb.anchors[0].zone, 1);
+  EXPECT_FALSE(cfg.uwb.anchors[0].bias);
 }
 
 TEST(SimBag, VelodyneLayoutHasRelativeFloatTimes) {

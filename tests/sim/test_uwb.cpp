@@ -1,11 +1,14 @@
 // The UWB model with several anchor clusters (zones): ranges only inside the sphere of the anchor's own cluster,
-// the per-anchor bias, per-cluster NLOS and the ground truth of every range.
+// the per-anchor bias, per-cluster NLOS, the ground truth of every range, and the config that states the zones.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <map>
 
+#include "liuw/core/uwb_zones.hpp"
+#include "liuw/io/config_yaml.hpp"
 #include "liuw/sim/scenario.hpp"
+#include "liuw/sim/simulator.hpp"
 #include "liuw/sim/trajectory.hpp"
 #include "liuw/sim/uwb_model.hpp"
 #include "two_clusters.hpp"
@@ -121,6 +124,56 @@ TEST(SimUwb, WhereSpheresOverlapTheFirstClusterAnswers) {
   }
   EXPECT_GE(overlap, 20u);
   EXPECT_GE(second, 20u);
+}
+
+TEST(SimUwb, ConfigHasAZonePerClusterAndEveryAnchorsZoneAndBias) {
+  const Scenario sc = two_cluster_scenario();
+  const Config c = io::parse_config(io::to_yaml(make_config(sc)), "config.yaml");  // validates it too
+  EXPECT_FALSE(c.uwb.sphere_center);
+  EXPECT_FALSE(c.uwb.sphere_radius);
+  ASSERT_EQ(c.uwb.zones.size(), 2u);
+  EXPECT_EQ(c.uwb.zones[0].center, Eigen::Vector3d(10, 0, 2));
+  EXPECT_EQ(c.uwb.zones[0].radius, 6.0);
+  EXPECT_EQ(c.uwb.zones[1].center, Eigen::Vector3d(30, 0, 2));
+  EXPECT_EQ(c.uwb.zones[1].radius, 6.0);
+  EXPECT_NEAR(c.uwb.range_bias, sc.uwb.range_bias, 1e-12);
+  const std::vector<int> ids = {100, 101, 102, 200, 201, 202, 203}, zones = {1, 1, 1, 2, 2, 2, 2};
+  const std::map<int, double> biases = {{101, 0.07}, {200, 0.05}, {201, -0.03}};
+  ASSERT_EQ(c.uwb.anchors.size(), ids.size());
+  const std::vector<int> of = anchor_zones(c.uwb, uwb_zones(c.uwb));
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const Anchor& a = c.uwb.anchors[i];
+    EXPECT_EQ(a.id, ids[i]);
+    EXPECT_EQ(a.zone, zones[i]) << a.id;
+    EXPECT_EQ(of[i], zones[i] - 1) << a.id;
+    const auto it = biases.find(a.id);
+    EXPECT_EQ(a.bias, it == biases.end() ? std::nullopt : std::optional<double>(it->second)) << a.id;
+    EXPECT_NEAR(anchor_bias(c.uwb, a), it == biases.end() ? sc.uwb.range_bias : it->second, 1e-12) << a.id;
+  }
+}
+
+TEST(SimUwb, OneClusterIsTheShorthandWhicheverWayItIsGiven) {
+  // The top-level form (every shipped scenario) and the same cluster given under clusters: the same ranges and
+  // the same config.yaml, with the one-zone sphere_center / sphere_radius and no zones.
+  Scenario top = load_scenario(resolve_scenario("test_short"));
+  Scenario listed = top;
+  listed.uwb.anchors.clear();
+  listed.uwb.clusters = {{top.uwb.sphere_center, top.uwb.sphere_radius, top.uwb.anchors, std::nullopt}};
+  const std::string text = io::to_yaml(make_config(top));
+  EXPECT_EQ(io::to_yaml(make_config(listed)), text);
+  EXPECT_NE(text.find("  zones: []\n  sphere_center: [13.963, 0.0, 2.249]\n  sphere_radius: 21.0\n"), std::string::npos)
+      << text;
+  EXPECT_EQ(text.find(", bias:"), std::string::npos);
+  EXPECT_NE(text.find("- {id: 100, position: [11.376, 1.694, 2.249], zone: 0}"), std::string::npos);
+  const Trajectory traj(top);
+  const UwbData a = simulate_uwb(top, traj, 12.0), b = simulate_uwb(listed, traj, 12.0);
+  ASSERT_EQ(a.ranges.size(), b.ranges.size());
+  ASSERT_GE(a.ranges.size(), 100u);
+  for (size_t i = 0; i < a.ranges.size(); ++i) {
+    EXPECT_EQ(a.ranges[i].anchor_id, b.ranges[i].anchor_id);
+    EXPECT_EQ(a.ranges[i].range, b.ranges[i].range);
+  }
+  EXPECT_EQ(a.positions.size(), b.positions.size());
 }
 
 }  // namespace
