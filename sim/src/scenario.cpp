@@ -53,6 +53,7 @@ void visit_scenario(V& v, Scenario& s) {
   v.integer("seed", s.seed, any(), "random seed");
   v.number("t0", s.t0, non_negative("s"), "ROS time of the first sample");
   v.number("duration", s.duration, non_negative("s"), "cut the data after this many seconds (0: whole drive)");
+  v.integer("control_points", s.control_points, io::at_least(2), "total-station points along the drive");
   v.flag("noise_free", s.noise_free, "all noise, biases, dropouts, outliers and scale errors off");
   v.section("tunnel", "", [&] {
     TunnelSpec& t = s.tunnel;

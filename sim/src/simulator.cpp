@@ -49,12 +49,12 @@ void write_groundtruth(const Scenario& sc, const Trajectory& traj, double durati
   if (!f) throw std::runtime_error("sim: writing " + path.string() + " failed");
 }
 
-/// 15 total-station points evenly spaced along the distance driven within the data (IMU positions).
+/// sc.control_points total-station points evenly spaced along the distance driven within the data (IMU positions).
 void write_control_points(const Scenario& sc, const Trajectory& traj, double travel, const fs::path& path) {
   std::ofstream f = open_out(path);
   f << "t,x,y,z\n";
-  for (int i = 0; i < 15; ++i) {
-    const double t = traj.time_at_distance(travel * i / 14.0);
+  for (int i = 0; i < sc.control_points; ++i) {
+    const double t = traj.time_at_distance(travel * i / static_cast<double>(sc.control_points - 1));
     const TrueState s = traj.state(t);
     f << std::setprecision(6) << sc.t0 + t << ',' << s.p_G_I.x() << ',' << s.p_G_I.y() << ',' << s.p_G_I.z()
       << '\n';

@@ -149,6 +149,14 @@ TEST(SimBag, SameSeedGivesAnIdenticalBagWhateverTheThreadCount) {
   EXPECT_EQ(read_file(a.path / "groundtruth.tum"), read_file(b.path / "groundtruth.tum"));
 }
 
+size_t line_count(const fs::path& p) {
+  std::ifstream f(p);
+  std::string line;
+  size_t n = 0;
+  while (std::getline(f, line)) ++n;
+  return n;
+}
+
 TEST(SimBag, MessagesHaveTheDriversLayoutsAndTimeOrder) {
   TempDir tmp;
   const Scenario sc = short_scenario(3.0);
@@ -222,14 +230,16 @@ TEST(SimBag, MessagesHaveTheDriversLayoutsAndTimeOrder) {
   EXPECT_EQ(cfg.uwb.anchors[0].id, 100);
   EXPECT_EQ(cfg.lidar.time_policy, TimePolicy::kRequire);
   EXPECT_NEAR(cfg.uwb.sphere_radius.value_or(0.0), 21.0, 1e-12);
-  EXPECT_TRUE(fs::exists(tmp.path / "control_points.csv"));
+  EXPECT_EQ(line_count(tmp.path / "control_points.csv"), 1u + 15u);  // header and the points
   EXPECT_TRUE(fs::exists(tmp.path / "uwb_ranges_truth.csv"));
 }
 
 TEST(SimBag, RangeTruthFileHoldsEveryRangeOfTheBagAndTheConfigTheZones) {
   TempDir tmp;
-  const Scenario sc = two_cluster_scenario();
+  Scenario sc = two_cluster_scenario();
+  sc.control_points = 7;
   const SimResult res = run(sc, tmp.path);
+  EXPECT_EQ(line_count(tmp.path / "control_points.csv"), 1u + 7u);
   struct Row {
     double t, range, true_range;
     int anchor, zone, nlos;

@@ -92,6 +92,8 @@ TEST(SimScenario, ErrorsNameKeyAndLine) {
   EXPECT_THROW(parse_scenario("faults: {imu_gap: [{t_begin: 3, t_end: 2}]}\n"), ScenarioError);
   EXPECT_THROW(parse_scenario("tunnel: {segments: [{type: spiral}]}\n"), ScenarioError);
   EXPECT_THROW(parse_scenario("seed: [1\n"), ScenarioError);
+  EXPECT_THROW(parse_scenario("control_points: 1\n"), ScenarioError);
+  EXPECT_EQ(parse_scenario("control_points: 40\n").control_points, 40);
   EXPECT_THROW(resolve_scenario("no_such_scenario"), ScenarioError);
 }
 

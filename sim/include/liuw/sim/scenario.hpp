@@ -181,6 +181,7 @@ struct Scenario {
   uint64_t seed = 1;            ///< [seed]
   double t0 = 1700000000.0;     ///< [t0] ROS time of the first sample [s]
   double duration = 0.0;        ///< [duration] cut the data after this many seconds (0 = whole drive)
+  int control_points = 15;      ///< [control_points] total-station points, evenly spaced along the distance driven
   bool noise_free = false;      ///< [noise_free] all noise, biases, dropouts, outliers and scale errors off (an
                                 ///< anchor's own bias stays: a surveyed calibration)
   TunnelSpec tunnel;

@@ -1,8 +1,9 @@
 // Runs a scenario end to end: the trajectory, the world, every sensor, and writes the bag (time-ordered:
-// DIR/data.bag as ROS1, DIR/data.mcap as MCAP or the rosbag2 folder DIR/data; SimOptions::format), DIR/groundtruth.tum
-// (IMU pose in G at the IMU rate), DIR/control_points.csv (15 total-station points of the IMU position along the
-// drive), DIR/uwb_ranges_truth.csv (every UWB range with its zone, true range and NLOS flag), DIR/config.yaml (for
-// `liuw run`) and DIR/scan_stats.csv (what each sweep's points hit: plain roadway, bend, end walls, structure).
+// DIR/data.bag as ROS1, DIR/data.mcap as MCAP or the rosbag2 folder DIR/data; SimOptions::format),
+// DIR/groundtruth.tum (IMU pose in G at the IMU rate), DIR/control_points.csv (scenario.control_points total-station
+// points of the IMU position along the drive), DIR/uwb_ranges_truth.csv (every UWB range with its zone, true range
+// and NLOS flag), DIR/config.yaml (for `liuw run`) and DIR/scan_stats.csv (what each sweep's points hit: plain
+// roadway, bend, end walls, structure).
 #pragma once
 
 #include <functional>
