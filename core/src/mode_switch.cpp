@@ -23,7 +23,12 @@ void ModeSwitch::hear(int zone, double t) {
   z.last_heard = t;
 }
 
+bool ModeSwitch::silent(const ZoneState& z, double t) const {
+  return t - (z.last_heard > -1e299 ? z.last_heard : t_start_) > cfg_.zone_silence;
+}
+
 Mode ModeSwitch::update(const Eigen::Vector3d& p, const DegeneracyResult& d, double t) {
+  if (first_) t_start_ = t;
   zone_ = 0;
   for (size_t k = 0; k < zones_.size(); ++k) {
     ZoneState& z = zones_[k];
@@ -39,7 +44,7 @@ Mode ModeSwitch::update(const Eigen::Vector3d& p, const DegeneracyResult& d, dou
       }
     }
     if (z.inside || t - z.last_heard > cfg_.zone_silence) z.by_ranges = false;
-    if (zone_ == 0 && (z.inside || z.by_ranges)) zone_ = static_cast<int>(k) + 1;
+    if (zone_ == 0 && ((z.inside && !silent(z, t)) || z.by_ranges)) zone_ = static_cast<int>(k) + 1;
   }
   const bool want_degenerate = degenerate_ ? !clear_of_degeneracy(d) : d.degenerate;  // hysteresis
   if (first_) {

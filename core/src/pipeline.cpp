@@ -20,6 +20,19 @@
 namespace liuw {
 namespace {
 
+/// A re-entry check found the predicted position off by dp. Where the covariance does not cover it (beyond the 99 %
+/// of chi2(3)) it was overconfident, and the checked ranges would be fought by the prior: the position and the map
+/// anchor's translation (a common shift: the LiDAR measures the pose relative to the map, which drifted with it) get
+/// the covariance dp dp^T + (0.1 m)^2 I more, before the update.
+void widen_for_reentry(const Eigen::Vector3d& dp, StateMat& P) {
+  const Eigen::Matrix3d P_p = P.block<3, 3>(idx::kPos, idx::kPos);
+  if (dp.dot(P_p.ldlt().solve(dp)) <= 11.34) return;
+  const Eigen::Matrix3d S = dp * dp.transpose() + 0.01 * Eigen::Matrix3d::Identity();
+  for (const int a : {idx::kPos, idx::kPosGM}) {
+    for (const int b : {idx::kPos, idx::kPosGM}) P.block<3, 3>(a, b) += S;
+  }
+}
+
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
@@ -136,13 +149,18 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   const Mode mode_now = (mode == Mode::kInit) ? Mode::kLIO : modes.mode();
   res.uwb_zone = (mode == Mode::kInit) ? 0 : modes.zone();
   std::vector<MeasurementModel*> models;
-  if (scan) res.points_used = lidar.collect(*scan, t_k, traj, belief.x, mode_now, deg, models);
+  // Inside a zone but degenerate (a zone in plain roadway; beyond the paper): the LiDAR and the wheel act as in LIW,
+  // the UWB as in LIU, so that the spurious along-axis LiDAR information and a drifting IMU velocity do not fight
+  // the ranges, which then pass their gate.
+  const Mode aid_mode = (mode_now == Mode::kLIU && modes.degenerate() && cfg.wheel.enabled) ? Mode::kLIW : mode_now;
+  if (scan) res.points_used = lidar.collect(*scan, t_k, traj, belief.x, aid_mode, deg, models);
   res.ms_preprocess = ms_since(t0);
   const auto t1 = Clock::now();
   // LIU entered from outside every zone (not the run's start inside one): the zone's first ranges are checked jointly.
   if (mode_now == Mode::kLIU && mode != Mode::kLIU && left_zones) uwb.begin_reentry(t_k);
   counters.uwb_dropped += uwb.collect(t_prev, t_k, traj, belief.x, belief.P, mode_now, models);
-  res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, prior.P, mode_now, models);
+  if (uwb.reentry().done && uwb.reentry().ok) widen_for_reentry(uwb.reentry().offset, belief.P);
+  res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, prior.P, aid_mode, models);
   res.wheel_nhc_nis = wheel.nhc_nis();
   note_wheel_health(res);
   const UpdateResult up = models.empty() ? UpdateResult{} : iterated_update(belief.x, belief.P, models, iekf);
@@ -161,7 +179,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   // The scale is taught only by a velocity the LiDAR pins down along every axis (LIW's exit level): a nearly
   // degenerate LIO velocity is off by more than its covariance says, and LIW would then trust the wrong scale.
   const bool constrained = !deg.degenerate && modes.clear_of_degeneracy(deg);
-  wheel.learn_scale(t_k - t_prev, belief.x, belief.P, mode_now, valid && constrained);
+  wheel.learn_scale(t_k - t_prev, belief.x, belief.P, aid_mode, valid && constrained);
   for (const int zone : uwb.heard()) modes.hear(zone, t_k);
   modes.update(belief.x.p_G_I, deg, t_k);
   if (modes.zone() == 0) left_zones = true;
@@ -194,8 +212,10 @@ void Pipeline::Impl::note_reentry(const FilterState& prior, EpochResult& res) {
   char buf[256];
   if (!r.ok) {
     add_event(res.event, "uwb_reentry_failed");
-    std::snprintf(buf, sizeof buf, "uwb: zone %d: %d ranges held, no consistent set of %d from 3 anchors (try %d of 3)",
-                  res.uwb_zone, r.held, cfg.uwb.reentry_min_ranges, r.tries);
+    std::snprintf(buf, sizeof buf,
+                  "uwb: zone %d: %d ranges held, no consistent set (%d ranges, %.0f %% of them, from 3 anchors; try %d "
+                  "of 3)",
+                  res.uwb_zone, r.held, cfg.uwb.reentry_min_ranges, 100.0 * cfg.uwb.reentry_min_share, r.tries);
     log(LogLevel::kWarn, rel(res.t) + ": " + buf);
     return;
   }

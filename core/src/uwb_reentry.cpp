@@ -34,17 +34,11 @@ double residual(const ReentryRange& r, const Eigen::Vector3d& dp) {
   return r.range - (r.q_G + dp - r.p_G_anchor).norm();
 }
 
-/// The ranges consistent with dp, and their sum of squared residuals.
-std::vector<size_t> consistent(const std::vector<ReentryRange>& rs, const Eigen::Vector3d& dp, double gate,
-                               double& sse) {
+/// The ranges consistent with dp.
+std::vector<size_t> consistent(const std::vector<ReentryRange>& rs, const Eigen::Vector3d& dp, double gate) {
   std::vector<size_t> in;
-  sse = 0.0;
   for (size_t i = 0; i < rs.size(); ++i) {
-    const double e = residual(rs[i], dp);
-    if (std::abs(e) <= gate) {
-      in.push_back(i);
-      sse += e * e;
-    }
+    if (std::abs(residual(rs[i], dp)) <= gate) in.push_back(i);
   }
   return in;
 }
@@ -57,15 +51,14 @@ int distinct_anchors(const std::vector<ReentryRange>& rs, const std::vector<size
 
 }  // namespace
 
-ReentryResult check_reentry(const std::vector<ReentryRange>& rs, const Eigen::Matrix3d& P_p, double range_std,
-                            double gate_sigmas, int min_ranges) {
+ReentryResult check_reentry(const std::vector<ReentryRange>& rs, const Eigen::Matrix3d& P_p,
+                            const ReentryCriteria& crit) {
   ReentryResult out;
-  const double w = 1.0 / (range_std * range_std), gate = gate_sigmas * range_std;
+  const double w = 1.0 / (crit.range_std * crit.range_std), gate = crit.gate_sigmas * crit.range_std;
   const Eigen::Matrix3d L = P_p.inverse();
   out.inlier.assign(rs.size(), 0);
-  std::vector<size_t> best;
-  double best_sse = INFINITY;
   Eigen::Vector3d best_dp = Eigen::Vector3d::Zero();
+  std::vector<size_t> best = consistent(rs, best_dp, gate);  // the prediction
   const size_t n = rs.size();
   for (size_t a = 0; a < n; ++a) {
     for (size_t b = a + 1; b < n; ++b) {
@@ -74,11 +67,9 @@ ReentryResult check_reentry(const std::vector<ReentryRange>& rs, const Eigen::Ma
         if (rs[c].anchor_id == rs[a].anchor_id || rs[c].anchor_id == rs[b].anchor_id) continue;
         Eigen::Vector3d dp = Eigen::Vector3d::Zero();
         if (!solve_offset(rs, {a, b, c}, L, w, dp)) continue;
-        double sse = 0.0;
-        std::vector<size_t> in = consistent(rs, dp, gate, sse);
-        if (in.size() > best.size() || (in.size() == best.size() && sse < best_sse)) {
+        std::vector<size_t> in = consistent(rs, dp, gate);
+        if (in.size() > best.size()) {
           best = std::move(in);
-          best_sse = sse;
           best_dp = dp;
         }
       }
@@ -88,8 +79,7 @@ ReentryResult check_reentry(const std::vector<ReentryRange>& rs, const Eigen::Ma
   // Refined on the consistent set, which is then taken again with the refined offset.
   Eigen::Vector3d dp = best_dp;
   if (solve_offset(rs, best, L, w, dp)) {
-    double sse = 0.0;
-    std::vector<size_t> in = consistent(rs, dp, gate, sse);
+    std::vector<size_t> in = consistent(rs, dp, gate);
     if (in.size() >= best.size()) best = std::move(in);
     else dp = best_dp;
   } else {
@@ -99,7 +89,8 @@ ReentryResult check_reentry(const std::vector<ReentryRange>& rs, const Eigen::Ma
   for (const size_t i : best) out.inlier[i] = 1;
   out.inliers = static_cast<int>(best.size());
   out.anchors = distinct_anchors(rs, best);
-  out.ok = out.inliers >= min_ranges && out.anchors >= 3;
+  out.ok = out.inliers >= crit.min_ranges && out.anchors >= 3 &&
+           static_cast<double>(out.inliers) >= crit.min_share * static_cast<double>(rs.size()) - 1e-9;
   return out;
 }
 

@@ -115,9 +115,11 @@ void UwbUpdater::collect_reentry(double t_from, double t_k, const ImuTrajectory&
   for (const HeldRange& h : held_) {
     rs.push_back({h.meas.p_G_anchor, h.range_unbiased, h.R_G_I * x.p_I_U + h.p_G_I, h.anchor_id});
   }
-  // The prior of the offset: the predicted position's covariance, at least (5 cm)^2 per axis.
-  const Eigen::Matrix3d P_p = P.block<3, 3>(idx::kPos, idx::kPos) + 0.05 * 0.05 * Eigen::Matrix3d::Identity();
-  const ReentryResult check = check_reentry(rs, P_p, cfg_.range_std, cfg_.reentry_gate, cfg_.reentry_min_ranges);
+  // The prior of the offset: the predicted position's covariance widened by reentry_prior_std per axis.
+  const double s = cfg_.reentry_prior_std;
+  const Eigen::Matrix3d P_p = P.block<3, 3>(idx::kPos, idx::kPos) + s * s * Eigen::Matrix3d::Identity();
+  const ReentryResult check = check_reentry(
+      rs, P_p, {cfg_.range_std, cfg_.reentry_gate, cfg_.reentry_min_ranges, cfg_.reentry_min_share});
   reentry_.done = true;
   reentry_.ok = check.ok;
   reentry_.held = static_cast<int>(held_.size());

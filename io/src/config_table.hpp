@@ -167,6 +167,13 @@ void visit_config(V& v, C& c) {
              "after entering a zone from outside, its ranges are held this long and checked jointly (one common "
              "offset of the predicted track, RANSAC) before they enter the filter without the chi-square gate");
     v.number("reentry_gate", c.uwb.reentry_gate, positive(), "a held range is consistent within this many range_std");
+    v.number("reentry_prior_std", c.uwb.reentry_prior_std, positive("m"),
+             "added per axis (in quadrature) to the predicted position's std in the check: the ranges pin the offset "
+             "along the roadway, the prior holds the weak lateral and vertical directions; the filter's covariance "
+             "after a long drive outside may not cover the drift");
+    v.number("reentry_min_share", c.uwb.reentry_min_share, in_range(0.0, 1.0, false, true),
+             "the consistent set must also hold this share of the held ranges (a burst of NLOS ranges, all long, can "
+             "agree on a wrong offset: away from the anchors)");
     v.integer("reentry_min_ranges", c.uwb.reentry_min_ranges, at_least(3),
               "consistent ranges (from >= 3 anchors) the check needs; fewer: the next window is tried (3 at most), "
               "then the ranges go through the gate");

@@ -144,16 +144,18 @@ std::vector<ReentryRange> ranges_of_a_second(const Eigen::Vector3d& err, const s
 
 TEST(UwbReentry, TheJointCheckFindsTheDriftAndTheNlosRanges) {
   std::mt19937 rng(5);
-  const Eigen::Matrix3d P_p = Eigen::Vector3d(1.0, 0.04, 0.04).asDiagonal();  // 1 m along, 0.2 m across
+  // A filter that believes 2 cm (as after a long LIW drive), widened by the default reentry_prior_std.
+  const Eigen::Matrix3d P_p = (0.02 * 0.02 + 0.5 * 0.5) * Eigen::Matrix3d::Identity();
   for (int trial = 0; trial < 20; ++trial) {
     SCOPED_TRACE(trial);
     const Eigen::Vector3d err(-3.0 + 0.3 * trial, 0.15, -0.05);  // metres behind or ahead along the roadway
     const std::map<int, double> nlos = {{3, 0.4}, {6, 1.5}};
     const std::vector<ReentryRange> rs = ranges_of_a_second(err, nlos, rng);
-    const ReentryResult c = check_reentry(rs, P_p, 0.05, 3.0, 6);
+    const ReentryResult c = check_reentry(rs, P_p, ReentryCriteria{});
     ASSERT_TRUE(c.ok);
     EXPECT_LT(std::abs(c.offset.x() - err.x()), 0.10);
-    EXPECT_LT((c.offset - err).norm(), 0.3);  // lateral and vertical are weak from 15 m away: the prior holds them
+    EXPECT_LT((c.offset - err).norm(), 0.8);  // lateral and vertical are weak from 15 m away (the filter, which fuses
+                                              // the ranges themselves, knows them better)
     EXPECT_FALSE(c.inlier[3]);
     EXPECT_FALSE(c.inlier[6]);
     EXPECT_GE(c.inliers, 7);  // of the 8 clean ones
@@ -162,11 +164,11 @@ TEST(UwbReentry, TheJointCheckFindsTheDriftAndTheNlosRanges) {
   // Ranges from two anchors only cannot be checked.
   std::vector<ReentryRange> two = ranges_of_a_second(Eigen::Vector3d(2, 0, 0), {}, rng);
   for (ReentryRange& r : two) r.anchor_id = 200 + r.anchor_id % 2;
-  EXPECT_FALSE(check_reentry(two, P_p, 0.05, 3.0, 6).ok);
+  EXPECT_FALSE(check_reentry(two, P_p, ReentryCriteria{}).ok);
   // Nor a second where most ranges disagree (every other range NLOS).
   std::map<int, double> half;
   for (int i = 0; i < 10; i += 2) half[i] = 0.5 + 0.2 * i;
-  EXPECT_FALSE(check_reentry(ranges_of_a_second(Eigen::Vector3d(2, 0, 0), half, rng), P_p, 0.05, 3.0, 6).ok);
+  EXPECT_FALSE(check_reentry(ranges_of_a_second(Eigen::Vector3d(2, 0, 0), half, rng), P_p, ReentryCriteria{}).ok);
 }
 
 TEST(UwbReentry, TheUpdaterHoldsTheFirstSecondAndFusesOnlyTheConsistentRanges) {
@@ -186,8 +188,7 @@ TEST(UwbReentry, TheUpdaterHoldsTheFirstSecondAndFusesOnlyTheConsistentRanges) {
     s.t = 0.1 * k;
     traj.push(s);
   }
-  StateMat P_prior = StateMat::Identity() * 0.01;
-  P_prior(idx::kPos, idx::kPos) = 1.0;  // 1 m along, 0.1 m across: the drift is 3 sigma along
+  const StateMat P_prior = StateMat::Identity() * 1e-4;  // 1 cm: the 3 m drift is 300 sigma
   upd.begin_reentry(0.0);
   int models_seen = 0;
   for (int k = 1; k <= 10; ++k) {
@@ -237,15 +238,45 @@ DegeneracyResult clear() {
 TEST(ModeSwitch, LiuInsideAnyZone) {
   ModeSwitch ms(two_zones(), WheelConfig{}, DegeneracyConfig{}, ModeConfig{});  // margin 0.5, min_scans 3
   double t = 0.0;
-  auto at = [&](double x) { return ms.update(Eigen::Vector3d(x, 0, 2), clear(), t += 0.1); };
-  EXPECT_EQ(at(14), Mode::kLIU);
+  auto at = [&](double x, int heard = -1) {
+    t += 0.1;
+    if (heard >= 0) ms.hear(heard, t);
+    return ms.update(Eigen::Vector3d(x, 0, 2), clear(), t);
+  };
+  EXPECT_EQ(at(14), Mode::kLIU);  // the start, before the first range
   EXPECT_EQ(ms.zone(), 1);
+  EXPECT_EQ(at(14, 0), Mode::kLIU);
   for (int i = 0; i < 3; ++i) at(100);
   EXPECT_EQ(ms.mode(), Mode::kLIO);
   EXPECT_EQ(ms.zone(), 0);
   EXPECT_EQ(at(280 - 20.8), Mode::kLIO);  // inside r_max, not past the margin
-  for (int i = 0; i < 3; ++i) at(270);
+  for (int i = 0; i < 3; ++i) at(270, 1);
   EXPECT_EQ(ms.mode(), Mode::kLIU);
+  EXPECT_EQ(ms.zone(), 2);
+}
+
+TEST(ModeSwitch, ASilentZoneIsNotLiu) {
+  DegeneracyResult degenerate = clear();
+  degenerate.sigma_p(0) = 0.08;
+  degenerate.degenerate_p = degenerate.degenerate = true;
+  ModeSwitch ms(two_zones(), WheelConfig{}, DegeneracyConfig{}, ModeConfig{});
+  double t = 0.0;
+  auto at = [&](double x, int heard = -1) {
+    t += 0.1;
+    if (heard >= 0) ms.hear(heard, t);
+    return ms.update(Eigen::Vector3d(x, 0, 2), degenerate, t);
+  };
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(at(14, 0), Mode::kLIU);
+  // The UWB stops inside zone 1: LIU for zone_silence (2 s), then LIW (degenerate, the wheel).
+  for (int i = 0; i < 19; ++i) EXPECT_EQ(at(14), Mode::kLIU);
+  for (int i = 0; i < 3; ++i) at(14);
+  EXPECT_EQ(ms.mode(), Mode::kLIW);
+  EXPECT_EQ(ms.zone(), 0);
+  EXPECT_EQ(at(14, 0), Mode::kLIU);  // it answers again
+  // The estimate ran ahead into zone 2's sphere, never heard: LIW until its ranges arrive.
+  for (int i = 0; i < 3; ++i) at(270);  // leaving zone 1 takes min_scans
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(at(270), Mode::kLIW);
+  EXPECT_EQ(at(270, 1), Mode::kLIU);
   EXPECT_EQ(ms.zone(), 2);
 }
 

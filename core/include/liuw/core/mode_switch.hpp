@@ -4,7 +4,11 @@
 // A zone (uwb_zones.hpp) is a range sphere R_U = {P : |P - P0| <= r_max}: entering it needs |P - P0| <= r_max -
 // margin, leaving it |P - P0| > r_max. Beyond the paper, a zone is also entered by its ranges: when they arrive
 // after the zone was silent for modes.zone_silence (a robot that drifted may still be estimated outside the sphere
-// it is in); that lasts until the estimate is inside the sphere, or the zone is silent that long again. Entering
+// it is in); that lasts until the estimate is inside the sphere, or the zone is silent that long again. A zone
+// that is silent (no range for zone_silence, or none since the start that long ago) is not LIU even while the
+// estimate is inside its sphere: a robot whose estimate ran ahead into a sphere it has not reached, or whose UWB
+// stopped, keeps the wheel when it is degenerate (LIW), and its ranges, when they come, are checked as a re-entry
+// (uwb_reentry.hpp). Entering
 // LIW needs the degeneracy flag, leaving it sigma_max < exit_ratio * threshold; each change of a sphere or of the
 // degeneracy must hold min_scans scans.
 #pragma once
@@ -31,6 +35,8 @@ class ModeSwitch {
   /// LIW's exit level: sigma_max < exit_ratio * threshold (on the axes `combine` names). Below it the LiDAR pins
   /// the pose clearly, not only just.
   bool clear_of_degeneracy(const DegeneracyResult& degeneracy) const;
+  /// The degeneracy flag with its hysteresis (LIW's condition, also held inside a zone).
+  bool degenerate() const { return degenerate_; }
   /// Inside a zone (by its sphere or by its ranges).
   bool inside_sphere() const { return zone_ > 0; }
   /// The 1-based zone the robot is in (the first when several), 0 outside every zone.
@@ -39,6 +45,9 @@ class ModeSwitch {
   bool entered_by_ranges(int zone) const { return zones_[static_cast<size_t>(zone)].by_ranges; }
 
  private:
+  struct ZoneState;
+  /// No range of the zone for modes.zone_silence (counted from the first update while it was never heard).
+  bool silent(const ZoneState& z, double t) const;
   struct ZoneState {
     UwbZone sphere;
     bool inside = false;     // the estimate inside the sphere (with hysteresis)
@@ -53,6 +62,7 @@ class ModeSwitch {
   Mode mode_ = Mode::kLIO;
   std::vector<ZoneState> zones_;
   int zone_ = 0;
+  double t_start_ = 0.0;
   bool degenerate_ = false;
   int degenerate_count_ = 0;
   bool first_ = true;

@@ -26,15 +26,23 @@ struct ReentryRange {
 };
 
 struct ReentryResult {
-  bool ok = false;            ///< a consistent set of >= min_ranges ranges from >= 3 anchors
+  bool ok = false;            ///< a consistent set as ReentryCriteria asks
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< dp: the predicted track's error [m]
   std::vector<char> inlier;   ///< per range
   int inliers = 0, anchors = 0;
 };
 
-/// The joint check above: `P_p` the prior covariance of the predicted position [m^2] (positive definite), a
-/// range consistent within gate_sigmas * range_std.
-ReentryResult check_reentry(const std::vector<ReentryRange>& ranges, const Eigen::Matrix3d& P_p, double range_std,
-                            double gate_sigmas, int min_ranges);
+/// What the check asks of a consistent set.
+struct ReentryCriteria {
+  double range_std = 0.05;   ///< [m]
+  double gate_sigmas = 3.0;  ///< a range is consistent within gate_sigmas * range_std
+  int min_ranges = 6;        ///< ranges in the set at least (from >= 3 anchors) ...
+  double min_share = 0.75;   ///< ... and this share of all
+};
+
+/// The joint check above: `P_p` the prior covariance of the predicted position [m^2] (positive definite). The
+/// prediction itself (dp = 0) is the first hypothesis; another offset must explain more ranges to replace it.
+ReentryResult check_reentry(const std::vector<ReentryRange>& ranges, const Eigen::Matrix3d& P_p,
+                            const ReentryCriteria& criteria);
 
 }  // namespace liuw
