@@ -1,5 +1,7 @@
 #include "liuw/core/pipeline.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -20,14 +22,23 @@
 namespace liuw {
 namespace {
 
-/// A re-entry check found the predicted position off by dp. Where the covariance does not cover it (beyond the 99 %
-/// of chi2(3)) it was overconfident, and the checked ranges would be fought by the prior: the position and the map
-/// anchor's translation (a common shift: the LiDAR measures the pose relative to the map, which drifted with it) get
-/// the covariance dp dp^T + (0.1 m)^2 I more, before the update.
-void widen_for_reentry(const Eigen::Vector3d& dp, StateMat& P) {
+/// A re-entry check found the predicted position off by dp (covariance C). Where the filter's covariance does not
+/// cover it (beyond the 99 % of chi2(3)) it was overconfident, and the checked ranges would be fought by the prior:
+/// the position and the map anchor's translation (a common shift: the LiDAR measures the pose relative to the map,
+/// which drifted with it) are widened before the update, along each direction the ranges determine (C's eigenvectors
+/// with a std below 0.2 m; from along the roadway that is the roadway, and the lateral axis when closer) by the
+/// offset's part along it plus 0.1 m. Directions the ranges hardly see are left to the LiDAR and the prior.
+void widen_for_reentry(const Eigen::Vector3d& dp, const Eigen::Matrix3d& C, StateMat& P) {
   const Eigen::Matrix3d P_p = P.block<3, 3>(idx::kPos, idx::kPos);
   if (dp.dot(P_p.ldlt().solve(dp)) <= 11.34) return;
-  const Eigen::Matrix3d S = dp * dp.transpose() + 0.01 * Eigen::Matrix3d::Identity();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(C);
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    if (!(eig.eigenvalues()(i) < 0.2 * 0.2)) continue;
+    const Eigen::Vector3d e = eig.eigenvectors().col(i);
+    const double a = dp.dot(e);
+    S += (a * a + 0.01) * e * e.transpose();
+  }
   for (const int a : {idx::kPos, idx::kPosGM}) {
     for (const int b : {idx::kPos, idx::kPosGM}) P.block<3, 3>(a, b) += S;
   }
@@ -159,7 +170,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   // LIU entered from outside every zone (not the run's start inside one): the zone's first ranges are checked jointly.
   if (mode_now == Mode::kLIU && mode != Mode::kLIU && left_zones) uwb.begin_reentry(t_k);
   counters.uwb_dropped += uwb.collect(t_prev, t_k, traj, belief.x, belief.P, mode_now, models);
-  if (uwb.reentry().done && uwb.reentry().ok) widen_for_reentry(uwb.reentry().offset, belief.P);
+  if (uwb.reentry().done && uwb.reentry().ok) widen_for_reentry(uwb.reentry().offset, uwb.reentry().offset_cov, belief.P);
   res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, prior.P, aid_mode, models);
   res.wheel_nhc_nis = wheel.nhc_nis();
   note_wheel_health(res);

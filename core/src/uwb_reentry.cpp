@@ -8,9 +8,9 @@ namespace liuw {
 namespace {
 
 /// Gauss-Newton on the common offset over the ranges `use` with the prior information `L` (dp ~ N(0, L^-1));
-/// false when it does not converge.
+/// false when it does not converge. `cov`: the offset's covariance at the solution.
 bool solve_offset(const std::vector<ReentryRange>& rs, const std::vector<size_t>& use, const Eigen::Matrix3d& L,
-                  double w, Eigen::Vector3d& dp) {
+                  double w, Eigen::Vector3d& dp, Eigen::Matrix3d* cov = nullptr) {
   for (int it = 0; it < 20; ++it) {
     Eigen::Matrix3d A = L;
     Eigen::Vector3d b = -L * dp;
@@ -25,6 +25,7 @@ bool solve_offset(const std::vector<ReentryRange>& rs, const std::vector<size_t>
     const Eigen::Vector3d step = A.ldlt().solve(b);
     if (!step.allFinite()) return false;
     dp += step;
+    if (cov) *cov = A.inverse();
     if (step.norm() < 1e-5) return dp.allFinite();
   }
   return false;
@@ -78,7 +79,7 @@ ReentryResult check_reentry(const std::vector<ReentryRange>& rs, const Eigen::Ma
   if (best.size() < 3) return out;
   // Refined on the consistent set, which is then taken again with the refined offset.
   Eigen::Vector3d dp = best_dp;
-  if (solve_offset(rs, best, L, w, dp)) {
+  if (solve_offset(rs, best, L, w, dp, &out.cov)) {
     std::vector<size_t> in = consistent(rs, dp, gate);
     if (in.size() >= best.size()) best = std::move(in);
     else dp = best_dp;

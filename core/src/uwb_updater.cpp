@@ -125,6 +125,7 @@ void UwbUpdater::collect_reentry(double t_from, double t_k, const ImuTrajectory&
   reentry_.held = static_cast<int>(held_.size());
   reentry_.anchors = check.anchors;
   reentry_.offset = check.offset;
+  reentry_.offset_cov = check.cov;
   ++reentry_.tries;
   if (!check.ok) {
     // Too few consistent ranges: the next window, three at most; then the ranges go through the gate.

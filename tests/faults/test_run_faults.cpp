@@ -195,6 +195,54 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
   EXPECT_GT(off.at(76.0) - off.at(59.0), 0.1) << "without slip_detect the slip must be believed";
 }
 
+// Issue 13 end to end: UWB at the start, 100 m of plain roadway in LIW with a +20 % wheel slip over 15 m (about
+// 2.6 m of drift along the roadway), then a second anchor cluster around x = 160 m. Its first second of ranges is
+// checked jointly and corrects the drift at once; the zone's later ranges pass their gate.
+TEST_F(RunFaults, ReentryIntoASecondZoneCorrectsTheDrift) {
+  simulate_and_run(std::string("name: reentry_e2e\nseed: 26\nlidar: {azimuth_step_deg: 0.8}\n") +
+                   "tunnel:\n"
+                   "  segments: [{type: straight, length: 250.0, pipe: true}]\n"
+                   "  structure: [{segment: 0, s_begin: 0.0, s_end: 39.0, arch_spacing: 2.0, cabinet_spacing: 9.0,\n"
+                   "               prop_spacing: 7.0, niche_spacing: 12.0, crosscuts: [26.0]}]\n"
+                   "motion: {speed: 1.0, travel: 185.0, still_start: 3.0}\n"
+                   "wheel:\n  slip_zones: [{d_begin: 70.0, d_end: 85.0, slip: 0.2, ramp: 1.0}]\n"
+                   "uwb:\n"
+                   "  clusters:\n"
+                   "    - center: [160.0, 0.0, 2.249]\n"
+                   "      radius: 21.0\n"
+                   "      anchors:\n"
+                   "        - {id: 200, position: [157.420, 1.710, 2.251]}\n"
+                   "        - {id: 201, position: [162.690, 1.752, 2.238], bias: 0.04}\n"
+                   "        - {id: 202, position: [162.571, -1.468, 2.230]}\n"
+                   "        - {id: 203, position: [157.533, -1.521, 0.121]}\n");
+  if (HasFatalFailure()) return;
+  // The truth: when the second zone's ranges begin and end, and how many are clean.
+  const Table truth = read_table(sim_ + "/uwb_ranges_truth.csv");
+  double t_first = 1e300, t_last = -1e300;
+  int clean = 0;
+  for (size_t i = 0; i < truth.rows.size(); ++i) {
+    if (truth.num(i, "zone") != 2) continue;
+    t_first = std::min(t_first, truth.num(i, "t") - gt_->t0());
+    t_last = std::max(t_last, truth.num(i, "t") - gt_->t0());
+    clean += truth.num(i, "nlos") == 0;
+  }
+  ASSERT_LT(t_first, t_last);
+  EXPECT_GT(err_.at(t_first - 1.0), 1.5) << "the slip must have made a drift for the zone to correct";
+  // One check, 1-2 s after the first range (measured 1.5 s): the along-roadway error goes from 2.7 m to 0.00 m;
+  // the ranges from 20 m away see the lateral and vertical axes weakly: < 0.3 m from then on (measured 0.20 m),
+  // < 0.15 m from 10 s after the first range through the zone (measured 0.09 m).
+  EXPECT_EQ(count_event("uwb_reentry_failed"), 0u);
+  EXPECT_EQ(count_event("uwb_reentry", t_first, t_first + 2.5), 1u);
+  EXPECT_EQ(count_event("uwb_reentry"), 1u);
+  EXPECT_LT(err_.max_in(t_first + 2.5, t_last), 0.3);
+  EXPECT_LT(err_.max_in(t_first + 10.0, t_last), 0.15);
+  // At least 90 % of the zone's clean ranges are used (measured 100 %), none of it before the check.
+  double used = 0.0;
+  for (size_t i : rows_in(t_first, t_last + 1.0)) used += scans_.num(i, "uwb_zone") == 2 ? scans_.num(i, "uwb_ranges_used") : 0.0;
+  EXPECT_GE(used, 0.9 * clean) << used << " of " << clean;
+  EXPECT_EQ(sum_in("uwb_ranges_used", t_first - 5.0, t_first + 0.5), 0.0);
+}
+
 TEST_F(RunFaults, ImuGap) {
   // fault_imu_gap moved: no IMU for t = 8-8.5 s and 12-12.2 s, 20 s of data.
   simulate_and_run(std::string("name: imu_gap_short\nseed: 22\nduration: 20.0\n") + kCommon +

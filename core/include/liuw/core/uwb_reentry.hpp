@@ -28,6 +28,7 @@ struct ReentryRange {
 struct ReentryResult {
   bool ok = false;            ///< a consistent set as ReentryCriteria asks
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< dp: the predicted track's error [m]
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();     ///< its covariance from the consistent set and the prior [m^2]
   std::vector<char> inlier;   ///< per range
   int inliers = 0, anchors = 0;
 };

@@ -40,6 +40,7 @@ class UwbUpdater {
     bool done = false, ok = false;
     int held = 0, used = 0, rejected = 0, anchors = 0, tries = 0;
     Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< the predicted track's error the ranges found [m]
+    Eigen::Matrix3d offset_cov = Eigen::Matrix3d::Zero();  ///< its covariance [m^2]
   };
   const Reentry& reentry() const { return reentry_; }
   /// In LIU (and with UWB enabled), the models of the measurements taken in (t_prev - max_age, t_k], appended to
