@@ -180,6 +180,12 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   res.matched = lidar.matched(up, models);
   uwb.record(up, models, res);
   note_reentry(prior, res);
+  if (uwb.rejection_check()) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, ": uwb: zone %d: every range rejected for %.1f s: the next ones are checked jointly",
+                  res.uwb_zone, cfg.uwb.reentry_window);
+    log(LogLevel::kWarn, rel(res.t) + buf);
+  }
   if (scan) res.lidar_info_p_G = lidar.position_information_G(belief.x);
   const bool valid = guard_update(up, prior, res);
   res.ms_update = ms_since(t1);

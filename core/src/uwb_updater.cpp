@@ -171,13 +171,24 @@ void UwbUpdater::note_heard(double t_prev, double t_k) {
 }
 
 void UwbUpdater::record(const UpdateResult& update, const std::vector<MeasurementModel*>& models,
-                        EpochResult& res) const {
+                        EpochResult& res) {
   const RowCounts ranges = counts_of(update, models, range_model_.get());
   const RowCounts positions = counts_of(update, models, position_model_.get());
   res.uwb_ranges_used = ranges.used;
   res.uwb_ranges_rejected = ranges.rejected + (reentry_.done ? reentry_.rejected : 0);
   res.uwb_positions_used = positions.used;
   res.uwb_positions_rejected = positions.rejected;
+  // Every gated range rejected for reentry_window (and at least reentry_min_ranges of them): the prediction is off by
+  // more than the covariance says (a start surveyed wrong, a drift inside a zone); they are checked jointly instead
+  // of being rejected forever.
+  rejected_streak_ = ranges.used > 0 ? 0 : rejected_streak_ + ranges.rejected;
+  if (rejected_streak_ == 0) streak_t0_ = res.t;
+  rejection_check_ = !checking_ && rejected_streak_ >= cfg_.reentry_min_ranges &&
+                     res.t - streak_t0_ >= cfg_.reentry_window - 1e-9;
+  if (rejection_check_) {
+    begin_reentry(res.t);
+    rejected_streak_ = 0;
+  }
 }
 
 void UwbUpdater::prune_through(double t) {

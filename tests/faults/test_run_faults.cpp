@@ -243,6 +243,29 @@ TEST_F(RunFaults, ReentryIntoASecondZoneCorrectsTheDrift) {
   EXPECT_EQ(sum_in("uwb_ranges_used", t_first - 5.0, t_first + 0.5), 0.0);
 }
 
+// A start surveyed 1 m wrong inside the zone: the gate, dividing by the prior's 1 cm, rejects every range; after
+// a second of that they are checked jointly and correct the start.
+TEST_F(RunFaults, AStartSurveyedOneMetreWrongIsCorrectedWithinSeconds) {
+  auto one_metre_off = [](const std::string& yaml) {
+    std::string y = yaml;
+    const std::string key = "p_G_I: [";
+    const size_t at = y.find(key);
+    EXPECT_NE(at, std::string::npos) << "the simulator's config.yaml has no init.p_G_I";
+    if (at == std::string::npos) return y;
+    const size_t b = at + key.size(), e = y.find(',', b);
+    y.replace(b, e - b, std::to_string(std::stod(y.substr(b, e - b)) + 1.0));
+    return y;
+  };
+  simulate_and_run(std::string("name: wrong_start\nseed: 27\nduration: 20.0\n") + kCommon, "", one_metre_off);
+  if (HasFatalFailure()) return;
+  EXPECT_GT(err_.at(1.5), 0.9);
+  // Checked and corrected about 2 s after the start (measured 3.1 s after the data's start, the IMU initialised at
+  // 1.0 s); <= 0.2 m within 5 s of the start (measured 0.06 m) and to the end.
+  EXPECT_EQ(count_event("uwb_reentry", 0.0, 5.0), 1u);
+  EXPECT_LT(err_.max_in(5.0, 20.0), 0.2);
+  EXPECT_GE(sum_in("uwb_ranges_used", 5.0, 20.0), 0.9 * 10.0 * 15.0) << "10 Hz of ranges, used again";
+}
+
 TEST_F(RunFaults, ImuGap) {
   // fault_imu_gap moved: no IMU for t = 8-8.5 s and 12-12.2 s, 20 s of data.
   simulate_and_run(std::string("name: imu_gap_short\nseed: 22\nduration: 20.0\n") + kCommon +

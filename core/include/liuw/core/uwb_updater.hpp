@@ -50,8 +50,11 @@ class UwbUpdater {
                  std::vector<MeasurementModel*>& models);
   /// The zones (0-based) heard in the window of the last collect, in any mode.
   const std::vector<int>& heard() const { return heard_; }
-  /// What this epoch's models used and rejected in `update`: the uwb_* counts of `result`.
-  void record(const UpdateResult& update, const std::vector<MeasurementModel*>& models, EpochResult& result) const;
+  /// What this epoch's models used and rejected in `update`: the uwb_* counts of `result`. When the gate has
+  /// rejected every range for uwb.reentry_window (at least reentry_min_ranges of them), the next ones are checked
+  /// jointly as at a re-entry (rejection_check() is then true for this epoch).
+  void record(const UpdateResult& update, const std::vector<MeasurementModel*>& models, EpochResult& result);
+  bool rejection_check() const { return rejection_check_; }
   /// Drops the measurements at or before t (consumed).
   void prune_through(double t);
 
@@ -83,6 +86,9 @@ class UwbUpdater {
   std::vector<std::pair<const UwbRange*, const AnchorInfo*>> known_ranges(double t_from, double t_k,
                                                                           size_t& unknown) const;
   bool checking_ = false;
+  int rejected_streak_ = 0;  // gated ranges rejected since the last one used
+  double streak_t0_ = 0.0;   // the epoch the streak began after
+  bool rejection_check_ = false;
   double check_t0_ = 0.0;
   std::vector<HeldRange> held_;
   Reentry reentry_;
