@@ -52,6 +52,7 @@ std::vector<std::string> scan_row(const EpochResult& r, double t0) {
     for (int j = i; j < 3; ++j) row.push_back(C::cell(r.lidar_info_p_G(i, j)));
   row.push_back(C::cell(r.wheel_nhc_nis));  // the wheel's NHC innovation monitor ("nan" without wheel samples)
   row.push_back(std::to_string(r.uwb_zone));  // the UWB zone the mode was chosen in (0: none)
+  row.push_back(r.heading_known ? "1" : "0");
   return row;
 }
 
@@ -80,7 +81,7 @@ const std::vector<std::string>& scan_columns() {
       "uwb_positions_used", "uwb_positions_rejected", "wheel_used", "wheel_scale", "ms_preprocess", "ms_update",
       "ms_map", "ms_total", "event", "cov_rx_ry", "cov_rx_rz", "cov_rx_px", "cov_rx_py", "cov_rx_pz",
       "cov_ry_rz", "cov_ry_px", "cov_ry_py", "cov_ry_pz", "cov_rz_px", "cov_rz_py", "cov_rz_pz", "cov_px_py",
-      "cov_px_pz", "cov_py_pz", "info_xx", "info_xy", "info_xz", "info_yy", "info_yz", "info_zz", "wheel_nhc_nis", "uwb_zone"};
+      "cov_px_pz", "cov_py_pz", "info_xx", "info_xy", "info_xz", "info_yy", "info_yz", "info_zz", "wheel_nhc_nis", "uwb_zone", "heading_known"};
   return columns;
 }
 

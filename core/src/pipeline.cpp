@@ -17,6 +17,7 @@
 #include "liuw/core/mode_switch.hpp"
 #include "liuw/core/static_initializer.hpp"
 #include "liuw/core/uwb_updater.hpp"
+#include "liuw/core/uwb_zones.hpp"
 #include "liuw/core/wheel_updater.hpp"
 
 namespace liuw {
@@ -104,6 +105,7 @@ struct Pipeline::Impl {
   void end_epoch(double t_k, Mode mode_now, bool valid, EpochResult& res);
   void note_wheel_health(EpochResult& res);
   void note_reentry(const FilterState& prior, EpochResult& res);
+  void locate_in_zone(int zone, double t_k);
   void try_process();
 
   const Config cfg;
@@ -128,6 +130,10 @@ struct Pipeline::Impl {
   Counters counters;
   std::string pending_event;
   bool left_zones = false;  // the robot has been outside every UWB zone since the start
+  // No surveyed start (init.p_G_I absent) but UWB ranges to anchors: the start position comes from the first zone
+  // heard (locate_in_zone); the heading from init.yaw_deg when given.
+  bool locate_pending = false;
+  bool heading_known = true;
   std::function<void(const EpochResult&)>* on_epoch = nullptr;
 };
 
@@ -141,6 +147,9 @@ void Pipeline::Impl::add_init_sample(const ImuSample& s) {
   guard.accept(belief);
   initialized = true;
   pending_event = "init";
+  const bool ranges = cfg.uwb.enabled && !cfg.uwb.anchors.empty() && cfg.uwb.measurement != UwbMeasurement::kPosition;
+  locate_pending = ranges && !cfg.init.p_G_I;
+  heading_known = !ranges || cfg.init.yaw_deg.has_value();
   log(LogLevel::kInfo, "initialised at " + rel(belief.t) + init.summary());
   if (init.accel_scale_detected()) log(LogLevel::kWarn, init.units_note());
 }
@@ -159,6 +168,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   const FilterState prior = belief;
   const Mode mode_now = (mode == Mode::kInit) ? Mode::kLIO : modes.mode();
   res.uwb_zone = (mode == Mode::kInit) ? 0 : modes.zone();
+  res.heading_known = heading_known;
   std::vector<MeasurementModel*> models;
   // Inside a zone but degenerate (a zone in plain roadway; beyond the paper): the LiDAR and the wheel act as in LIW,
   // the UWB as in LIU, so that the spurious along-axis LiDAR information and a drifting IMU velocity do not fight
@@ -171,6 +181,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   if (mode_now == Mode::kLIU && mode != Mode::kLIU && left_zones) uwb.begin_reentry(t_k);
   counters.uwb_dropped += uwb.collect(t_prev, t_k, traj, belief.x, belief.P, mode_now, models);
   if (uwb.reentry().done && uwb.reentry().ok) widen_for_reentry(uwb.reentry().offset, uwb.reentry().offset_cov, belief.P);
+  if (locate_pending && !uwb.heard().empty()) locate_in_zone(uwb.heard().front(), t_k);
   res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, prior.P, aid_mode, models);
   res.wheel_nhc_nis = wheel.nhc_nis();
   note_wheel_health(res);
@@ -221,6 +232,41 @@ void Pipeline::Impl::note_wheel_health(EpochResult& res) {
   if (!v.event) return;
   add_event(res.event, v.event);
   log(v.health == WheelHealth::kOk ? LogLevel::kInfo : LogLevel::kWarn, rel(res.t) + ": " + v.message);
+}
+
+/// The start was not surveyed: the robot stands in `zone` (0-based), whose ranges just arrived. The state (and the
+/// map anchor with it, a common shift) moves to below the zone's anchors with the zone's radius as the position std,
+/// and the next uwb.reentry_window of ranges, checked jointly, give the position (uwb_reentry.hpp).
+void Pipeline::Impl::locate_in_zone(int zone, double t_k) {
+  locate_pending = false;
+  const std::vector<UwbZone> zones = uwb_zones(cfg.uwb);
+  const std::vector<int> of = anchor_zones(cfg.uwb, zones);
+  Eigen::Vector3d guess = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (size_t i = 0; i < cfg.uwb.anchors.size(); ++i) {
+    if (of[i] != zone) continue;
+    guess += cfg.uwb.anchors[i].p_G;
+    ++n;
+  }
+  if (n == 0) return;
+  guess = guess / n - Eigen::Vector3d(0, 0, 1.0);  // the tag is below most roof-mounted anchors
+  const Eigen::Vector3d shift = guess - (belief.x.R_G_I * belief.x.p_I_U + belief.x.p_G_I);
+  belief.x.p_G_I += shift;
+  belief.x.p_G_M += shift;
+  belief.x.p_G_ref += shift;
+  const double r = zones[static_cast<size_t>(zone)].radius;
+  for (const int a : {idx::kPos, idx::kPosGM}) {
+    for (const int b : {idx::kPos, idx::kPosGM}) belief.P.block<3, 3>(a, b) += r * r * Eigen::Matrix3d::Identity();
+  }
+  guard.accept(belief);
+  uwb.begin_reentry(t_k);
+  char buf[200];
+  std::snprintf(buf, sizeof buf, ": uwb: no surveyed start (init.p_G_I): locating from zone %d's ranges", zone + 1);
+  log(LogLevel::kInfo, rel(t_k) + buf);
+  if (!heading_known) {
+    log(LogLevel::kWarn, rel(t_k) + ": the heading is not known (no init.yaw_deg): 0 is assumed, and scans.csv's "
+                                    "heading_known says 0");
+  }
 }
 
 void Pipeline::Impl::note_reentry(const FilterState& prior, EpochResult& res) {

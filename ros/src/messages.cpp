@@ -131,6 +131,7 @@ diagnostic_msgs::DiagnosticArray to_status(const EpochResult& result, const Node
       kv("uwb_positions_used", text(result.uwb_positions_used)),
       kv("uwb_positions_rejected", text(result.uwb_positions_rejected)),
       kv("uwb_zone", text(result.uwb_zone)),
+      kv("heading_known", result.heading_known ? "true" : "false"),
       kv("wheel_used", text(result.wheel_used)),
       kv("wheel_scale", text(result.wheel_scale)),
       kv("wheel_health", to_string(result.wheel_health)),

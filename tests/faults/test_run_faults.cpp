@@ -266,6 +266,36 @@ TEST_F(RunFaults, AStartSurveyedOneMetreWrongIsCorrectedWithinSeconds) {
   EXPECT_GE(sum_in("uwb_ranges_used", 5.0, 20.0), 0.9 * 10.0 * 15.0) << "10 Hz of ranges, used again";
 }
 
+// No surveyed start (issue 13): without init.p_G_I the position comes from the first second of ranges at
+// standstill; the heading from init.yaw_deg, and without it the output says the heading is not known.
+TEST_F(RunFaults, AStartWithoutSurveyIsLocatedFromTheRanges) {
+  auto without = [](const std::string& yaml, const std::string& key) {
+    std::string y = yaml;
+    const size_t at = y.find("  " + key + ":");
+    EXPECT_NE(at, std::string::npos) << "the simulator's config.yaml has no init." << key;
+    if (at != std::string::npos) y.erase(at, y.find('\n', at) - at + 1);
+    return y;
+  };
+  simulate_and_run(std::string("name: unsurveyed_start\nseed: 28\nduration: 20.0\n") + kCommon, "",
+                   [&](const std::string& y) { return without(y, "p_G_I"); });
+  if (HasFatalFailure()) return;
+  EXPECT_GT(err_.at(1.05), 1.0) << "before the ranges, the start is below the anchors' centre";
+  // Located 1 s after the IMU initialised (measured t = 2.1 s, 0.20 m), <= 0.1 m from 1 s later on (0.05 m).
+  EXPECT_EQ(count_event("uwb_reentry", 1.0, 2.5), 1u);
+  EXPECT_LT(err_.max_in(2.5, 3.0), 0.3);
+  EXPECT_LT(err_.max_in(3.5, 20.0), 0.1);
+  for (size_t i : rows_in(0.0, 20.0)) ASSERT_EQ(scans_.num(i, "heading_known"), 1.0) << "init.yaw_deg is given";
+  // Neither p_G_I nor yaw_deg: located the same way, and the heading is reported as not known.
+  write_text(sim_ + "/config.nosurvey.yaml", without(slurp(sim_ + "/config.yaml"), "yaw_deg"));
+  const std::string out2 = dir_.file("out_nosurvey");
+  const CmdResult r = liuw_run(sim_ + "/data.bag", out2, "-c '" + sim_ + "/config.nosurvey.yaml'", dir_.path().string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("the heading is not known (no init.yaw_deg)"), std::string::npos) << r.err;
+  const Table scans2 = read_table(out2 + "/scans.csv");
+  ASSERT_FALSE(scans2.rows.empty());
+  for (size_t i = 0; i < scans2.rows.size(); ++i) ASSERT_EQ(scans2.num(i, "heading_known"), 0.0);
+}
+
 TEST_F(RunFaults, ImuGap) {
   // fault_imu_gap moved: no IMU for t = 8-8.5 s and 12-12.2 s, 20 s of data.
   simulate_and_run(std::string("name: imu_gap_short\nseed: 22\nduration: 20.0\n") + kCommon +

@@ -36,6 +36,8 @@ struct EpochResult {
   int uwb_ranges_used = 0, uwb_ranges_rejected = 0;
   int uwb_positions_used = 0, uwb_positions_rejected = 0;
   int uwb_zone = 0;                ///< the 1-based UWB zone the epoch's mode was chosen in (0: outside every zone)
+  /// false while the heading in G is not known: UWB anchors give G, but neither init.yaw_deg nor anything since
+  bool heading_known = true;
   int wheel_used = 0;
   double wheel_scale = 1.0;
   WheelHealth wheel_health = WheelHealth::kOk;  ///< the slip detector's verdict (wheel_slip.hpp)
