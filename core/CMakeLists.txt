@@ -20,6 +20,7 @@ add_library(liuw_core
   src/imu_integrator.cpp
   src/lidar_updater.cpp
   src/uwb_updater.cpp
+  src/uwb_heading.cpp
   src/uwb_reentry.cpp
   src/uwb_zones.cpp
   src/wheel_updater.cpp

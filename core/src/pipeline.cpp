@@ -106,6 +106,7 @@ struct Pipeline::Impl {
   void note_wheel_health(EpochResult& res);
   void note_reentry(const FilterState& prior, EpochResult& res);
   void locate_in_zone(int zone, double t_k);
+  void apply_heading(EpochResult& res);
   void try_process();
 
   const Config cfg;
@@ -133,6 +134,7 @@ struct Pipeline::Impl {
   // No surveyed start (init.p_G_I absent) but UWB ranges to anchors: the start position comes from the first zone
   // heard (locate_in_zone); the heading from init.yaw_deg when given.
   bool locate_pending = false;
+  bool locating = false;  // the re-entry check under way is the start's location
   bool heading_known = true;
   std::function<void(const EpochResult&)>* on_epoch = nullptr;
 };
@@ -182,6 +184,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   counters.uwb_dropped += uwb.collect(t_prev, t_k, traj, belief.x, belief.P, mode_now, models);
   if (uwb.reentry().done && uwb.reentry().ok) widen_for_reentry(uwb.reentry().offset, uwb.reentry().offset_cov, belief.P);
   if (locate_pending && !uwb.heard().empty()) locate_in_zone(uwb.heard().front(), t_k);
+  if (uwb.heading().done) apply_heading(res);
   res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, prior.P, aid_mode, models);
   res.wheel_nhc_nis = wheel.nhc_nis();
   note_wheel_health(res);
@@ -260,6 +263,7 @@ void Pipeline::Impl::locate_in_zone(int zone, double t_k) {
   }
   guard.accept(belief);
   uwb.begin_reentry(t_k);
+  locating = true;
   char buf[200];
   std::snprintf(buf, sizeof buf, ": uwb: no surveyed start (init.p_G_I): locating from zone %d's ranges", zone + 1);
   log(LogLevel::kInfo, rel(t_k) + buf);
@@ -267,6 +271,53 @@ void Pipeline::Impl::locate_in_zone(int zone, double t_k) {
     log(LogLevel::kWarn, rel(t_k) + ": the heading is not known (no init.yaw_deg): 0 is assumed, and scans.csv's "
                                     "heading_known says 0");
   }
+}
+
+/// The heading fit of a start without survey (uwb_heading.hpp) came out: the state and the map anchor turn by
+/// Rz(psi) about the vertical through p0 and move by t (the G-frame blocks of P turn with them); the yaw gets the
+/// fit's uncertainty, shared by the robot and the map built so far.
+void Pipeline::Impl::apply_heading(EpochResult& res) {
+  const UwbUpdater::Heading& h = uwb.heading();
+  char buf[256];
+  if (!h.ok) {
+    if (h.gave_up) {
+      add_event(res.event, "heading_failed");
+      std::snprintf(buf, sizeof buf, ": uwb: no heading from %d ranges over %.0f m (%d consistent): it stays unknown",
+                    h.held, 3.0 * cfg.uwb.heading_distance, h.fit.inliers);
+      log(LogLevel::kWarn, rel(res.t) + buf);
+    }
+    return;
+  }
+  const double c = std::cos(h.fit.psi), s = std::sin(h.fit.psi);
+  Eigen::Matrix3d Rz;
+  Rz << c, -s, 0, s, c, 0, 0, 0, 1;
+  auto move = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(h.p0 + Rz * (p - h.p0) + h.fit.t); };
+  State& x = belief.x;
+  x.R_G_I = Rz * x.R_G_I;
+  x.p_G_I = move(x.p_G_I);
+  x.v_G_I = Rz * x.v_G_I;
+  x.g_G = Rz * x.g_G;
+  x.R_G_M = Rz * x.R_G_M;
+  x.p_G_M = move(x.p_G_M);
+  x.p_G_ref = move(x.p_G_ref);
+  StateMat T = StateMat::Identity();
+  for (const int b : {idx::kPos, idx::kVel, idx::kGrav, idx::kRotGM, idx::kPosGM}) T.block<3, 3>(b, b) = Rz;
+  belief.P = T * belief.P * T.transpose();
+  StateVec J = StateVec::Zero();  // a common yaw error of the robot (body frame) and the map (G)
+  J.segment<3>(idx::kRot) = x.R_G_I.transpose().col(2);
+  J.segment<3>(idx::kRotGM) = Eigen::Vector3d::UnitZ();
+  belief.P += h.fit.psi_std * h.fit.psi_std * J * J.transpose();
+  for (const int a : {idx::kPos, idx::kPosGM}) {
+    for (const int b : {idx::kPos, idx::kPosGM}) belief.P.block<3, 3>(a, b) += h.fit.t_cov;
+  }
+  heading_known = true;
+  res.heading_known = true;
+  add_event(res.event, "heading");
+  std::snprintf(buf, sizeof buf,
+                ": uwb: heading found from %d of %d ranges over %.1f m: turned by %.2f deg (+- %.2f), moved %.2f m",
+                h.fit.inliers, h.held, cfg.uwb.heading_distance, h.fit.psi * 180.0 / M_PI,
+                h.fit.psi_std * 180.0 / M_PI, h.fit.t.norm());
+  log(LogLevel::kInfo, rel(res.t) + buf);
 }
 
 void Pipeline::Impl::note_reentry(const FilterState& prior, EpochResult& res) {
@@ -283,6 +334,11 @@ void Pipeline::Impl::note_reentry(const FilterState& prior, EpochResult& res) {
     return;
   }
   add_event(res.event, "uwb_reentry");
+  if (std::exchange(locating, false) && !heading_known) {
+    uwb.begin_heading(belief.x.R_G_I * belief.x.p_I_U + belief.x.p_G_I);
+    log(LogLevel::kInfo, rel(res.t) + ": uwb: start located; the ranges of the next " +
+                             std::to_string(static_cast<int>(cfg.uwb.heading_distance)) + " m give the heading");
+  }
   // The correction the checked ranges applied, and its part along the heading (the roadway).
   const Eigen::Vector3d dp = belief.x.p_G_I - prior.x.p_G_I;
   Eigen::Vector3d fwd = prior.x.R_G_I.col(0);

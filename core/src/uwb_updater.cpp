@@ -40,6 +40,7 @@ size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj,
   position_model_.reset();
   heard_.clear();
   reentry_.done = false;
+  heading_.done = false;
   if (!cfg_.enabled) return 0;
   note_heard(t_prev, t_k);
   if (mode != Mode::kLIU) {
@@ -49,6 +50,10 @@ size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj,
   size_t unknown = 0;
   if (checking_) {
     collect_reentry(t_prev - cfg_.max_age, t_k, traj, x, P, models, unknown);
+    return unknown;
+  }
+  if (heading_hold_) {
+    collect_heading(t_prev - cfg_.max_age, t_k, traj, x, unknown);
     return unknown;
   }
   const bool want_ranges = cfg_.measurement != UwbMeasurement::kPosition;
@@ -96,8 +101,8 @@ std::vector<std::pair<const UwbRange*, const UwbUpdater::AnchorInfo*>> UwbUpdate
   return out;
 }
 
-void UwbUpdater::collect_reentry(double t_from, double t_k, const ImuTrajectory& traj, const State& x,
-                                 const StateMat& P, std::vector<MeasurementModel*>& models, size_t& unknown) {
+void UwbUpdater::hold(double t_from, double t_k, const ImuTrajectory& traj, const State& x, size_t& unknown,
+                      std::vector<HeldRange>& into) const {
   for (const auto& [r, a] : known_ranges(t_from, t_k, unknown)) {
     HeldRange h;
     h.meas = {a->p_G, r->range, RelativePose{}, a->bias};
@@ -108,13 +113,46 @@ void UwbUpdater::collect_reentry(double t_from, double t_k, const ImuTrajectory&
     traj.relative(t_k, r->t, dR, dp, dv);  // T_G_I(t) = T_G_I(t_k) (dR, dp), as predicted now
     h.R_G_I = x.R_G_I * dR;
     h.p_G_I = x.R_G_I * dp + x.p_G_I;
-    held_.push_back(h);
+    into.push_back(h);
   }
-  if (t_k - check_t0_ < cfg_.reentry_window - 1e-9) return;
+}
+
+std::vector<ReentryRange> UwbUpdater::as_checked(const std::vector<HeldRange>& held, const Eigen::Vector3d& p_I_U) {
   std::vector<ReentryRange> rs;
-  for (const HeldRange& h : held_) {
-    rs.push_back({h.meas.p_G_anchor, h.range_unbiased, h.R_G_I * x.p_I_U + h.p_G_I, h.anchor_id});
+  for (const HeldRange& h : held) rs.push_back({h.meas.p_G_anchor, h.range_unbiased, h.R_G_I * p_I_U + h.p_G_I, h.anchor_id});
+  return rs;
+}
+
+void UwbUpdater::begin_heading(const Eigen::Vector3d& p0_G) {
+  heading_hold_ = true;
+  heading_held_.clear();
+  heading_ = Heading{};
+  heading_.p0 = p0_G;
+}
+
+void UwbUpdater::collect_heading(double t_from, double t_k, const ImuTrajectory& traj, const State& x,
+                                 size_t& unknown) {
+  hold(t_from, t_k, traj, x, unknown, heading_held_);
+  const Eigen::Vector3d tag = x.R_G_I * x.p_I_U + x.p_G_I;
+  const double moved = (tag - heading_.p0).head<2>().norm();
+  if (moved < cfg_.heading_distance) return;
+  heading_.done = true;
+  heading_.held = static_cast<int>(heading_held_.size());
+  heading_.fit = solve_heading(as_checked(heading_held_, x.p_I_U), heading_.p0,
+                               {cfg_.range_std, cfg_.reentry_gate, cfg_.reentry_min_ranges, cfg_.reentry_min_share});
+  heading_.ok = heading_.fit.ok;
+  heading_.gave_up = !heading_.ok && moved >= 3.0 * cfg_.heading_distance;
+  if (heading_.ok || heading_.gave_up) {
+    heading_hold_ = false;
+    heading_held_.clear();
   }
+}
+
+void UwbUpdater::collect_reentry(double t_from, double t_k, const ImuTrajectory& traj, const State& x,
+                                 const StateMat& P, std::vector<MeasurementModel*>& models, size_t& unknown) {
+  hold(t_from, t_k, traj, x, unknown, held_);
+  if (t_k - check_t0_ < cfg_.reentry_window - 1e-9) return;
+  const std::vector<ReentryRange> rs = as_checked(held_, x.p_I_U);
   // The prior of the offset: the predicted position's covariance widened by reentry_prior_std per axis.
   const double s = cfg_.reentry_prior_std;
   const Eigen::Matrix3d P_p = P.block<3, 3>(idx::kPos, idx::kPos) + s * s * Eigen::Matrix3d::Identity();

@@ -167,6 +167,9 @@ void visit_config(V& v, C& c) {
              "after entering a zone from outside, its ranges are held this long and checked jointly (one common "
              "offset of the predicted track, RANSAC) before they enter the filter without the chi-square gate");
     v.number("reentry_gate", c.uwb.reentry_gate, positive(), "a held range is consistent within this many range_std");
+    v.number("heading_distance", c.uwb.heading_distance, positive("m"),
+             "a start without init.p_G_I and init.yaw_deg: after the start is located, the ranges of this much "
+             "horizontal motion are held and give the heading (uwb_heading.hpp); up to 3x as far if they do not agree");
     v.number("reentry_prior_std", c.uwb.reentry_prior_std, positive("m"),
              "added per axis (in quadrature) to the predicted position's std in the check: the ranges pin the offset "
              "along the roadway, the prior holds the weak lateral and vertical directions; the filter's covariance "

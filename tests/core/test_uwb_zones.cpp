@@ -7,6 +7,7 @@
 #include "liuw/core/mode_switch.hpp"
 #include <random>
 
+#include "liuw/core/uwb_heading.hpp"
 #include "liuw/core/uwb_model.hpp"
 #include "liuw/core/uwb_reentry.hpp"
 #include "liuw/core/uwb_updater.hpp"
@@ -226,6 +227,46 @@ TEST(UwbReentry, TheUpdaterHoldsTheFirstSecondAndFusesOnlyTheConsistentRanges) {
   upd.collect(1.0, 1.1, traj, x, P_prior, Mode::kLIU, models);
   EXPECT_FALSE(upd.reentry().done);
   EXPECT_EQ(models.size(), 1u);
+}
+
+TEST(UwbHeading, TheFirstMetresOfRangesGiveTheHeadingOfTheTrack) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> n(0.0, 0.04);
+  const std::vector<Eigen::Vector3d> anchors = {{11.4, 1.7, 2.2}, {16.7, 1.8, 2.2}, {16.6, -1.5, 2.2}, {11.5, -1.5, 0.1}};
+  const Eigen::Vector3d p0(11.5, 0.0, 1.4);
+  for (const double deg : {-150.0, -40.0, 5.0, 40.0, 120.0}) {
+    SCOPED_TRACE(deg);
+    const double psi = deg * M_PI / 180.0;
+    const Eigen::Matrix3d Rz = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    const Eigen::Vector3d t(0.10, -0.05, 0.02);
+    std::vector<ReentryRange> rs;
+    for (int i = 0; i < 200; ++i) {  // 20 s at 0.3 m/s along the roadway (x), 10 Hz round robin
+      const Eigen::Vector3d truth = p0 + Eigen::Vector3d(0.03 * i, 0.0, 0.0);
+      ReentryRange r;
+      r.anchor_id = i % 4;
+      r.p_G_anchor = anchors[static_cast<size_t>(i % 4)];
+      r.q_G = p0 + Rz.transpose() * (truth - p0 - t);  // the track, turned by -psi and shifted
+      r.range = (truth - r.p_G_anchor).norm() + n(rng) + (i % 37 == 5 ? 0.8 : 0.0);  // a few NLOS
+      rs.push_back(r);
+    }
+    const HeadingResult h = solve_heading(rs, p0, ReentryCriteria{});
+    ASSERT_TRUE(h.ok);
+    EXPECT_LT(std::abs(std::remainder(h.psi - psi, 2.0 * M_PI)), 1.0 * M_PI / 180.0);
+    EXPECT_LT(h.psi_std, 0.5 * M_PI / 180.0);
+    EXPECT_LT((h.t - t).norm(), 0.15);
+    EXPECT_GE(h.inliers, 185);  // of the 194 clean ones
+  }
+  // Standing still the ranges cannot tell the heading: the fit is not trusted.
+  std::vector<ReentryRange> still;
+  for (int i = 0; i < 100; ++i) {
+    ReentryRange r;
+    r.anchor_id = i % 4;
+    r.p_G_anchor = anchors[static_cast<size_t>(i % 4)];
+    r.q_G = p0;
+    r.range = (p0 - r.p_G_anchor).norm() + n(rng);
+    still.push_back(r);
+  }
+  EXPECT_FALSE(solve_heading(still, p0, ReentryCriteria{}).ok);
 }
 
 DegeneracyResult clear() {

@@ -3,8 +3,13 @@
 // scans.csv or trajectory.tum holds NaN, that the reaction shows in scans.csv, and a stated error bound.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 #include <functional>
 #include <memory>
+#include <regex>
+#include <sstream>
 
 #include "fault_util.hpp"
 
@@ -285,7 +290,8 @@ TEST_F(RunFaults, AStartWithoutSurveyIsLocatedFromTheRanges) {
   EXPECT_LT(err_.max_in(2.5, 3.0), 0.3);
   EXPECT_LT(err_.max_in(3.5, 20.0), 0.1);
   for (size_t i : rows_in(0.0, 20.0)) ASSERT_EQ(scans_.num(i, "heading_known"), 1.0) << "init.yaw_deg is given";
-  // Neither p_G_I nor yaw_deg: located the same way, and the heading is reported as not known.
+  // Neither p_G_I nor yaw_deg: located the same way, and the heading is reported as not known (in these 20 s the
+  // robot moves less than uwb.heading_distance, so it is not found either).
   write_text(sim_ + "/config.nosurvey.yaml", without(slurp(sim_ + "/config.yaml"), "yaw_deg"));
   const std::string out2 = dir_.file("out_nosurvey");
   const CmdResult r = liuw_run(sim_ + "/data.bag", out2, "-c '" + sim_ + "/config.nosurvey.yaml'", dir_.path().string());
@@ -294,6 +300,53 @@ TEST_F(RunFaults, AStartWithoutSurveyIsLocatedFromTheRanges) {
   const Table scans2 = read_table(out2 + "/scans.csv");
   ASSERT_FALSE(scans2.rows.empty());
   for (size_t i = 0; i < scans2.rows.size(); ++i) ASSERT_EQ(scans2.num(i, "heading_known"), 0.0);
+}
+
+// Neither p_G_I nor yaw_deg, and the anchors' frame G turned by 30 deg from the start's heading (the config's
+// anchors and sphere rotated about the origin): the start is located from the ranges at standstill, and the ranges
+// of the first uwb.heading_distance (5 m) of motion give the heading.
+TEST_F(RunFaults, AStartWithoutSurveyOrHeadingFindsTheHeadingFromTheFirstMetres) {
+  const double psi = 30.0 * M_PI / 180.0;
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(psi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  auto turned = [&](const std::string& yaml) {
+    std::string y;
+    std::istringstream in(yaml);
+    const std::regex vec(R"((position|sphere_center): \[([^,\]]+), ([^,\]]+), ([^\]]+)\])");
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("  p_G_I:", 0) == 0 || line.rfind("  yaw_deg:", 0) == 0) continue;
+      std::smatch m;
+      if (std::regex_search(line, m, vec)) {
+        const Eigen::Vector3d p = Rz * Eigen::Vector3d(std::stod(m[2]), std::stod(m[3]), std::stod(m[4]));
+        std::ostringstream v;
+        v.precision(10);
+        v << m[1] << ": [" << p.x() << ", " << p.y() << ", " << p.z() << "]";
+        line = m.prefix().str() + v.str() + m.suffix().str();
+      }
+      y += line + "\n";
+    }
+    return y;
+  };
+  simulate_and_run(std::string("name: unsurveyed_heading\nseed: 29\nduration: 35.0\n") + kCommon, "", turned);
+  if (HasFatalFailure()) return;
+  ASSERT_EQ(count_event("heading"), 1u);
+  double t_heading = 0.0;
+  for (size_t i = 0; i < scans_.rows.size(); ++i) {
+    if (scans_.text(i, "event").find("heading") != std::string::npos) t_heading = scans_.num(i, "t");
+    EXPECT_EQ(scans_.num(i, "heading_known"), t_heading > 0.0 ? 1.0 : 0.0) << "row " << i;
+  }
+  // After it (measured 0.4 deg, 0.03 m): the heading within 2 deg, the position within 0.2 m, in the turned frame.
+  const std::vector<io::TumPose> gt = io::read_tum(sim_ + "/groundtruth.tum");
+  size_t checked = 0;
+  for (const io::TumPose& e : traj_) {
+    if (e.t < t_heading + 1.0) continue;
+    const auto g = std::lower_bound(gt.begin(), gt.end(), e.t, [](const io::TumPose& p, double t) { return p.t < t; });
+    if (g == gt.end()) break;
+    const Eigen::Matrix3d dR = (Rz * g->q_G_I.toRotationMatrix()).transpose() * e.q_G_I.toRotationMatrix();
+    EXPECT_LT(Eigen::AngleAxisd(dR).angle(), 2.0 * M_PI / 180.0) << "t " << e.t;
+    EXPECT_LT((e.p_G_I - Rz * g->p_G_I).norm(), 0.2) << "t " << e.t;
+    ++checked;
+  }
+  EXPECT_GT(checked, 20u);
 }
 
 TEST_F(RunFaults, ImuGap) {

@@ -151,6 +151,8 @@ struct UwbConfig {
   double reentry_gate = 3.0;         ///< [reentry_gate] a held range is consistent within this many range_std
   int reentry_min_ranges = 6;        ///< [reentry_min_ranges] consistent ranges (from >= 3 anchors) the check needs
   double reentry_min_share = 0.75;   ///< [reentry_min_share] ... and this share of the held ranges at least
+  double heading_distance = 5.0;     ///< [heading_distance] a start without survey and heading: the ranges of this
+                                     ///< much horizontal motion after the start is located give the heading [m]
   double reentry_prior_std = 0.5;    ///< [reentry_prior_std] added per axis to the predicted position's std in the
                                      ///< check: the covariance after a long drive outside may not cover the drift [m]
 };

@@ -16,6 +16,7 @@
 #include "liuw/core/ieskf.hpp"
 #include "liuw/core/mode.hpp"
 #include "liuw/core/timed_buffer.hpp"
+#include "liuw/core/uwb_heading.hpp"
 #include "liuw/core/uwb_model.hpp"
 #include "liuw/core/uwb_zones.hpp"
 
@@ -43,6 +44,18 @@ class UwbUpdater {
     Eigen::Matrix3d offset_cov = Eigen::Matrix3d::Zero();  ///< its covariance [m^2]
   };
   const Reentry& reentry() const { return reentry_; }
+  /// A start without a survey or heading, located at p0_G (the tag's position): from now on the ranges are held,
+  /// not fused, until the robot has moved uwb.heading_distance, and then give the heading (uwb_heading.hpp).
+  void begin_heading(const Eigen::Vector3d& p0_G);
+  /// The heading fit's outcome, in the epoch it ran (`done`); `gave_up`: no fit within 3x heading_distance (the
+  /// ranges are fused again, the heading stays unknown).
+  struct Heading {
+    bool done = false, ok = false, gave_up = false;
+    HeadingResult fit;
+    Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
+    int held = 0;
+  };
+  const Heading& heading() const { return heading_; }
   /// In LIU (and with UWB enabled), the models of the measurements taken in (t_prev - max_age, t_k], appended to
   /// `models`; during a re-entry check, the held ranges once checked. Returns the number
   /// of ranges from unknown anchors. `x`, `P`: the prior at t_k.
@@ -65,6 +78,14 @@ class UwbUpdater {
   /// consistent ones as an ungated range model.
   void collect_reentry(double t_from, double t_k, const ImuTrajectory& traj, const State& x, const StateMat& P,
                        std::vector<MeasurementModel*>& models, size_t& unknown);
+  /// The heading's epoch: holds this epoch's ranges; after heading_distance, fits the heading.
+  void collect_heading(double t_from, double t_k, const ImuTrajectory& traj, const State& x, size_t& unknown);
+  struct HeldRange;
+  /// Appends the ranges of (t_from, t_k] with their predicted poses (from x and the epoch's IMU trajectory).
+  void hold(double t_from, double t_k, const ImuTrajectory& traj, const State& x, size_t& unknown,
+            std::vector<HeldRange>& into) const;
+  /// The held ranges as the checks take them (the tag's predicted position from the lever arm p_I_U).
+  static std::vector<ReentryRange> as_checked(const std::vector<HeldRange>& held, const Eigen::Vector3d& p_I_U);
   const UwbConfig& cfg_;
   bool estimate_lever_arm_;
   struct AnchorInfo {
@@ -92,6 +113,9 @@ class UwbUpdater {
   double check_t0_ = 0.0;
   std::vector<HeldRange> held_;
   Reentry reentry_;
+  bool heading_hold_ = false;
+  std::vector<HeldRange> heading_held_;
+  Heading heading_;
   TimedBuffer<UwbRange> ranges_;
   TimedBuffer<UwbPosition> positions_;
   std::unique_ptr<UwbRangeModel> range_model_;
