@@ -106,7 +106,10 @@ struct Pipeline::Impl {
   void note_wheel_health(EpochResult& res);
   void note_reentry(const FilterState& prior, EpochResult& res);
   void locate_in_zone(int zone, double t_k);
+  void collect_uwb(double t_prev, double t_k, const ImuTrajectory& traj, Mode mode_now,
+                   std::vector<MeasurementModel*>& models, EpochResult& res);
   void apply_heading(EpochResult& res);
+  void begin_heading(double t_k);
   void try_process();
 
   const Config cfg;
@@ -134,6 +137,7 @@ struct Pipeline::Impl {
   // No surveyed start (init.p_G_I absent) but UWB ranges to anchors: the start position comes from the first zone
   // heard (locate_in_zone); the heading from init.yaw_deg when given.
   bool locate_pending = false;
+  bool heading_pending = false;  // a surveyed start without init.yaw_deg: the heading from the first metres
   bool locating = false;  // the re-entry check under way is the start's location
   bool heading_known = true;
   std::function<void(const EpochResult&)>* on_epoch = nullptr;
@@ -152,6 +156,11 @@ void Pipeline::Impl::add_init_sample(const ImuSample& s) {
   const bool ranges = cfg.uwb.enabled && !cfg.uwb.anchors.empty() && cfg.uwb.measurement != UwbMeasurement::kPosition;
   locate_pending = ranges && !cfg.init.p_G_I;
   heading_known = !ranges || cfg.init.yaw_deg.has_value();
+  heading_pending = !heading_known && !locate_pending;
+  if (!heading_known) {
+    log(LogLevel::kWarn, rel(belief.t) + ": the heading is not known (no init.yaw_deg): 0 is assumed until the first " +
+                             "metres of motion give it, and scans.csv's heading_known says 0");
+  }
   log(LogLevel::kInfo, "initialised at " + rel(belief.t) + init.summary());
   if (init.accel_scale_detected()) log(LogLevel::kWarn, init.units_note());
 }
@@ -167,7 +176,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   const ImuTrajectory& traj = imu.propagate_to(t_k, belief, imu_gap);
   if (imu_gap) add_event(res.event, "imu_gap");
   lidar.advance_anchor(belief, scan != nullptr);
-  const FilterState prior = belief;
+  FilterState prior = belief;
   const Mode mode_now = (mode == Mode::kInit) ? Mode::kLIO : modes.mode();
   res.uwb_zone = (mode == Mode::kInit) ? 0 : modes.zone();
   res.heading_known = heading_known;
@@ -179,12 +188,8 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   if (scan) res.points_used = lidar.collect(*scan, t_k, traj, belief.x, aid_mode, deg, models);
   res.ms_preprocess = ms_since(t0);
   const auto t1 = Clock::now();
-  // LIU entered from outside every zone (not the run's start inside one): the zone's first ranges are checked jointly.
-  if (mode_now == Mode::kLIU && mode != Mode::kLIU && left_zones) uwb.begin_reentry(t_k);
-  counters.uwb_dropped += uwb.collect(t_prev, t_k, traj, belief.x, belief.P, mode_now, models);
-  if (uwb.reentry().done && uwb.reentry().ok) widen_for_reentry(uwb.reentry().offset, uwb.reentry().offset_cov, belief.P);
-  if (locate_pending && !uwb.heard().empty()) locate_in_zone(uwb.heard().front(), t_k);
-  if (uwb.heading().done) apply_heading(res);
+  collect_uwb(t_prev, t_k, traj, mode_now, models, res);
+  prior = belief;  // a located start, a widened covariance or a found heading is what a failed update falls back to
   res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, prior.P, aid_mode, models);
   res.wheel_nhc_nis = wheel.nhc_nis();
   note_wheel_health(res);
@@ -237,6 +242,33 @@ void Pipeline::Impl::note_wheel_health(EpochResult& res) {
   log(v.health == WheelHealth::kOk ? LogLevel::kInfo : LogLevel::kWarn, rel(res.t) + ": " + v.message);
 }
 
+/// The UWB's part before the update: the re-entry check when LIU is entered from outside every zone (not the run's
+/// start inside one, nor while the ranges are held for the heading), the models, and what they bring about: a
+/// widened covariance after a check, the start located (this epoch's ranges then wait for the check), the heading.
+void Pipeline::Impl::collect_uwb(double t_prev, double t_k, const ImuTrajectory& traj, Mode mode_now,
+                                 std::vector<MeasurementModel*>& models, EpochResult& res) {
+  if (mode_now == Mode::kLIU && mode != Mode::kLIU && left_zones && !uwb.holding_for_heading()) uwb.begin_reentry(t_k);
+  counters.uwb_dropped += uwb.collect(t_prev, t_k, traj, belief.x, belief.P, mode_now, models);
+  if (uwb.reentry().done && uwb.reentry().ok) widen_for_reentry(uwb.reentry().offset, uwb.reentry().offset_cov, belief.P);
+  if ((locate_pending || heading_pending) && !uwb.heard().empty()) {
+    uwb.withdraw(models);  // gated against the widened prior they would all pass
+    if (locate_pending) {
+      locate_in_zone(uwb.heard().front(), t_k);
+    } else {
+      heading_pending = false;
+      begin_heading(t_k);
+    }
+  }
+  if (uwb.heading().done) apply_heading(res);
+}
+
+void Pipeline::Impl::begin_heading(double t_k) {
+  uwb.begin_heading(belief.x.R_G_I * belief.x.p_I_U + belief.x.p_G_I);
+  char buf[160];
+  std::snprintf(buf, sizeof buf, ": uwb: the ranges of the next %.1f m of motion give the heading", cfg.uwb.heading_distance);
+  log(LogLevel::kInfo, rel(t_k) + buf);
+}
+
 /// The start was not surveyed: the robot stands in `zone` (0-based), whose ranges just arrived. The state (and the
 /// map anchor with it, a common shift) moves to below the zone's anchors with the zone's radius as the position std,
 /// and the next uwb.reentry_window of ranges, checked jointly, give the position (uwb_reentry.hpp).
@@ -267,10 +299,6 @@ void Pipeline::Impl::locate_in_zone(int zone, double t_k) {
   char buf[200];
   std::snprintf(buf, sizeof buf, ": uwb: no surveyed start (init.p_G_I): locating from zone %d's ranges", zone + 1);
   log(LogLevel::kInfo, rel(t_k) + buf);
-  if (!heading_known) {
-    log(LogLevel::kWarn, rel(t_k) + ": the heading is not known (no init.yaw_deg): 0 is assumed, and scans.csv's "
-                                    "heading_known says 0");
-  }
 }
 
 /// The heading fit of a start without survey (uwb_heading.hpp) came out: the state and the map anchor turn by
@@ -303,13 +331,17 @@ void Pipeline::Impl::apply_heading(EpochResult& res) {
   StateMat T = StateMat::Identity();
   for (const int b : {idx::kPos, idx::kVel, idx::kGrav, idx::kRotGM, idx::kPosGM}) T.block<3, 3>(b, b) = Rz;
   belief.P = T * belief.P * T.transpose();
-  StateVec J = StateVec::Zero();  // a common yaw error of the robot (body frame) and the map (G)
-  J.segment<3>(idx::kRot) = x.R_G_I.transpose().col(2);
-  J.segment<3>(idx::kRotGM) = Eigen::Vector3d::UnitZ();
-  belief.P += h.fit.psi_std * h.fit.psi_std * J * J.transpose();
-  for (const int a : {idx::kPos, idx::kPosGM}) {
-    for (const int b : {idx::kPos, idx::kPosGM}) belief.P.block<3, 3>(a, b) += h.fit.t_cov;
-  }
+  // The fit's (psi, t) covariance: a yaw error about the vertical through p0 turns the robot (body frame), the map
+  // (G) and moves both; t moves both.
+  Eigen::Matrix<double, kStateDim, 4> J = Eigen::Matrix<double, kStateDim, 4>::Zero();
+  const Eigen::Vector3d ez = Eigen::Vector3d::UnitZ(), c0 = h.p0 + h.fit.t;
+  J.block<3, 1>(idx::kRot, 0) = x.R_G_I.transpose() * ez;
+  J.block<3, 1>(idx::kRotGM, 0) = ez;
+  J.block<3, 1>(idx::kPos, 0) = ez.cross(x.p_G_I - c0);
+  J.block<3, 1>(idx::kPosGM, 0) = ez.cross(x.p_G_ref - c0);
+  J.block<3, 3>(idx::kPos, 1).setIdentity();
+  J.block<3, 3>(idx::kPosGM, 1).setIdentity();
+  belief.P += J * h.fit.cov * J.transpose();
   heading_known = true;
   res.heading_known = true;
   add_event(res.event, "heading");
@@ -334,11 +366,7 @@ void Pipeline::Impl::note_reentry(const FilterState& prior, EpochResult& res) {
     return;
   }
   add_event(res.event, "uwb_reentry");
-  if (std::exchange(locating, false) && !heading_known) {
-    uwb.begin_heading(belief.x.R_G_I * belief.x.p_I_U + belief.x.p_G_I);
-    log(LogLevel::kInfo, rel(res.t) + ": uwb: start located; the ranges of the next " +
-                             std::to_string(static_cast<int>(cfg.uwb.heading_distance)) + " m give the heading");
-  }
+  if (std::exchange(locating, false) && !heading_known) begin_heading(res.t);
   // The correction the checked ranges applied, and its part along the heading (the roadway).
   const Eigen::Vector3d dp = belief.x.p_G_I - prior.x.p_G_I;
   Eigen::Vector3d fwd = prior.x.R_G_I.col(0);

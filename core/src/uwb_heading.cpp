@@ -105,7 +105,7 @@ HeadingResult solve_heading(const std::vector<ReentryRange>& rs, const Eigen::Ve
   out.psi = std::remainder(best.psi, 2.0 * M_PI);
   out.psi_std = std::sqrt(best.cov(0, 0));
   out.t = best.t;
-  out.t_cov = best.cov.bottomRightCorner<3, 3>();
+  out.cov = best.cov;
   out.inliers = static_cast<int>(best_in.size());
   std::set<int> ids;
   for (const size_t i : best_in) ids.insert(rs[i].anchor_id);

@@ -1,7 +1,9 @@
 #include "liuw/core/uwb_reentry.hpp"
 
 #include <Eigen/Dense>
+#include <array>
 #include <cmath>
+#include <random>
 #include <set>
 
 namespace liuw {
@@ -44,6 +46,32 @@ std::vector<size_t> consistent(const std::vector<ReentryRange>& rs, const Eigen:
   return in;
 }
 
+/// The triples of ranges from three different anchors that RANSAC tries: all of them up to kAllUpTo ranges (a
+/// second at 10 Hz has about 10), else kSampled drawn at random (a fixed seed: runs are repeatable).
+std::vector<std::array<size_t, 3>> triples(const std::vector<ReentryRange>& rs) {
+  constexpr size_t kAllUpTo = 30, kSampled = 3000;
+  const size_t n = rs.size();
+  auto distinct = [&](size_t a, size_t b, size_t c) {
+    return rs[a].anchor_id != rs[b].anchor_id && rs[a].anchor_id != rs[c].anchor_id &&
+           rs[b].anchor_id != rs[c].anchor_id;
+  };
+  std::vector<std::array<size_t, 3>> out;
+  if (n <= kAllUpTo) {
+    for (size_t a = 0; a < n; ++a)
+      for (size_t b = a + 1; b < n; ++b)
+        for (size_t c = b + 1; c < n; ++c)
+          if (distinct(a, b, c)) out.push_back({a, b, c});
+    return out;
+  }
+  std::mt19937 rng(1);
+  std::uniform_int_distribution<size_t> pick(0, n - 1);
+  for (size_t k = 0; k < 20 * kSampled && out.size() < kSampled; ++k) {
+    const size_t a = pick(rng), b = pick(rng), c = pick(rng);
+    if (distinct(a, b, c)) out.push_back({a, b, c});
+  }
+  return out;
+}
+
 int distinct_anchors(const std::vector<ReentryRange>& rs, const std::vector<size_t>& use) {
   std::set<int> ids;
   for (const size_t i : use) ids.insert(rs[i].anchor_id);
@@ -60,20 +88,13 @@ ReentryResult check_reentry(const std::vector<ReentryRange>& rs, const Eigen::Ma
   out.inlier.assign(rs.size(), 0);
   Eigen::Vector3d best_dp = Eigen::Vector3d::Zero();
   std::vector<size_t> best = consistent(rs, best_dp, gate);  // the prediction
-  const size_t n = rs.size();
-  for (size_t a = 0; a < n; ++a) {
-    for (size_t b = a + 1; b < n; ++b) {
-      if (rs[b].anchor_id == rs[a].anchor_id) continue;
-      for (size_t c = b + 1; c < n; ++c) {
-        if (rs[c].anchor_id == rs[a].anchor_id || rs[c].anchor_id == rs[b].anchor_id) continue;
-        Eigen::Vector3d dp = Eigen::Vector3d::Zero();
-        if (!solve_offset(rs, {a, b, c}, L, w, dp)) continue;
-        std::vector<size_t> in = consistent(rs, dp, gate);
-        if (in.size() > best.size()) {
-          best = std::move(in);
-          best_dp = dp;
-        }
-      }
+  for (const std::array<size_t, 3>& tri : triples(rs)) {
+    Eigen::Vector3d dp = Eigen::Vector3d::Zero();
+    if (!solve_offset(rs, {tri[0], tri[1], tri[2]}, L, w, dp)) continue;
+    std::vector<size_t> in = consistent(rs, dp, gate);
+    if (in.size() > best.size()) {
+      best = std::move(in);
+      best_dp = dp;
     }
   }
   if (best.size() < 3) return out;

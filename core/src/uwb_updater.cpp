@@ -28,6 +28,8 @@ bool UwbUpdater::add(const UwbPosition& p, double last_epoch) {
 size_t UwbUpdater::drop_before(double t) { return ranges_.prune_before(t) + positions_.prune_before(t); }
 
 void UwbUpdater::begin_reentry(double t) {
+  rejected_streak_ = 0;
+  if (cfg_.measurement == UwbMeasurement::kPosition) return;  // the check is of ranges
   checking_ = true;
   check_t0_ = t;
   held_.clear();
@@ -45,6 +47,7 @@ size_t UwbUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj,
   note_heard(t_prev, t_k);
   if (mode != Mode::kLIU) {
     checking_ = false;
+    rejected_streak_ = 0;
     return 0;
   }
   size_t unknown = 0;
@@ -128,20 +131,34 @@ void UwbUpdater::begin_heading(const Eigen::Vector3d& p0_G) {
   heading_held_.clear();
   heading_ = Heading{};
   heading_.p0 = p0_G;
+  heading_next_fit_ = cfg_.heading_distance;
+}
+
+void UwbUpdater::withdraw(std::vector<MeasurementModel*>& models) {
+  for (MeasurementModel* m : {static_cast<MeasurementModel*>(range_model_.get()),
+                              static_cast<MeasurementModel*>(position_model_.get())}) {
+    if (m) models.erase(std::remove(models.begin(), models.end(), m), models.end());
+  }
+  range_model_.reset();
+  position_model_.reset();
 }
 
 void UwbUpdater::collect_heading(double t_from, double t_k, const ImuTrajectory& traj, const State& x,
                                  size_t& unknown) {
-  hold(t_from, t_k, traj, x, unknown, heading_held_);
   const Eigen::Vector3d tag = x.R_G_I * x.p_I_U + x.p_G_I;
   const double moved = (tag - heading_.p0).head<2>().norm();
-  if (moved < cfg_.heading_distance) return;
+  // Standing near p0 the ranges say nothing of the heading: only those since the robot left a metre around it are
+  // held (a bounded hold however long it stands).
+  if (moved < 1.0) heading_held_.clear();
+  hold(t_from, t_k, traj, x, unknown, heading_held_);
+  if (moved < heading_next_fit_) return;
+  heading_next_fit_ = moved + 1.0;  // tried again a metre further if it fails
   heading_.done = true;
   heading_.held = static_cast<int>(heading_held_.size());
   heading_.fit = solve_heading(as_checked(heading_held_, x.p_I_U), heading_.p0,
                                {cfg_.range_std, cfg_.reentry_gate, cfg_.reentry_min_ranges, cfg_.reentry_min_share});
   heading_.ok = heading_.fit.ok;
-  heading_.gave_up = !heading_.ok && moved >= 3.0 * cfg_.heading_distance;
+  heading_.gave_up = !heading_.ok && (moved >= 3.0 * cfg_.heading_distance || heading_held_.size() > 20000);
   if (heading_.ok || heading_.gave_up) {
     heading_hold_ = false;
     heading_held_.clear();

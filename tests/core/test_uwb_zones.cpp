@@ -112,7 +112,7 @@ TEST(UwbZones, TheUpdaterHearsTheZonesOfTheAnchorsThatRanged) {
   upd.collect(0.9, 1.0, traj, State{}, StateMat::Identity(), Mode::kLIU, models);
   EXPECT_EQ(upd.heard(), (std::vector<int>{1, 0}));
   ASSERT_EQ(models.size(), 1u);  // the known anchor's range (positions are not asked for by default)
-  // Its bias is the anchor's: a state at 5.25 m from anchor 200 sees a zero residual.
+  // Its bias is the anchor's: a state 4.75 m from anchor 200 (5.0 measured, 0.25 of it bias) sees a zero residual.
   State x;
   x.p_G_I = u.anchors[2].p_G + Eigen::Vector3d(4.75, 0, 0) - x.R_G_I * x.p_I_U;
   StateMat P = StateMat::Identity() * 1e-4;
@@ -166,6 +166,22 @@ TEST(UwbReentry, TheJointCheckFindsTheDriftAndTheNlosRanges) {
   std::vector<ReentryRange> two = ranges_of_a_second(Eigen::Vector3d(2, 0, 0), {}, rng);
   for (ReentryRange& r : two) r.anchor_id = 200 + r.anchor_id % 2;
   EXPECT_FALSE(check_reentry(two, P_p, ReentryCriteria{}).ok);
+  // Nor one whose consistent set is too small a share: 13 clean ranges and 7 that agree among themselves on another
+  // offset (1 m further, as a burst of long ranges can) are 65 % < min_share 75 %; with min_share 0.6 it passes.
+  {
+    std::vector<ReentryRange> mixed = ranges_of_a_second(Eigen::Vector3d(2, 0, 0), {}, rng);
+    const std::vector<ReentryRange> more = ranges_of_a_second(Eigen::Vector3d(2, 0, 0), {}, rng);
+    mixed.insert(mixed.end(), more.begin(), more.end());
+    ASSERT_EQ(mixed.size(), 20u);
+    for (size_t i = 0; i < 7; ++i) {
+      ReentryRange& r = mixed[1 + 2 * i];
+      r.range = (r.q_G + Eigen::Vector3d(3, 0, 0) - r.p_G_anchor).norm();
+    }
+    EXPECT_FALSE(check_reentry(mixed, P_p, ReentryCriteria{}).ok);
+    ReentryCriteria lenient;
+    lenient.min_share = 0.6;
+    EXPECT_TRUE(check_reentry(mixed, P_p, lenient).ok);
+  }
   // Nor a second where most ranges disagree (every other range NLOS).
   std::map<int, double> half;
   for (int i = 0; i < 10; i += 2) half[i] = 0.5 + 0.2 * i;

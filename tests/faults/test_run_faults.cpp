@@ -62,9 +62,15 @@ class RunFaults : public ::testing::Test {
     for (size_t i : rows_in(t_begin, t_end)) s += scans_.num(i, col);
     return s;
   }
+  /// Rows whose ';'-separated event list holds `ev` (whole: "uwb_reentry" is not "uwb_reentry_failed").
   size_t count_event(const std::string& ev, double t_begin = -1e9, double t_end = 1e9) const {
     size_t n = 0;
-    for (size_t i : rows_in(t_begin, t_end)) n += scans_.text(i, "event").find(ev) != std::string::npos;
+    for (size_t i : rows_in(t_begin, t_end)) {
+      std::istringstream events(scans_.text(i, "event"));
+      bool has = false;
+      for (std::string e; std::getline(events, e, ';');) has = has || e == ev;
+      n += has;
+    }
     return n;
   }
   size_t count_mode(const std::string& mode, double t_begin, double t_end) const {
@@ -331,7 +337,7 @@ TEST_F(RunFaults, AStartWithoutSurveyOrHeadingFindsTheHeadingFromTheFirstMetres)
   ASSERT_EQ(count_event("heading"), 1u);
   double t_heading = 0.0;
   for (size_t i = 0; i < scans_.rows.size(); ++i) {
-    if (scans_.text(i, "event").find("heading") != std::string::npos) t_heading = scans_.num(i, "t");
+    if (scans_.text(i, "event") == "heading") t_heading = scans_.num(i, "t");
     EXPECT_EQ(scans_.num(i, "heading_known"), t_heading > 0.0 ? 1.0 : 0.0) << "row " << i;
   }
   // After it (measured 0.4 deg, 0.03 m): the heading within 2 deg, the position within 0.2 m, in the turned frame.

@@ -22,7 +22,7 @@ struct HeadingResult {
   double psi = 0.0;       ///< the track's heading error: truth = Rz(psi) (track - p0) + p0 + t [rad]
   double psi_std = 0.0;   ///< [rad]
   Eigen::Vector3d t = Eigen::Vector3d::Zero();  ///< [m]
-  Eigen::Matrix3d t_cov = Eigen::Matrix3d::Zero();
+  Eigen::Matrix4d cov = Eigen::Matrix4d::Zero();  ///< of (psi, t)
   int inliers = 0, anchors = 0;
 };
 

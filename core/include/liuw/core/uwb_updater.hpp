@@ -56,6 +56,9 @@ class UwbUpdater {
     int held = 0;
   };
   const Heading& heading() const { return heading_; }
+  bool holding_for_heading() const { return heading_hold_; }
+  /// Takes this epoch's UWB models back out of `models` (the start was just located: they wait for its check).
+  void withdraw(std::vector<MeasurementModel*>& models);
   /// In LIU (and with UWB enabled), the models of the measurements taken in (t_prev - max_age, t_k], appended to
   /// `models`; during a re-entry check, the held ranges once checked. Returns the number
   /// of ranges from unknown anchors. `x`, `P`: the prior at t_k.
@@ -114,6 +117,7 @@ class UwbUpdater {
   std::vector<HeldRange> held_;
   Reentry reentry_;
   bool heading_hold_ = false;
+  double heading_next_fit_ = 0.0;  // the distance from p0 at which the fit is tried (again)
   std::vector<HeldRange> heading_held_;
   Heading heading_;
   TimedBuffer<UwbRange> ranges_;
