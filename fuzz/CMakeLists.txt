@@ -20,9 +20,10 @@ function(liuw_add_fuzzer name)
 endfunction()
 
 liuw_add_fuzzer(fuzz_pointcloud2 SOURCES fuzz_pointcloud2.cpp harness_pointcloud2.cpp ${LIUW_IO_SRC}/pointcloud2.cpp)
+# The config's validation needs the UWB zones' resolution (core/src/uwb_zones.cpp, plain functions of the config).
 liuw_add_fuzzer(fuzz_config SOURCES fuzz_config.cpp harness_config.cpp ${LIUW_IO_SRC}/config_yaml.cpp
                 ${LIUW_IO_SRC}/config_emit.cpp ${LIUW_IO_SRC}/config_validate.cpp ${LIUW_IO_SRC}/yaml_fields.cpp
-                LIBS yaml-cpp)
+                ${PROJECT_SOURCE_DIR}/core/src/uwb_zones.cpp LIBS yaml-cpp)
 liuw_add_fuzzer(fuzz_bag_salvage SOURCES fuzz_bag_salvage.cpp harness_bag_salvage.cpp ${LIUW_IO_SRC}/bag_salvage.cpp)
 set(LIUW_FUZZ_COMPRESSION PkgConfig::LIUW_ZSTD PkgConfig::LIUW_LZ4 ZLIB::ZLIB)
 liuw_add_fuzzer(fuzz_mcap SOURCES fuzz_mcap.cpp harness_mcap.cpp ${LIUW_IO_SRC}/mcap_reader.cpp
