@@ -4,7 +4,22 @@
 #include "liuw/core/preprocess.hpp"
 #include "liuw/core/so3.hpp"
 
+#include <Eigen/Eigenvalues>
+
 namespace liuw {
+
+Eigen::Matrix3d weak_axis_drift(const Eigen::Matrix3d& A_p, double threshold_p, const Eigen::Vector3d& projected) {
+  const double var_max = threshold_p * threshold_p;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (A_p + A_p.transpose()));
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const double lambda = es.eigenvalues()(i);
+    const double var = lambda * var_max > 1.0 ? 1.0 / lambda : var_max;
+    C += (var * var / var_max) * es.eigenvectors().col(i) * es.eigenvectors().col(i).transpose();
+  }
+  const Eigen::Matrix3d Pj = Eigen::Matrix3d::Identity() - projected * projected.transpose();
+  return Pj * C * Pj;
+}
 
 LidarUpdater::LidarUpdater(const Config& config)
     : cfg_(config), map_(config.map), model_(config.lidar, map_, config.T_I_L.estimate, config.pipeline.threads) {}
@@ -24,7 +39,8 @@ size_t LidarUpdater::collect(const LidarScan& scan, double t_k, const ImuTraject
   registering_ = !first_scan_;
   if (!first_scan_) {
     const bool project = mode == Mode::kLIW && cfg_.degeneracy.project_lidar;
-    model_.set_degenerate_direction(project ? Eigen::Vector3d(degeneracy.V_p.col(0)) : Eigen::Vector3d::Zero());
+    projected_ = project ? Eigen::Vector3d(degeneracy.V_p.col(0)) : Eigen::Vector3d::Zero();
+    model_.set_degenerate_direction(projected_);
     models.push_back(&model_);
   }
   return pts.size();
@@ -66,8 +82,14 @@ void LidarUpdater::advance_anchor(FilterState& b, bool building_map) const {
   Eigen::Matrix<double, 6, 1> q;
   q << Eigen::Vector3d::Constant(cfg_.map.drift_rot * cfg_.map.drift_rot * d),
       Eigen::Vector3d::Constant(cfg_.map.drift_pos * cfg_.map.drift_pos * d);
-  b.P += G * q.asDiagonal() * G.transpose();
+  Eigen::Matrix<double, 6, 6> Q = q.asDiagonal();
+  if (cfg_.map.drift_scan > 0.0 && registering_) {
+    Q.bottomRightCorner<3, 3>() +=
+        cfg_.map.drift_scan * d * weak_axis_drift(position_information_G(b.x), cfg_.degeneracy.threshold_p, projected_);
+  }
+  b.P += G * Q * G.transpose();
 }
+
 
 Eigen::Matrix<double, 6, 6> LidarUpdater::information_G(const State& x) const {
   if (!registering_) return Eigen::Matrix<double, 6, 6>::Zero();

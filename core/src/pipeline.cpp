@@ -40,9 +40,7 @@ void widen_for_reentry(const Eigen::Vector3d& dp, const Eigen::Matrix3d& C, Stat
     const double a = dp.dot(e);
     S += (a * a + 0.01) * e * e.transpose();
   }
-  for (const int a : {idx::kPos, idx::kPosGM}) {
-    for (const int b : {idx::kPos, idx::kPosGM}) P.block<3, 3>(a, b) += S;
-  }
+  add_common_position_noise(P, S);
 }
 
 using Clock = std::chrono::steady_clock;
@@ -191,6 +189,8 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   collect_uwb(t_prev, t_k, traj, mode_now, models, res);
   prior = belief;  // a located start, a widened covariance or a found heading is what a failed update falls back to
   res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, prior.P, aid_mode, models);
+  wheel.add_scale_drift(belief);
+  prior.P = belief.P;
   res.wheel_nhc_nis = wheel.nhc_nis();
   note_wheel_health(res);
   const UpdateResult up = models.empty() ? UpdateResult{} : iterated_update(belief.x, belief.P, models, iekf);
@@ -290,9 +290,7 @@ void Pipeline::Impl::locate_in_zone(int zone, double t_k) {
   belief.x.p_G_M += shift;
   belief.x.p_G_ref += shift;
   const double r = zones[static_cast<size_t>(zone)].radius;
-  for (const int a : {idx::kPos, idx::kPosGM}) {
-    for (const int b : {idx::kPos, idx::kPosGM}) belief.P.block<3, 3>(a, b) += r * r * Eigen::Matrix3d::Identity();
-  }
+  add_common_position_noise(belief.P, r * r * Eigen::Matrix3d::Identity());
   guard.accept(belief);
   uwb.begin_reentry(t_k);
   locating = true;

@@ -69,4 +69,10 @@ void move_anchor_reference(State& x, StateMat& P, const Eigen::Vector3d& p_G_ref
   x.p_G_ref = p_G_ref;
 }
 
+void add_common_position_noise(StateMat& P, const Eigen::Matrix3d& Q) {
+  for (const int a : {idx::kPos, idx::kPosGM}) {
+    for (const int b : {idx::kPos, idx::kPosGM}) P.block<3, 3>(a, b) += Q;
+  }
+}
+
 }  // namespace liuw

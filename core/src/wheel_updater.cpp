@@ -43,6 +43,7 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   epoch_.clear();
   epoch_t_.clear();
   verdict_ = WheelSlipVerdict{};
+  scale_drift_var_ = 0.0;
   nhc_nis_ = std::numeric_limits<double>::quiet_NaN();
   if (!cfg_.enabled) return 0;
   const auto [b, e] = buffer_.window(t_prev - cfg_.max_age, t_k);  // late samples up to max_age
@@ -70,6 +71,11 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   if (delayed) collect_delayed(t_prev, t_k, traj, x_prior, mode, models);
   if (!fuses(mode) || epoch_.empty()) return 0;
   const double s = scale_in_use(), var_s = scale_variance_in_use();
+  if (forward_ok || delayed_model_) {
+    const double dd = std::abs(stats.sum / stats.n) / s * std::max(t_k - t_prev, 0.0);
+    scale_drift_var_ = var_s * ((scale_distance_ + dd) * (scale_distance_ + dd) - scale_distance_ * scale_distance_);
+    scale_distance_ += dd;
+  }
   std::vector<WheelMeas> meas = epoch_;
   for (WheelMeas& m : meas) {
     m.v_W.x() /= s;
@@ -79,6 +85,12 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   model_ = std::make_unique<WheelModel>(cfg_, estimate_extrinsic_, std::move(meas));
   models.push_back(model_.get());
   return static_cast<int>(epoch_.size());
+}
+
+void WheelUpdater::add_scale_drift(FilterState& b) const {
+  if (!(scale_drift_var_ > 0.0)) return;
+  const Eigen::Vector3d u = b.x.R_G_I * b.x.R_I_W.col(0);  // the wheel's forward axis in G
+  add_common_position_noise(b.P, scale_drift_var_ * u * u.transpose());
 }
 
 double WheelUpdater::nhc_monitor(const State& x, const StateMat& P) const {
@@ -164,7 +176,10 @@ void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mod
   if (!cfg_.estimate_scale) return;
   const Eigen::Matrix3d Pv = P.block<3, 3>(idx::kVel, idx::kVel);
   scale_.predict(dt);
-  if (verdict_.scale) scale_.reset(*verdict_.scale, verdict_.scale_var);
+  if (verdict_.scale) {
+    scale_.reset(*verdict_.scale, verdict_.scale_var);
+    scale_distance_ = 0.0;
+  }
   if (mode == Mode::kLIW || !valid || verdict_.health != WheelHealth::kOk) return;
   // The filter's velocity error is correlated over about kScaleCorrelationTime (a LiDAR that slides along a weak
   // axis does so for seconds): the samples of that span count as one, or a slide would teach the scale at once.
@@ -177,6 +192,7 @@ void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mod
     const double var_v = (H.block<1, 3>(0, 3) * Pv * H.block<1, 3>(0, 3).transpose())(0, 0);
     scale_.update(m.v_W.x(), v_pred.x(), var_v, inflation);
   }
+  if (!epoch_.empty()) scale_distance_ = 0.0;
 }
 
 }  // namespace liuw

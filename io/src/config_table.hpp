@@ -139,6 +139,9 @@ void visit_config(V& v, C& c) {
              "random walk of the map anchor's rotation per metre travelled (the map's drift; beyond the paper)");
     v.number("drift_pos", c.map.drift_pos, non_negative("m/sqrt(m)"),
              "random walk of the map anchor's translation per metre travelled");
+    v.number("drift_scan", c.map.drift_scan, non_negative("1/m"),
+             "drift where the LiDAR is weak: per metre drift_scan sigma^4 / threshold_p^2 [m^2] along each axis of "
+             "the scan's own position covariance (sigma^2 capped at threshold_p^2)");
   });
   v.section("iekf", "The iterated update, eq. (4).", [&] {
     v.integer("max_iterations", c.iekf.max_iterations, at_least(1),

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "liuw/core/degeneracy.hpp"
+#include "liuw/core/lidar_updater.hpp"
 #include "liuw/core/mode_switch.hpp"
 #include "liuw/core/so3.hpp"
 
@@ -74,6 +75,34 @@ TEST(Degeneracy, NormalisationAndCombineOptions) {
   EXPECT_TRUE(detect_degeneracy(P, cfg).degenerate);
   const DegeneracyResult small = detect_degeneracy(cov_with_position_variance(Eigen::Vector3d::UnitX(), 1e-3, 1e-4), cfg);
   EXPECT_FALSE(small.degenerate);
+}
+
+// map.drift_scan's shape against its closed form: along each axis of the scan's position information
+// sigma^4 / threshold_p^2 (sigma^2 = 1 / lambda, capped at threshold_p^2), nothing along LIW's projected axis.
+TEST(WeakAxisDrift, IsTheScanVarianceSquaredOverTheThresholdAlongEachAxis) {
+  const double tp = 0.01;  // LIW's entry level: 1e4 / m^2 of information
+  const Eigen::Matrix3d R = so3::Exp(Eigen::Vector3d(0.3, -0.2, 0.9));
+  const Eigen::Vector3d lambda(2.0e5, 2.5e4, 100.0);  // structured, weak, degenerate (capped)
+  const Eigen::Matrix3d A = R * lambda.asDiagonal() * R.transpose();
+  Eigen::Vector3d expected;
+  for (int i = 0; i < 3; ++i) {
+    const double var = std::min(1.0 / lambda(i), tp * tp);
+    expected(i) = var * var / (tp * tp);
+  }
+  const Eigen::Matrix3d C = weak_axis_drift(A, tp, Eigen::Vector3d::Zero());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(R.col(i).dot(C * R.col(i)), expected(i), 1e-12 * expected.maxCoeff()) << "axis " << i;
+  }
+  EXPECT_NEAR((C - R * expected.asDiagonal() * R.transpose()).norm(), 0.0, 1e-12 * expected.maxCoeff());
+  EXPECT_NEAR(expected(2), tp * tp, 1e-18) << "at or beyond LIW's level the drift is threshold_p^2 per unit";
+  EXPECT_LT(expected(0) / expected(1), 0.02) << "a structured axis drifts (8x the information) 64x less";
+  // In LIW the projected axis is the wheel's: none of it.
+  const Eigen::Matrix3d C_liw = weak_axis_drift(A, tp, R.col(2));
+  EXPECT_NEAR(R.col(2).dot(C_liw * R.col(2)), 0.0, 1e-15);
+  EXPECT_NEAR(R.col(1).dot(C_liw * R.col(1)), expected(1), 1e-12 * expected(1));
+  // No information at all: every axis at the cap.
+  EXPECT_NEAR((weak_axis_drift(Eigen::Matrix3d::Zero(), tp, Eigen::Vector3d::Zero()) -
+               tp * tp * Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-15);
 }
 
 TEST(ModeSwitch, LiuLioLiwWithHysteresis) {

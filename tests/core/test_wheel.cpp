@@ -97,6 +97,65 @@ TEST(WheelUpdater, FusesOnlyInLiwAndLearnsTheScaleElsewhere) {
   EXPECT_EQ(up.scale(), s) << "LIW does not learn the scale from itself";
 }
 
+// The scale's error is one for a whole LIW stretch: the position along the wheel's axis (and the map built from
+// it, a common shift) gains var_s D^2 after D metres, not var_s D^2 / n as n independent samples would give; the
+// stretch restarts when the scale is taught again.
+TEST(WheelUpdater, TheScaleErrorIsOneForTheWholeStretch) {
+  WheelConfig c;
+  c.scale_rw = 0.0;  // var_s constant: the closed form var_s D^2
+  WheelUpdater up(c, false, ImuConfig{}.accel_noise);
+  const double v = 1.0, dt = 0.1, var_s = c.scale_std * c.scale_std;
+  for (int i = 1; i <= 150; ++i) {
+    WheelSample s;
+    s.t = 0.02 * i;
+    s.v_W = Eigen::Vector3d(v, 0.0, 0.0);
+    EXPECT_TRUE(up.add(s, 0.0));
+  }
+  const ImuTrajectory traj = straight_at(v, 0.0, 3.0);
+  FilterState b;
+  b.x.v_G_I = Eigen::Vector3d(v, 0.0, 0.0);
+  b.P = StateMat::Identity() * 1e-6;
+  const StateMat P0 = b.P;
+  std::vector<MeasurementModel*> models;
+  double t = 0.0;
+  for (int k = 0; k < 10; ++k, t += dt) {  // 1 m in LIW
+    models.clear();
+    up.collect(t, t + dt, traj, b.x, b.P, Mode::kLIW, models);
+    up.add_scale_drift(b);
+    up.learn_scale(dt, b.x, b.P, Mode::kLIW, true);
+    up.prune_through(t + dt);
+  }
+  const StateMat dP = b.P - P0;
+  const double D = 1.0;
+  EXPECT_NEAR(dP(idx::kPos, idx::kPos), var_s * D * D, 1e-9 * var_s);
+  EXPECT_NEAR(dP(idx::kPosGM, idx::kPosGM), var_s * D * D, 1e-9 * var_s);
+  EXPECT_NEAR(dP(idx::kPos, idx::kPosGM), var_s * D * D, 1e-9 * var_s) << "the robot and the map move together";
+  const double along_only = dP.block<3, 3>(idx::kPos, idx::kPos).norm();
+  EXPECT_NEAR(along_only, var_s * D * D, 1e-9 * var_s) << "along x only";
+  // LIO teaches the scale: the next LIW stretch starts at D = 0 with the taught variance.
+  models.clear();
+  up.collect(t, t + dt, traj, b.x, b.P, Mode::kLIO, models);
+  up.learn_scale(dt, b.x, b.P, Mode::kLIO, true);
+  up.prune_through(t + dt);
+  t += dt;
+  const StateMat P1 = b.P;
+  models.clear();
+  up.collect(t, t + dt, traj, b.x, b.P, Mode::kLIW, models);
+  up.add_scale_drift(b);
+  const double added = (b.P - P1)(idx::kPos, idx::kPos);
+  EXPECT_GT(added, 0.0);
+  EXPECT_LE(added, var_s * 0.1 * 0.1 * (1.0 + 1e-9)) << "D restarted: 0.1^2 var_s' (var_s' <= var_s), not "
+                                                       << "(1.1^2 - 1) var_s";
+  // Outside LIW nothing is fused and nothing is added.
+  const StateMat P2 = b.P;
+  up.prune_through(t + dt);
+  t += dt;
+  models.clear();
+  up.collect(t, t + dt, traj, b.x, b.P, Mode::kLIO, models);
+  up.add_scale_drift(b);
+  EXPECT_EQ((b.P - P2).norm(), 0.0);
+}
+
 // wheel.forward_delay: the NHC rows are fused at once, the forward speeds of the samples taken forward_delay ago
 // (and only those) as delayed rows whose preintegration over the epochs since predicts them exactly on a straight
 // drive at constant speed.

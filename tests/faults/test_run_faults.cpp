@@ -12,6 +12,8 @@
 #include <sstream>
 
 #include "fault_util.hpp"
+#include "liuw/core/config.hpp"
+#include "liuw/eval/consistency.hpp"
 
 namespace liuw::faults {
 namespace {
@@ -209,6 +211,69 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
 // Issue 13 end to end: UWB at the start, 100 m of plain roadway in LIW with a +20 % wheel slip over 15 m (about
 // 2.6 m of drift along the roadway), then a second anchor cluster around x = 160 m. Its first second of ranges is
 // checked jointly and corrects the drift at once; the zone's later ranges pass their gate.
+// Issue 12 on a short alternating drive (plain pipe, 25 m of steel sets, plain again; no UWB): LIW is entered when
+// the scan's along-roadway LiDAR information (scans.csv info_xx: the tunnel runs along x) falls below LIW's entry
+// level, left when it is back above the exit level, and entered again after the steel sets; and the covariance
+// covers the error on every axis (consistency against the simulator's ground truth, as `liuw eval --scans`).
+// With degeneracy.covariance: posterior the run never leaves the LIW entered at the start (measured): the
+// LIW's projection fed back into the measure.
+TEST_F(RunFaults, LiwEndsWhenStructureReturnsAndTheCovarianceCoversTheError) {
+  simulate_and_run(std::string("name: alternating_e2e\nseed: 32\nlidar: {azimuth_step_deg: 0.8}\nuwb: {enabled: false}\n") +
+                   "tunnel:\n"
+                   "  start: [0.0, 0.0, 0.0]\n"
+                   "  segments: [{type: straight, length: 260.0, pipe: true}]\n"
+                   "  structure: [{segment: 0, s_begin: 110.0, s_end: 135.0, arch_spacing: 2.0, cabinet_spacing: 0,\n"
+                   "               prop_spacing: 0, niche_spacing: 0}]\n"
+                   "motion: {p_G_I: [5.0, 0.0, 0.971], speed: 1.2, travel: 200.0, still_start: 3.0}\n");
+  if (HasFatalFailure()) return;
+  const DegeneracyConfig deg;
+  const ModeConfig modes;
+  const double entry_level = 1.0 / (deg.threshold_p * deg.threshold_p);                                // 1e4 / m^2
+  const double exit_level = 1.0 / (modes.exit_ratio * deg.threshold_p * modes.exit_ratio * deg.threshold_p);
+  const size_t n = scans_.rows.size();
+  auto t_of = [&](size_t i) { return scans_.num(i, "t") - gt_->t0(); };
+  // The first time from `from` on that the information holds on one side of `level` for min_scans scans.
+  auto info_holds = [&](double from, double level, bool above) {
+    for (size_t i = 0; i + static_cast<size_t>(modes.min_scans) <= n; ++i) {
+      if (t_of(i) < from) continue;
+      bool all = true;
+      for (int k = 0; k < modes.min_scans; ++k) all = all && ((scans_.num(i + k, "info_xx") > level) == above);
+      if (all) return t_of(i + static_cast<size_t>(modes.min_scans) - 1);
+    }
+    return 1e300;
+  };
+  std::vector<std::pair<double, double>> liw;  // [begin, end] of each LIW run after the first seconds
+  for (size_t i = 0; i < n; ++i) {
+    if (t_of(i) < 5.0 || scans_.text(i, "mode") != "LIW") continue;
+    if (liw.empty() || scans_.text(i - 1, "mode") != "LIW") liw.emplace_back(t_of(i), t_of(i));
+    liw.back().second = t_of(i);
+  }
+  ASSERT_EQ(liw.size(), 2u) << "plain: LIW, steel sets: LIO, plain: LIW";
+  const double low1 = info_holds(5.0, entry_level, false), back = info_holds(low1, exit_level, true);
+  const double low2 = info_holds(back + 10.0, entry_level, false);
+  std::cout << "[ LIW ] " << liw[0].first << "-" << liw[0].second << " s and " << liw[1].first << "-" << liw[1].second
+            << " s; information below the entry level from " << low1 << " s, above the exit level from " << back
+            << " s, below again from " << low2 << " s\n";
+  // Measured: entered 0.3 s after the information fell, left 0.3 s after it was back (3 scans each), entered again
+  // 0.3 s after it fell again; the steel sets begin at x = 110 m, 20 s after LIW ended.
+  EXPECT_NEAR(liw[0].first, low1, 1.0);
+  EXPECT_LE(liw[0].second - back, 1.0);
+  EXPECT_GE(liw[0].second - back, 0.0);
+  EXPECT_LT(liw[0].second, (110.0 - 5.0) / 1.2) << "LIW must end before the steel sets";
+  EXPECT_NEAR(liw[1].first, low2, 1.0);
+  // Consistency on every axis (measured: along 100 % within 3 sigma with RMS(e/sigma) 0.66, the lowest share
+  // vertical 98.3 %, RMS 0.56-1.35): at least 90 % within 3 sigma, RMS between 1/3 and 3.
+  const eval::ConsistencyResult c = eval::evaluate_consistency(out_ + "/scans.csv", eval::read_tum(sim_ + "/groundtruth.tum"));
+  for (size_t a = 0; a < c.axes.size(); ++a) {
+    EXPECT_GE(c.axes[a].share_within_3sigma(), 0.90) << eval::kConsistencyAxes[a];
+    EXPECT_GE(c.axes[a].rms_normalized(), 1.0 / 3.0) << eval::kConsistencyAxes[a];
+    EXPECT_LE(c.axes[a].rms_normalized(), 3.0) << eval::kConsistencyAxes[a];
+  }
+  // The along-roadway error with the wheel after 200 m: <= 0.5 % of the distance (measured 0.25 m at most).
+  ASSERT_FALSE(c.scans.empty());
+  EXPECT_LT(std::abs(c.scans.back().error[0]), 0.005 * 200.0);
+}
+
 TEST_F(RunFaults, ReentryIntoASecondZoneCorrectsTheDrift) {
   simulate_and_run(std::string("name: reentry_e2e\nseed: 26\nlidar: {azimuth_step_deg: 0.8}\n") +
                    "tunnel:\n"

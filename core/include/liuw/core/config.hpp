@@ -111,6 +111,9 @@ struct MapConfig {
   double output_resolution = 0.2;   ///< [output_resolution] leaf of the saved global map.pcd [m]
   double drift_rot = 5e-4;          ///< [drift_rot] map anchor rotation random walk [rad/sqrt(m)] (beyond the paper)
   double drift_pos = 1e-3;          ///< [drift_pos] map anchor translation random walk [m/sqrt(m)]
+  double drift_scan = 20.0;         ///< [drift_scan] map translation drift where the LiDAR is weak: per metre,
+                                    ///< drift_scan sigma^4 / threshold_p^2 along each axis of the scan's own position
+                                    ///< covariance (sigma^2 capped at threshold_p^2) [1/m] (docs/config.md)
 };
 
 /// The iterated update, eq. (4).  [iekf]

@@ -16,6 +16,12 @@
 
 namespace liuw {
 
+/// map.drift_scan's shape [m^2 per unit of drift_scan and metre]: along each eigenvector of the scan's position
+/// information A_p (G, 1/m^2) sigma^4 / threshold_p^2, with sigma^2 = 1 / lambda capped at threshold_p^2 (LIW's
+/// entry level), so that it falls with the square of the variance where the LiDAR is strong; none along
+/// `projected` (LIW's projected direction, unit or zero: the wheel holds it, not the LiDAR).
+Eigen::Matrix3d weak_axis_drift(const Eigen::Matrix3d& A_p, double threshold_p, const Eigen::Vector3d& projected);
+
 class LidarUpdater {
  public:
   /// `config` must outlive the updater.
@@ -27,8 +33,8 @@ class LidarUpdater {
   /// Planes matched by the model in `update` (0 when the model did not run).
   size_t matched(const UpdateResult& update, const std::vector<MeasurementModel*>& models) const;
   /// Moves the map anchor's reference to the robot's prior position at t_k and adds the map's drift (map.drift_rot,
-  /// map.drift_pos, per metre travelled since the last epoch) to its covariance: the map built from the scans
-  /// inherits their registration errors.
+  /// map.drift_pos, and map.drift_scan along the axes the last scan constrained weakly, per metre travelled since
+  /// the last epoch) to its covariance: the map built from the scans inherits their registration errors.
   void advance_anchor(FilterState& prior, bool building_map) const;
   /// The pose covariance relative to the map, [dtheta (body), dp (G)], that the prior and the last linearisation's
   /// LiDAR information (before LIW's projection) give: degeneracy's "scan" covariance (eq. 15-17).
@@ -61,6 +67,7 @@ class LidarUpdater {
   LidarModel model_;
   bool first_scan_ = true;
   bool registering_ = false;  // the last collected scan was registered (not the first)
+  Eigen::Vector3d projected_{Eigen::Vector3d::Zero()};  // LIW's projected direction of the last scan (0: none)
   long scans_ = 0;
   std::vector<LidarPoint> kept_;  ///< the preprocessed scan (reused buffer)
   std::vector<Eigen::Vector3f> last_scan_G_, scan_M_;  ///< the last scan in G (outputs) and in M (map insertion)

@@ -70,5 +70,9 @@ StateMat boxminus_jacobian(const StateVec& e);
 /// dp' = dp - [p_G_ref' - p_G_ref]x dtheta, applied to P.
 void move_anchor_reference(State& x, StateMat& P, const Eigen::Vector3d& p_G_ref);
 
+/// Adds Q [m^2] to the position covariance of the robot and of the map anchor as one common shift (the robot and
+/// the map built from it move together; their relative position stays as certain).
+void add_common_position_noise(StateMat& P, const Eigen::Matrix3d& Q);
+
 
 }  // namespace liuw

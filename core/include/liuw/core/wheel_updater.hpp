@@ -16,6 +16,7 @@
 
 #include "liuw/core/config.hpp"
 #include "liuw/core/deskew.hpp"
+#include "liuw/core/filter_state.hpp"
 #include "liuw/core/ieskf.hpp"
 #include "liuw/core/mode.hpp"
 #include "liuw/core/timed_buffer.hpp"
@@ -39,6 +40,11 @@ class WheelUpdater {
   /// samples fused.
   int collect(double t_prev, double t_k, const ImuTrajectory& traj, const State& x_prior, const StateMat& P_prior,
               Mode mode, std::vector<MeasurementModel*>& models);
+  /// The forward speed fused this epoch was divided by a scale known to var_s only, and that error is one for the
+  /// whole stretch since the scale was last taught, not one per sample: over the epoch's dd metres the position
+  /// along the wheel's axis (and the map built from it) gains var_s ((D + dd)^2 - D^2), D the distance fused since
+  /// (so var_s D^2 in all). Nothing when no forward row was fused or wheel.estimate_scale is off.
+  void add_scale_drift(FilterState& b) const;
   /// This epoch's NHC innovation monitor (every mode): the mean over its samples of the normalised innovation
   /// squared of the lateral and vertical rows against the prior (2 dof: about 2 when the covariance is honest and
   /// the wheel does not skid); NaN without samples.
@@ -76,6 +82,8 @@ class WheelUpdater {
   double v_post_prev_ = 0.0;                          // the last posterior's forward speed
   bool has_post_ = false;
   double nhc_nis_ = 0.0;
+  double scale_distance_ = 0.0;    // D of add_scale_drift: forward distance fused since the scale was last taught
+  double scale_drift_var_ = 0.0;   // this epoch's var_s ((D + dd)^2 - D^2) [m^2]
   std::vector<WheelMeas> epoch_;    // this epoch's samples compensated to t_k, measured forward speed in v_W.x()
   std::unique_ptr<WheelModel> model_;
   std::vector<double> epoch_t_;  // the stamps of epoch_
