@@ -8,9 +8,9 @@ ModeSwitch::ModeSwitch(const UwbConfig& uwb, const WheelConfig& wheel, const Deg
   for (const UwbZone& z : uwb_zones(uwb_)) zones_.push_back({z});
 }
 
-bool ModeSwitch::clear_of_degeneracy(const DegeneracyResult& d) const {
-  const bool clear_p = d.sigma_p_max() / deg_.threshold_p < cfg_.exit_ratio;
-  const bool clear_r = d.sigma_r_max() / deg_.threshold_r < cfg_.exit_ratio;
+bool ModeSwitch::below(const DegeneracyResult& d, double ratio) const {
+  const bool clear_p = d.sigma_p_max() / deg_.threshold_p < ratio;
+  const bool clear_r = d.sigma_r_max() / deg_.threshold_r < ratio;
   if (deg_.combine == DegeneracyCombine::kAnd) return clear_p || clear_r;
   if (deg_.combine == DegeneracyCombine::kTranslation) return clear_p;
   return clear_p && clear_r;

@@ -212,9 +212,10 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   if (scan) lidar.insert(belief.x, res.matched);
   res.ms_map = ms_since(t2);
   deg = lidar.degeneracy(belief, prior, scan != nullptr, deg);
-  // The scale is taught only by a velocity the LiDAR pins down along every axis (LIW's exit level): a nearly
-  // degenerate LIO velocity is off by more than its covariance says, and LIW would then trust the wrong scale.
-  const bool constrained = !deg.degenerate && modes.clear_of_degeneracy(deg);
+  // The scale is taught only by a velocity the LiDAR pins down along every axis (wheel.teach_ratio x threshold_p):
+  // a nearly degenerate LIO velocity is off by more than its covariance says, and LIW would then trust the wrong
+  // scale.
+  const bool constrained = !deg.degenerate && modes.below(deg, cfg.wheel.teach_ratio);
   wheel.learn_scale(t_k - t_prev, belief.x, belief.P, aid_mode, valid && constrained);
   for (const int zone : uwb.heard()) modes.hear(zone, t_k);
   modes.update(belief.x.p_G_I, deg, t_k);

@@ -187,12 +187,15 @@ void visit_config(V& v, C& c) {
   v.section("wheel", "Wheel odometer with NHC and lever arm, eq. (10)-(13).", [&] {
     v.flag("enabled", c.wheel.enabled, "false = the paper's \"w/o wheel\" ablation");
     v.vec3("noise_std", c.wheel.noise_std, positive("m/s"), "sigma_x (forward), sigma_y and sigma_z (NHC)");
-    v.choice("fuse_in", c.wheel.fuse_in, wheel_fusions(), "liw: only in LIW mode (the paper); always");
+    v.choice("fuse_in", c.wheel.fuse_in, wheel_fusions(), "always: in every mode; liw: only in LIW mode (the paper)");
     v.flag("estimate_scale", c.wheel.estimate_scale, "learn the wheel scale in LIU/LIO, use it in LIW");
     v.number("scale_std", c.wheel.scale_std, non_negative(), "prior std of the scale factor");
     v.number("scale_rw", c.wheel.scale_rw, non_negative("1/sqrt(s)"), "random walk of the scale");
     v.number("min_speed_for_scale", c.wheel.min_speed_for_scale, non_negative("m/s"),
              "slower samples do not teach the scale");
+    v.number("teach_ratio", c.wheel.teach_ratio, positive(),
+             "the scale is taught only where the scan's degeneracy measure is below teach_ratio x "
+             "degeneracy.threshold_p (the LiDAR pins the motion clearly)");
     v.number("max_age", c.wheel.max_age, positive("s"), "samples older than this at the update are dropped");
     v.flag("slip_detect", c.wheel.slip_detect,
            "watch the wheel for slips and a stuck wheel: its forward speed is then not fused until it agrees with "

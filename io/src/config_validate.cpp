@@ -138,6 +138,11 @@ void check_consistency(const Checker& k, const Config& c) {
                                 "the state before it is found, and the scale re-learnt from the IMU can run away "
                                 "(docs/robustness.md section 5)");
   }
+  if (c.wheel.slip_detect && c.wheel.fuse_in != WheelFusion::kLiw) {
+    k.fail("wheel.slip_detect", "needs wheel.fuse_in: liw: the detector's warm-up and its delayed forward speeds are "
+                                "built for a wheel fused in LIW only (with always, long_tunnel seed 11 diverged; "
+                                "docs/robustness.md section 5)");
+  }
   check_zones(k, c);
   const std::pair<const char*, const ExtrinsicConfig*> extrinsics[] = {
       {"extrinsics.T_I_L", &c.T_I_L}, {"extrinsics.T_I_U", &c.T_I_U}, {"extrinsics.T_I_W", &c.T_I_W}};

@@ -105,6 +105,21 @@ TEST(WeakAxisDrift, IsTheScanVarianceSquaredOverTheThresholdAlongEachAxis) {
                tp * tp * Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-15);
 }
 
+// LIW's exit level and the wheel scale's teaching level (wheel.teach_ratio) are the same test at two ratios of the
+// threshold, on the axes degeneracy.combine names.
+TEST(ModeSwitch, ExitAndTeachingLevelsAreRatiosOfTheThreshold) {
+  DegeneracyConfig deg;  // B, sqrt, translation, threshold_p 0.0134
+  ModeConfig modes;      // exit_ratio 0.8
+  const ModeSwitch ms(UwbConfig{}, WheelConfig{}, deg, modes);
+  DegeneracyResult d;
+  d.sigma_r = Eigen::Vector3d::Constant(1.0);  // ignored by "translation"
+  for (const double sigma : {0.005, 0.009, 0.0105, 0.011, 0.02}) {
+    d.sigma_p = Eigen::Vector3d(sigma, 1e-3, 1e-3);
+    EXPECT_EQ(ms.clear_of_degeneracy(d), sigma < 0.8 * deg.threshold_p) << sigma;
+    EXPECT_EQ(ms.below(d, WheelConfig{}.teach_ratio), sigma < 0.6 * deg.threshold_p) << sigma;
+  }
+}
+
 TEST(ModeSwitch, LiuLioLiwWithHysteresis) {
   UwbConfig uwb;
   uwb.sphere_center = Eigen::Vector3d(13.963, 0.0, 2.249);

@@ -68,6 +68,7 @@ ImuTrajectory straight_at(double v, double t0, double t1) {
 
 TEST(WheelUpdater, FusesOnlyInLiwAndLearnsTheScaleElsewhere) {
   WheelConfig c;
+  c.fuse_in = WheelFusion::kLiw;  // the paper's
   WheelUpdater up(c, false, ImuConfig{}.accel_noise);
   for (int i = 1; i <= 50; ++i) {
     WheelSample s;
@@ -102,6 +103,7 @@ TEST(WheelUpdater, FusesOnlyInLiwAndLearnsTheScaleElsewhere) {
 // stretch restarts when the scale is taught again.
 TEST(WheelUpdater, TheScaleErrorIsOneForTheWholeStretch) {
   WheelConfig c;
+  c.fuse_in = WheelFusion::kLiw;  // LIO teaches, LIW fuses
   c.scale_rw = 0.0;  // var_s constant: the closed form var_s D^2
   WheelUpdater up(c, false, ImuConfig{}.accel_noise);
   const double v = 1.0, dt = 0.1, var_s = c.scale_std * c.scale_std;
@@ -146,7 +148,7 @@ TEST(WheelUpdater, TheScaleErrorIsOneForTheWholeStretch) {
   EXPECT_GT(added, 0.0);
   EXPECT_LE(added, var_s * 0.1 * 0.1 * (1.0 + 1e-9)) << "D restarted: 0.1^2 var_s' (var_s' <= var_s), not "
                                                        << "(1.1^2 - 1) var_s";
-  // Outside LIW nothing is fused and nothing is added.
+  // Outside LIW (with fuse_in liw) nothing is fused and nothing is added.
   const StateMat P2 = b.P;
   up.prune_through(t + dt);
   t += dt;

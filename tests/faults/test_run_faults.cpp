@@ -171,7 +171,8 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
   auto both_on = [](const std::string& yaml) {
     std::string y = yaml;
     for (const auto& [from, to] : {std::pair<std::string, std::string>{"slip_detect: false", "slip_detect: true"},
-                                   {"forward_delay: 0.0", "forward_delay: 2.0"}}) {
+                                   {"forward_delay: 0.0", "forward_delay: 2.0"},
+                                   {"fuse_in: always", "fuse_in: liw"}}) {
       const size_t at = y.find(from);
       EXPECT_NE(at, std::string::npos) << "the simulator's config.yaml has no '" << from << "'";
       if (at != std::string::npos) y.replace(at, from.size(), to);
@@ -228,7 +229,7 @@ TEST_F(RunFaults, LiwEndsWhenStructureReturnsAndTheCovarianceCoversTheError) {
   if (HasFatalFailure()) return;
   const DegeneracyConfig deg;
   const ModeConfig modes;
-  const double entry_level = 1.0 / (deg.threshold_p * deg.threshold_p);                                // 1e4 / m^2
+  const double entry_level = 1.0 / (deg.threshold_p * deg.threshold_p);  // 5.6e3 / m^2: about 5 planes
   const double exit_level = 1.0 / (modes.exit_ratio * deg.threshold_p * modes.exit_ratio * deg.threshold_p);
   const size_t n = scans_.rows.size();
   auto t_of = [&](size_t i) { return scans_.num(i, "t") - gt_->t0(); };
@@ -248,19 +249,29 @@ TEST_F(RunFaults, LiwEndsWhenStructureReturnsAndTheCovarianceCoversTheError) {
     if (liw.empty() || scans_.text(i - 1, "mode") != "LIW") liw.emplace_back(t_of(i), t_of(i));
     liw.back().second = t_of(i);
   }
-  ASSERT_EQ(liw.size(), 2u) << "plain: LIW, steel sets: LIO, plain: LIW";
+  ASSERT_GE(liw.size(), 2u) << "plain: LIW, steel sets: LIO, plain: LIW";
   const double low1 = info_holds(5.0, entry_level, false), back = info_holds(low1, exit_level, true);
   const double low2 = info_holds(back + 10.0, entry_level, false);
-  std::cout << "[ LIW ] " << liw[0].first << "-" << liw[0].second << " s and " << liw[1].first << "-" << liw[1].second
-            << " s; information below the entry level from " << low1 << " s, above the exit level from " << back
+  std::cout << "[ LIW ]";
+  for (const auto& r : liw) std::cout << " " << r.first << "-" << r.second << " s";
+  std::cout << "; information below the entry level from " << low1 << " s, above the exit level from " << back
             << " s, below again from " << low2 << " s\n";
-  // Measured: entered 0.3 s after the information fell, left 0.3 s after it was back (3 scans each), entered again
-  // 0.3 s after it fell again; the steel sets begin at x = 110 m, 20 s after LIW ended.
+  // Measured: entered 0.1 s after the information fell, left as it was back (3 scans each), 30 s before the first
+  // steel set (x = 110.5 m); after the sets entered again, with one flicker back to LIO for 1 s (the information
+  // hovering between the entry and the exit level).
   EXPECT_NEAR(liw[0].first, low1, 1.0);
   EXPECT_LE(liw[0].second - back, 1.0);
   EXPECT_GE(liw[0].second - back, 0.0);
   EXPECT_LT(liw[0].second, (110.0 - 5.0) / 1.2) << "LIW must end before the steel sets";
-  EXPECT_NEAR(liw[1].first, low2, 1.0);
+  // The entry reads the scan's whole position covariance (rotation coupled), info_xx only the along-axis
+  // information: the second entry came 3.3 s before info_xx held below the entry level (measured).
+  EXPECT_GE(liw[1].first, low2 - 5.0);
+  EXPECT_LE(liw[1].first, low2 + 1.0);
+  EXPECT_GT(liw[1].first, 3.0 + (135.0 - 5.0) / 1.2) << "not before the end of the steel sets";
+  const double t_end = t_of(n - 1);
+  double in_liw = 0.0;
+  for (size_t k = 1; k < liw.size(); ++k) in_liw += liw[k].second - liw[k].first;
+  EXPECT_GT(in_liw, 0.9 * (t_end - low2)) << "after the steel sets LIW holds to the end";
   // Consistency on every axis (measured: along 100 % within 3 sigma with RMS(e/sigma) 0.66, the lowest share
   // vertical 98.3 %, RMS 0.56-1.35): at least 90 % within 3 sigma, RMS between 1/3 and 3.
   const eval::ConsistencyResult c = eval::evaluate_consistency(out_ + "/scans.csv", eval::read_tum(sim_ + "/groundtruth.tum"));

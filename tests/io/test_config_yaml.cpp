@@ -123,6 +123,7 @@ class Mutator {
 Config base_config() {
   Config c;
   c.wheel.forward_delay = 2.0;  // so that wheel.slip_detect may be flipped alone
+  c.wheel.fuse_in = WheelFusion::kLiw;
   c.uwb.anchors = {{1, {0.5, -1.5, 2.25}, 0, std::nullopt}};
   return c;
 }
@@ -180,7 +181,10 @@ TEST(ConfigYaml, EveryKeyOfTheTableRoundTripsExactly) {
 
 TEST(ConfigYaml, SlipDetectWithoutForwardDelayIsAnError) {
   expect_error(std::string(kNoUwb) + "wheel:\n  slip_detect: true\n", {"bad.yaml", "wheel.slip_detect", "forward_delay > 0"});
-  EXPECT_NO_THROW(parse_config(std::string(kNoUwb) + "wheel:\n  slip_detect: true\n  forward_delay: 2.0\n"));
+  expect_error(std::string(kNoUwb) + "wheel:\n  slip_detect: true\n  forward_delay: 2.0\n",
+               {"bad.yaml", "wheel.slip_detect", "fuse_in: liw"});
+  EXPECT_NO_THROW(
+      parse_config(std::string(kNoUwb) + "wheel:\n  slip_detect: true\n  forward_delay: 2.0\n  fuse_in: liw\n"));
 }
 
 TEST(ConfigYaml, AbsentOptionalKeysStayAbsent) {

@@ -164,11 +164,13 @@ struct UwbConfig {
 struct WheelConfig {
   bool enabled = true;                ///< [enabled] false = the paper's "w/o wheel" ablation
   Eigen::Vector3d noise_std{0.05, 0.02, 0.02};  ///< [noise_std] sigma_x, sigma_y (NHC), sigma_z (NHC) [m/s]
-  WheelFusion fuse_in = WheelFusion::kLiw;  ///< [fuse_in] liw | always
+  WheelFusion fuse_in = WheelFusion::kAlways;  ///< [fuse_in] always | liw (the paper: only in LIW; docs/config.md)
   bool estimate_scale = true;         ///< [estimate_scale] learn the wheel scale in LIU/LIO, use it in LIW
   double scale_std = 0.05;            ///< [scale_std] prior std of the scale factor
   double scale_rw = 1e-4;             ///< [scale_rw] random walk of the scale per sqrt(s)
   double min_speed_for_scale = 0.1;   ///< [min_speed_for_scale] [m/s]
+  double teach_ratio = 0.6;           ///< [teach_ratio] the scale is taught only where the scan's degeneracy measure
+                                      ///< is below teach_ratio x degeneracy.threshold_p (0.6 x 0.0134 = 8 mm)
   double max_age = 0.2;               ///< [max_age] [s]
   // Slip and stuck-wheel detection (wheel_slip.hpp, docs/robustness.md): the change of the wheel's speed over
   // slip_window against the IMU's.
@@ -193,8 +195,8 @@ struct DegeneracyConfig {
   DegeneracyMatrix matrix = DegeneracyMatrix::kB;                    ///< [matrix] BtB | B
   EigenNormalization normalization = EigenNormalization::kSqrt;    ///< [normalization] trace | sqrt | none
   DegeneracyCombine combine = DegeneracyCombine::kTranslation;      ///< [combine] translation | or | and
-  double threshold_p = 0.010;          ///< [threshold_p] D_p: with B and sqrt, the largest position std [m] the
-                                       ///< scan's LiDAR alone leaves (0.010: fewer than ~9 planes' worth along an axis)
+  double threshold_p = 0.0134;         ///< [threshold_p] D_p: with B and sqrt, the largest position std [m] the
+                                       ///< scan's LiDAR alone leaves (0.0134: fewer than ~5 planes' worth along an axis)
   double threshold_r = 0.01;           ///< [threshold_r] D_r (B + sqrt: the largest rotation std, rad)
   bool project_lidar = true;           ///< [project_lidar] in LIW, drop the LiDAR's translation information along
                                        ///< the degenerate direction (beyond the paper; false = the paper's LIW)

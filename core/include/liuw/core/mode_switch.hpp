@@ -34,7 +34,9 @@ class ModeSwitch {
   Mode mode() const { return mode_; }
   /// LIW's exit level: sigma_max < exit_ratio * threshold (on the axes `combine` names). Below it the LiDAR pins
   /// the pose clearly, not only just.
-  bool clear_of_degeneracy(const DegeneracyResult& degeneracy) const;
+  bool clear_of_degeneracy(const DegeneracyResult& degeneracy) const { return below(degeneracy, cfg_.exit_ratio); }
+  /// sigma_max < ratio * threshold on the axes `combine` names (wheel.teach_ratio: the wheel scale's teaching level).
+  bool below(const DegeneracyResult& degeneracy, double ratio) const;
   /// The degeneracy flag with its hysteresis (LIW's condition, also held inside a zone).
   bool degenerate() const { return degenerate_; }
   /// Inside a zone (by its sphere or by its ranges).

@@ -61,7 +61,7 @@ uwb:
 wheel:
   enabled: true
   noise_std: [0.05, 0.02, 0.02]
-  fuse_in: "liw"
+  fuse_in: "always"
   estimate_scale: true
   scale_std: 0.05
   scale_rw: 0.0001
