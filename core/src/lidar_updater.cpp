@@ -90,7 +90,6 @@ void LidarUpdater::advance_anchor(FilterState& b, bool building_map) const {
   b.P += G * Q * G.transpose();
 }
 
-
 Eigen::Matrix<double, 6, 6> LidarUpdater::information_G(const State& x) const {
   if (!registering_) return Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 6> R = Eigen::Matrix<double, 6, 6>::Identity();  // [dtheta, dp_M] = R [dtheta, dp_G]

@@ -188,7 +188,7 @@ void visit_config(V& v, C& c) {
     v.flag("enabled", c.wheel.enabled, "false = the paper's \"w/o wheel\" ablation");
     v.vec3("noise_std", c.wheel.noise_std, positive("m/s"), "sigma_x (forward), sigma_y and sigma_z (NHC)");
     v.choice("fuse_in", c.wheel.fuse_in, wheel_fusions(), "always: in every mode; liw: only in LIW mode (the paper)");
-    v.flag("estimate_scale", c.wheel.estimate_scale, "learn the wheel scale in LIU/LIO, use it in LIW");
+    v.flag("estimate_scale", c.wheel.estimate_scale, "learn the wheel scale in LIU/LIO, use it where the wheel is fused");
     v.number("scale_std", c.wheel.scale_std, non_negative(), "prior std of the scale factor");
     v.number("scale_rw", c.wheel.scale_rw, non_negative("1/sqrt(s)"), "random walk of the scale");
     v.number("min_speed_for_scale", c.wheel.min_speed_for_scale, non_negative("m/s"),

@@ -165,7 +165,7 @@ struct WheelConfig {
   bool enabled = true;                ///< [enabled] false = the paper's "w/o wheel" ablation
   Eigen::Vector3d noise_std{0.05, 0.02, 0.02};  ///< [noise_std] sigma_x, sigma_y (NHC), sigma_z (NHC) [m/s]
   WheelFusion fuse_in = WheelFusion::kAlways;  ///< [fuse_in] always | liw (the paper: only in LIW; docs/config.md)
-  bool estimate_scale = true;         ///< [estimate_scale] learn the wheel scale in LIU/LIO, use it in LIW
+  bool estimate_scale = true;         ///< [estimate_scale] learn the wheel scale in LIU/LIO, use it where fused
   double scale_std = 0.05;            ///< [scale_std] prior std of the scale factor
   double scale_rw = 1e-4;             ///< [scale_rw] random walk of the scale per sqrt(s)
   double min_speed_for_scale = 0.1;   ///< [min_speed_for_scale] [m/s]

@@ -74,5 +74,4 @@ void move_anchor_reference(State& x, StateMat& P, const Eigen::Vector3d& p_G_ref
 /// the map built from it move together; their relative position stays as certain).
 void add_common_position_noise(StateMat& P, const Eigen::Matrix3d& Q);
 
-
 }  // namespace liuw
