@@ -164,7 +164,7 @@ void Pipeline::Impl::add_init_sample(const ImuSample& s) {
 }
 
 // One epoch of the paper's loop: IMU propagation (eq. 1), the models the mode asks for (LiDAR eq. 14, UWB
-// eq. 5-9 in LIU, wheel eq. 10-13 in LIW), the iterated update of eq. (4), the map, degeneracy detection
+// eq. 5-9 in LIU, wheel eq. 10-13 in LIW, or in every mode with wheel.fuse_in: always), the iterated update of eq. (4), the map, degeneracy detection
 // (eq. 15-17) and the mode of the next epoch (eq. 18-19).
 void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   const auto t0 = Clock::now();

@@ -186,13 +186,14 @@ void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mod
   constexpr double kScaleCorrelationTime = 1.0;  // [s]
   const double inflation =
       epoch_.empty() ? 1.0 : std::max(1.0, kScaleCorrelationTime * static_cast<double>(epoch_.size()) / std::max(dt, 1e-3));
+  const int taught_before = scale_.updates();
   for (const WheelMeas& m : epoch_) {
     Eigen::Matrix<double, 3, 15> H;
     const Eigen::Vector3d v_pred = predicted_wheel_velocity(x, m, &H);
     const double var_v = (H.block<1, 3>(0, 3) * Pv * H.block<1, 3>(0, 3).transpose())(0, 0);
     scale_.update(m.v_W.x(), v_pred.x(), var_v, inflation);
   }
-  if (!epoch_.empty()) scale_distance_ = 0.0;
+  if (scale_.updates() > taught_before) scale_distance_ = 0.0;  // only a sample the estimator took restarts D
 }
 
 }  // namespace liuw

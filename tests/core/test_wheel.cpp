@@ -98,36 +98,52 @@ TEST(WheelUpdater, FusesOnlyInLiwAndLearnsTheScaleElsewhere) {
   EXPECT_EQ(up.scale(), s) << "LIW does not learn the scale from itself";
 }
 
+/// A straight drive at forward speed v for the scale-stretch tests: samples at 50 Hz for `seconds`, the IMU
+/// trajectory, and a belief moving at v with a small covariance.
+struct StraightDrive {
+  StraightDrive(WheelUpdater& updater, double v, double seconds) : up(updater), traj(straight_at(v, 0.0, seconds)) {
+    for (int i = 1; i <= static_cast<int>(seconds * 50.0); ++i) {
+      WheelSample s;
+      s.t = 0.02 * i;
+      s.v_W = Eigen::Vector3d(v, 0.0, 0.0);
+      EXPECT_TRUE(up.add(s, 0.0));
+    }
+    b.x.v_G_I = Eigen::Vector3d(v, 0.0, 0.0);
+    b.P = StateMat::Identity() * 1e-6;
+  }
+  /// n epochs of 0.1 s in `mode`: collect, the scale's stretch, learn_scale on a valid posterior (teach: the
+  /// LiDAR pins the motion); returns how many samples were collected in all.
+  int epochs(int n, Mode mode, bool stretch = true) {
+    int collected = 0;
+    for (int k = 0; k < n; ++k, t += dt) {
+      std::vector<MeasurementModel*> models;
+      collected += up.collect(t, t + dt, traj, b.x, b.P, mode, models);
+      if (stretch) up.add_scale_drift(b);
+      up.learn_scale(dt, b.x, b.P, mode, true);
+      up.prune_through(t + dt);
+    }
+    return collected;
+  }
+  WheelUpdater& up;
+  ImuTrajectory traj;
+  FilterState b;
+  double t = 0.0;
+  const double dt = 0.1;
+};
+
 // The scale's error is one for a whole LIW stretch: the position along the wheel's axis (and the map built from
 // it, a common shift) gains var_s D^2 after D metres, not var_s D^2 / n as n independent samples would give; the
 // stretch restarts when the scale is taught again.
 TEST(WheelUpdater, TheScaleErrorIsOneForTheWholeStretch) {
   WheelConfig c;
   c.fuse_in = WheelFusion::kLiw;  // LIO teaches, LIW fuses
-  c.scale_rw = 0.0;  // var_s constant: the closed form var_s D^2
+  c.scale_rw = 0.0;               // var_s constant: the closed form var_s D^2
   WheelUpdater up(c, false, ImuConfig{}.accel_noise);
-  const double v = 1.0, dt = 0.1, var_s = c.scale_std * c.scale_std;
-  for (int i = 1; i <= 150; ++i) {
-    WheelSample s;
-    s.t = 0.02 * i;
-    s.v_W = Eigen::Vector3d(v, 0.0, 0.0);
-    EXPECT_TRUE(up.add(s, 0.0));
-  }
-  const ImuTrajectory traj = straight_at(v, 0.0, 3.0);
-  FilterState b;
-  b.x.v_G_I = Eigen::Vector3d(v, 0.0, 0.0);
-  b.P = StateMat::Identity() * 1e-6;
-  const StateMat P0 = b.P;
-  std::vector<MeasurementModel*> models;
-  double t = 0.0;
-  for (int k = 0; k < 10; ++k, t += dt) {  // 1 m in LIW
-    models.clear();
-    up.collect(t, t + dt, traj, b.x, b.P, Mode::kLIW, models);
-    up.add_scale_drift(b);
-    up.learn_scale(dt, b.x, b.P, Mode::kLIW, true);
-    up.prune_through(t + dt);
-  }
-  const StateMat dP = b.P - P0;
+  const double var_s = c.scale_std * c.scale_std;
+  StraightDrive drive(up, 1.0, 3.0);
+  const StateMat P0 = drive.b.P;
+  drive.epochs(10, Mode::kLIW);  // 1 m in LIW
+  const StateMat dP = drive.b.P - P0;
   const double D = 1.0;
   EXPECT_NEAR(dP(idx::kPos, idx::kPos), var_s * D * D, 1e-9 * var_s);
   EXPECT_NEAR(dP(idx::kPosGM, idx::kPosGM), var_s * D * D, 1e-9 * var_s);
@@ -135,27 +151,34 @@ TEST(WheelUpdater, TheScaleErrorIsOneForTheWholeStretch) {
   const double along_only = dP.block<3, 3>(idx::kPos, idx::kPos).norm();
   EXPECT_NEAR(along_only, var_s * D * D, 1e-9 * var_s) << "along x only";
   // LIO teaches the scale: the next LIW stretch starts at D = 0 with the taught variance.
-  models.clear();
-  up.collect(t, t + dt, traj, b.x, b.P, Mode::kLIO, models);
-  up.learn_scale(dt, b.x, b.P, Mode::kLIO, true);
-  up.prune_through(t + dt);
-  t += dt;
-  const StateMat P1 = b.P;
-  models.clear();
-  up.collect(t, t + dt, traj, b.x, b.P, Mode::kLIW, models);
-  up.add_scale_drift(b);
-  const double added = (b.P - P1)(idx::kPos, idx::kPos);
+  drive.epochs(1, Mode::kLIO, false);
+  const StateMat P1 = drive.b.P;
+  drive.epochs(1, Mode::kLIW);
+  const double added = (drive.b.P - P1)(idx::kPos, idx::kPos);
   EXPECT_GT(added, 0.0);
   EXPECT_LE(added, var_s * 0.1 * 0.1 * (1.0 + 1e-9)) << "D restarted: 0.1^2 var_s' (var_s' <= var_s), not "
                                                        << "(1.1^2 - 1) var_s";
   // Outside LIW (with fuse_in liw) nothing is fused and nothing is added.
-  const StateMat P2 = b.P;
-  up.prune_through(t + dt);
-  t += dt;
-  models.clear();
-  up.collect(t, t + dt, traj, b.x, b.P, Mode::kLIO, models);
-  up.add_scale_drift(b);
-  EXPECT_EQ((b.P - P2).norm(), 0.0);
+  const StateMat P2 = drive.b.P;
+  drive.epochs(1, Mode::kLIO);
+  EXPECT_EQ((drive.b.P - P2).norm(), 0.0);
+}
+
+// With the default fuse_in: always the forward speed is fused in LIO too, and D grows there unless the scale is
+// taught; an epoch whose samples the estimator refuses (slower than min_speed_for_scale) does not restart it.
+TEST(WheelUpdater, TheStretchGrowsInLioUntilASampleTeachesTheScale) {
+  WheelConfig c;  // fuse_in: always
+  c.scale_rw = 0.0;
+  WheelUpdater up(c, false, ImuConfig{}.accel_noise);
+  const double var_s = c.scale_std * c.scale_std;
+  const double v_slow = 0.5 * c.min_speed_for_scale;  // below the teaching speed
+  StraightDrive drive(up, v_slow, 2.0);
+  const StateMat P0 = drive.b.P;
+  EXPECT_GT(drive.epochs(20, Mode::kLIO), 0) << "fused in LIO";  // "taught" every epoch, every sample too slow
+  const double D = 20 * v_slow * drive.dt;
+  EXPECT_NEAR((drive.b.P - P0)(idx::kPos, idx::kPos), var_s * D * D, 1e-9 * var_s * D * D)
+      << "no sample was taken, so the stretch never restarted";
+  EXPECT_EQ(up.scale(), 1.0);
 }
 
 // wheel.forward_delay: the NHC rows are fused at once, the forward speeds of the samples taken forward_delay ago
@@ -248,6 +271,7 @@ TEST(WheelUpdater, TheDelayRampsUpWhenTheSlipDetectorStartsTesting) {
   WheelConfig c;
   c.estimate_scale = false;
   c.slip_detect = true;
+  c.fuse_in = WheelFusion::kLiw;  // what slip_detect needs (a config rule)
   c.forward_delay = 2.0;
   WheelUpdater up(c, false, ImuConfig{}.accel_noise);
   const StateMat P = StateMat::Identity() * 1e-6;

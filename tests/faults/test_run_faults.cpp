@@ -209,9 +209,6 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
   EXPECT_GT(off.at(76.0) - off.at(59.0), 0.1) << "without slip_detect the slip must be believed";
 }
 
-// Issue 13 end to end: UWB at the start, 100 m of plain roadway in LIW with a +20 % wheel slip over 15 m (about
-// 2.6 m of drift along the roadway), then a second anchor cluster around x = 160 m. Its first second of ranges is
-// checked jointly and corrects the drift at once; the zone's later ranges pass their gate.
 // Issue 12 on a short alternating drive (plain pipe, 25 m of steel sets, plain again; no UWB): LIW is entered when
 // the scan's along-roadway LiDAR information (scans.csv info_xx: the tunnel runs along x) falls below LIW's entry
 // level, left when it is back above the exit level, and entered again after the steel sets; and the covariance
@@ -285,6 +282,9 @@ TEST_F(RunFaults, LiwEndsWhenStructureReturnsAndTheCovarianceCoversTheError) {
   EXPECT_LT(std::abs(c.scans.back().error[0]), 0.005 * 200.0);
 }
 
+// Issue 13 end to end: UWB at the start, 100 m of plain roadway in LIW with a +20 % wheel slip over 15 m (about
+// 2.6 m of drift along the roadway), then a second anchor cluster around x = 160 m. Its first second of ranges is
+// checked jointly and corrects the drift at once; the zone's later ranges pass their gate.
 TEST_F(RunFaults, ReentryIntoASecondZoneCorrectsTheDrift) {
   simulate_and_run(std::string("name: reentry_e2e\nseed: 26\nlidar: {azimuth_step_deg: 0.8}\n") +
                    "tunnel:\n"

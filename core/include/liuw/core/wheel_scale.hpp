@@ -1,7 +1,8 @@
 // Online wheel scale factor (beyond the paper). Real wheels on coal and mud read 1-2 % off, which dominates the
 // drift along the tunnel in LIW mode. While UWB or a non-degenerate LiDAR constrains the motion (LIU, LIO), a
 // scalar Kalman filter learns s in z_forward = s * v_forward_true from the filter's posterior velocity; in LIW
-// the wheel model uses z / s, with the remaining scale variance added to the measurement noise.
+// the wheel model uses z / s, with the remaining scale variance added to the measurement noise (per sample) and,
+// as one error for the stretch, to the position (WheelUpdater::add_scale_drift).
 #pragma once
 
 #include "liuw/core/config.hpp"
