@@ -17,8 +17,9 @@
 namespace liuw {
 
 /// map.drift_scan's shape [m^2 per unit of drift_scan and metre]: along each eigenvector of the scan's position
-/// information A_p (G, 1/m^2) sigma^4 / threshold_p^2, with sigma^2 = 1 / lambda capped at threshold_p^2 (LIW's
-/// entry level), so that it falls with the square of the variance where the LiDAR is strong; none along
+/// information A_p (G, 1/m^2; the position block, rotation held) sigma^4 / threshold_p^2, with sigma^2 = 1 / lambda
+/// capped at threshold_p^2 (read as metres, as with B + sqrt), so that it falls with the square of the variance where
+/// the LiDAR is strong; none along
 /// `projected` (LIW's projected direction, unit or zero: the wheel holds it, not the LiDAR).
 Eigen::Matrix3d weak_axis_drift(const Eigen::Matrix3d& A_p, double threshold_p, const Eigen::Vector3d& projected);
 
