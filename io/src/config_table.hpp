@@ -199,8 +199,8 @@ void visit_config(V& v, C& c) {
     v.number("max_age", c.wheel.max_age, positive("s"), "samples older than this at the update are dropped");
     v.flag("slip_detect", c.wheel.slip_detect,
            "watch the wheel for slips and a stuck wheel: its forward speed is then not fused until it agrees with "
-           "the IMU again, and its scale is re-learnt (opt-in; needs forward_delay > 0, 2 s: docs/robustness.md "
-           "section 5)");
+           "the IMU again, and its scale is re-learnt (opt-in; needs forward_delay > 0, 2 s, and fuse_in: liw; best "
+           "with degeneracy.threshold_p 0.010: docs/robustness.md section 5)");
     v.number("slip_window", c.wheel.slip_window, positive("s"),
              "span over which the change of the wheel's speed is compared with the IMU's");
     v.number("slip_threshold", c.wheel.slip_threshold, positive(),

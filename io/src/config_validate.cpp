@@ -141,7 +141,7 @@ void check_consistency(const Checker& k, const Config& c) {
   if (c.wheel.slip_detect && c.wheel.fuse_in != WheelFusion::kLiw) {
     k.fail("wheel.slip_detect", "needs wheel.fuse_in: liw: the detector's warm-up and its delayed forward speeds are "
                                 "built for a wheel fused in LIW only (with always, long_tunnel seed 11 diverged; "
-                                "docs/robustness.md section 5)");
+                                "degeneracy.threshold_p 0.010 goes with it: docs/robustness.md section 5)");
   }
   check_zones(k, c);
   const std::pair<const char*, const ExtrinsicConfig*> extrinsics[] = {
