@@ -198,6 +198,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   res.converged = up.converged;
   res.matched = lidar.matched(up, models);
   uwb.record(up, models, res);
+  if (res.uwb_ranges_used + res.uwb_positions_used > 0) wheel.position_fixed();
   note_reentry(prior, res);
   if (uwb.rejection_check()) {
     char buf[128];
@@ -240,7 +241,8 @@ void Pipeline::Impl::note_wheel_health(EpochResult& res) {
   res.wheel_health = v.health;
   if (!v.event) return;
   add_event(res.event, v.event);
-  log(v.health == WheelHealth::kOk ? LogLevel::kInfo : LogLevel::kWarn, rel(res.t) + ": " + v.message);
+  const bool warn = v.health != WheelHealth::kOk || v.change != 0.0;
+  log(warn ? LogLevel::kWarn : LogLevel::kInfo, rel(res.t) + ": " + v.message);
 }
 
 /// The UWB's part before the update: the re-entry check when LIU is entered from outside every zone (not the run's

@@ -77,10 +77,10 @@ void WheelSlipDetector::learn_spread(double d) {
 }
 
 WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& wheel, double imu_dv, double scale,
-                                            double scale_var, bool watch) {
+                                            double scale_var, bool watch, bool fused) {
   WheelSlipVerdict v;
-  if (!cfg_.slip_detect || !(scale > 0.0)) return v;
-  if (watch && !hist_.empty()) watched_ += std::clamp(t - hist_.back().t, 0.0, 1.0);
+  if (!active() || !(scale > 0.0)) return v;
+  if ((watch || fused) && !hist_.empty()) watched_ += std::clamp(t - hist_.back().t, 0.0, 1.0);
   Epoch e;
   e.t = t;
   e.wheel = wheel;
@@ -109,6 +109,9 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
       }
       health_ = WheelHealth::kOk;
     }
+    peak_.reset();
+  } else if (!cfg_.slip_detect) {
+    check_change(t, scale, v);
   } else if (health_ == WheelHealth::kOk) {
     check_onset(t, scale, scale_var, v);
   } else {
@@ -118,22 +121,59 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
   return v;
 }
 
-void WheelSlipDetector::check_onset(double t, double scale, double scale_var, WheelSlipVerdict& v) {
+std::optional<WheelSlipDetector::Change> WheelSlipDetector::change_over_window(double t, double scale) const {
   const double t_b = t - cfg_.slip_window;
-  if (watched_ < kWarmup) return;
-  if (t_b - kAverage < valid_from_ || hist_.front().t > t_b - kAverage + kEpsilon) return;  // not enough clean history
+  if (watched_ < kWarmup) return std::nullopt;
+  if (t_b - kAverage < valid_from_ || hist_.front().t > t_b - kAverage + kEpsilon) return std::nullopt;  // not enough clean history
   double u_a, track_a, u_b, track_b;
   int n_a, n_b;
-  if (!window(t - kAverage, t, u_a, track_a, n_a) || !window(t_b - kAverage, t_b, u_b, track_b, n_b)) return;
-  const double v_b = u_b / scale;
+  if (!window(t - kAverage, t, u_a, track_a, n_a) || !window(t_b - kAverage, t_b, u_b, track_b, n_b)) return std::nullopt;
+  Change c;
+  c.v_b = u_b / scale;
+  c.track_b = track_b;
   const double imu_change = track_a - track_b;
-  const double speed_now = v_b + imu_change;  // what the IMU says the speed is now
-  const double d = (u_a - u_b) / scale - imu_change;
-  const double speed_max = std::max(std::abs(v_b), std::abs(speed_now));
-  if (speed_max < cfg_.min_speed_for_scale) return;
+  c.speed_now = c.v_b + imu_change;
+  c.d = (u_a - u_b) / scale - imu_change;
+  c.speed_max = std::max(std::abs(c.v_b), std::abs(c.speed_now));
+  c.u_a = u_a;
+  c.n_b = n_b;
+  if (c.speed_max < cfg_.min_speed_for_scale) return std::nullopt;
+  return c;
+}
+
+void WheelSlipDetector::check_change(double t, double scale, WheelSlipVerdict& v) {
+  const std::optional<Change> c = change_over_window(t, scale);
+  // A change that ends near rest is a stop (the wheel's reading and the IMU's settle at different moments), not a
+  // change of the scale: the IMU's speed must stay above min_speed_for_scale (a stuck wheel is found while moving).
+  const bool beyond =
+      c && std::abs(c->d) > threshold(c->speed_max) && std::abs(c->speed_now) >= cfg_.min_speed_for_scale;
+  if (c && !beyond && !peak_) learn_spread(c->d);
+  if (beyond && (!peak_ || std::abs(c->d) > std::abs(peak_->d))) {
+    peak_ = c;  // still growing
+    return;
+  }
+  if (!peak_) return;
+  // The wheel read (1 + change) times the truth since the change, relative to the IMU-carried speed.
+  // The IMU-carried speed starts from the wheel's reading before the change: the ratio is new over old reading, at
+  // most a doubling or a stop (a stuck wheel that turns again from a reference taken while it was stuck).
+  v.change = std::clamp(peak_->d / peak_->speed_now, -1.0, 1.0);
+  v.event = "wheel_change";
+  v.message = format("wheel: its speed changed by %+.3f m/s against the IMU's over the window (%.1f sigma, scale "
+                     "%+.1f %%): still fused, the covariance along its axis grows by the error this predicts",
+                     peak_->d, std::abs(peak_->d) / std::sqrt(var_d_), 100.0 * v.change);
+  peak_.reset();
+  valid_from_ = t + cfg_.slip_window;  // the next test sees only windows after this change
+}
+
+void WheelSlipDetector::check_onset(double t, double scale, double scale_var, WheelSlipVerdict& v) {
+  const std::optional<Change> c = change_over_window(t, scale);
+  if (!c) return;
+  const double t_b = t - cfg_.slip_window;
+  const double v_b = c->v_b, speed_now = c->speed_now, d = c->d, u_a = c->u_a, track_b = c->track_b;
+  const int n_b = c->n_b;
   // The floor on the larger speed of the window: a scale that is a few per cent off turns a braking from 1.2 m/s
   // into a D of that fraction of the whole change, which is no slip.
-  if (std::abs(d) <= threshold(speed_max)) {
+  if (std::abs(d) <= threshold(c->speed_max)) {
     learn_spread(d);
     return;
   }

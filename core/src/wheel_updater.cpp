@@ -61,19 +61,28 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   if (!epoch_.empty()) nhc_nis_ = nhc_monitor(x_prior, P_prior);
   // The slip detector: the forward-speed change of the IMU propagation alone over the epoch.
   double imu_dv = 0.0;
-  if (cfg_.slip_detect) {
+  if (slip_.active()) {
     gyro_k_ = traj.empty() ? x_prior.b_g : gyro_at(traj, t_k, x_prior.b_g);
     if (has_post_) imu_dv = forward_speed(x_prior, gyro_k_) - v_post_prev_;
   }
-  verdict_ = slip_.observe(t_k, stats, imu_dv, scale_in_use(), scale_variance_in_use(), fuses(mode));
+  // slip_detect watches wherever the forward speed is fused; slip_watch alone only in LIW, where the wheel alone
+  // carries the along-roadway motion (in LIO the LiDAR sees a change of the wheel's scale and teaches the scale
+  // again, and false changes were found there at a final stop and on leaving the UWB zone).
+  const bool watch = cfg_.slip_detect ? fuses(mode) : (fuses(mode) && mode == Mode::kLIW);
+  verdict_ = slip_.observe(t_k, stats, imu_dv, scale_in_use(), scale_variance_in_use(), watch, fuses(mode));
   const bool delayed = cfg_.forward_delay > 0.0;
   const bool forward_ok = verdict_.health == WheelHealth::kOk && !delayed;
   if (delayed) collect_delayed(t_prev, t_k, traj, x_prior, mode, models);
   if (!fuses(mode) || epoch_.empty()) return 0;
   const double s = scale_in_use(), var_s = scale_variance_in_use();
+  if (verdict_.change != 0.0) changes_.push_back({verdict_.change, scale_distance_});
   if (forward_ok || delayed_model_) {
     const double dd = std::abs(stats.sum / stats.n) / s * std::max(t_k - t_prev, 0.0);
     scale_drift_var_ = var_s * ((scale_distance_ + dd) * (scale_distance_ + dd) - scale_distance_ * scale_distance_);
+    // slip_watch: the wheel believed through the changes found, the position along its axis is off by
+    // E(D) = sum of change_i (D - D_i) (D_i where change i was found); the covariance grows as E^2 does.
+    const double e0 = predicted_change_error(scale_distance_), e1 = predicted_change_error(scale_distance_ + dd);
+    scale_drift_var_ += std::max(0.0, e1 * e1 - e0 * e0);
     scale_distance_ += dd;
   }
   std::vector<WheelMeas> meas = epoch_;
@@ -85,6 +94,31 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   model_ = std::make_unique<WheelModel>(cfg_, estimate_extrinsic_, std::move(meas));
   models.push_back(model_.get());
   return static_cast<int>(epoch_.size());
+}
+
+double WheelUpdater::predicted_change_error(double D) const {
+  // Each change multiplies the wheel's reading over the truth, f (1 before the first); D metres fused with it are
+  // D / f true ones, off by D (1 - 1 / f). f is kept within [0.5, 2]: a stuck wheel (f = 0) fuses no distance, and
+  // its error grows with the true one, which this does not see.
+  double e = 0.0, f = 1.0, d_prev = 0.0;
+  for (const ScaleChange& c : changes_) {
+    e += (1.0 - 1.0 / f) * (c.distance - d_prev);
+    f = std::clamp(f * (1.0 + c.change), 0.5, 2.0);
+    d_prev = c.distance;
+  }
+  return e + (1.0 - 1.0 / f) * (D - d_prev);
+}
+
+void WheelUpdater::position_fixed() {
+  if (changes_.empty()) return;
+  double f = 1.0;
+  for (const ScaleChange& c : changes_) f = std::clamp(f * (1.0 + c.change), 0.5, 2.0);
+  changes_.assign(1, ScaleChange{f - 1.0, scale_distance_});
+}
+
+void WheelUpdater::restart_stretch() {
+  scale_distance_ = 0.0;
+  changes_.clear();
 }
 
 void WheelUpdater::add_scale_drift(FilterState& b) const {
@@ -169,7 +203,7 @@ void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajector
 
 void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mode mode, bool valid) {
   if (!cfg_.enabled) return;
-  if (cfg_.slip_detect) {
+  if (slip_.active()) {
     v_post_prev_ = forward_speed(x, gyro_k_);
     has_post_ = true;
   }
@@ -178,7 +212,7 @@ void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mod
   scale_.predict(dt);
   if (verdict_.scale) {
     scale_.reset(*verdict_.scale, verdict_.scale_var);
-    scale_distance_ = 0.0;
+    restart_stretch();
   }
   if (mode == Mode::kLIW || !valid || verdict_.health != WheelHealth::kOk) return;
   // The filter's velocity error is correlated over about kScaleCorrelationTime (a LiDAR that slides along a weak
@@ -193,7 +227,7 @@ void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mod
     const double var_v = (H.block<1, 3>(0, 3) * Pv * H.block<1, 3>(0, 3).transpose())(0, 0);
     scale_.update(m.v_W.x(), v_pred.x(), var_v, inflation);
   }
-  if (scale_.updates() > taught_before) scale_distance_ = 0.0;  // only a sample the estimator took restarts D
+  if (scale_.updates() > taught_before) restart_stretch();  // only a sample the estimator took restarts D
 }
 
 }  // namespace liuw

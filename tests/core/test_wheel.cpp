@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "liuw/core/wheel_scale.hpp"
@@ -101,11 +102,13 @@ TEST(WheelUpdater, FusesOnlyInLiwAndLearnsTheScaleElsewhere) {
 /// A straight drive at forward speed v for the scale-stretch tests: samples at 50 Hz for `seconds`, the IMU
 /// trajectory, and a belief moving at v with a small covariance.
 struct StraightDrive {
-  StraightDrive(WheelUpdater& updater, double v, double seconds) : up(updater), traj(straight_at(v, 0.0, seconds)) {
+  /// `reading(t)`: the wheel's reading over the true speed v (1 when not given).
+  StraightDrive(WheelUpdater& updater, double v, double seconds, const std::function<double(double)>& reading = {})
+      : up(updater), traj(straight_at(v, 0.0, seconds)) {
     for (int i = 1; i <= static_cast<int>(seconds * 50.0); ++i) {
       WheelSample s;
       s.t = 0.02 * i;
-      s.v_W = Eigen::Vector3d(v, 0.0, 0.0);
+      s.v_W = Eigen::Vector3d(v * (reading ? reading(s.t) : 1.0), 0.0, 0.0);
       EXPECT_TRUE(up.add(s, 0.0));
     }
     b.x.v_G_I = Eigen::Vector3d(v, 0.0, 0.0);
@@ -179,6 +182,71 @@ TEST(WheelUpdater, TheStretchGrowsInLioUntilASampleTeachesTheScale) {
   EXPECT_NEAR((drive.b.P - P0)(idx::kPos, idx::kPos), var_s * D * D, 1e-9 * var_s * D * D)
       << "no sample was taken, so the stretch never restarted";
   EXPECT_EQ(up.scale(), 1.0);
+}
+
+// wheel.slip_watch (the default, slip_detect off): a step of the wheel's reading that the IMU does not feel is
+// found once, still fused, and from then on the position along the wheel's axis gains what the predicted error
+// E = (1 - 1 / 1.2) D after D metres fused adds to E^2 (the estimate is the same as without the watch); the step
+// back is found too, and the error then stops growing (the two changes multiply to 1).
+TEST(WheelUpdater, AChangeOfTheScaleFoundByTheWatchGrowsTheCovarianceByItsError) {
+  WheelConfig c;
+  c.estimate_scale = false;  // no var_s share: the change's term alone
+  WheelUpdater up(c, false, ImuConfig{}.accel_noise);
+  // 1 m/s; the wheel reads 20 % more from t = 30 s (after the watch's 20 s warm-up) to 40 s.
+  StraightDrive drive(up, 1.0, 50.0, [](double t) { return (t > 30.0 && t <= 40.0) ? 1.2 : 1.0; });
+  // Epochs until the next change is found (at most `limit`): its time and size.
+  auto next_change = [&](int limit, double& change) {
+    for (int k = 0; k < limit; ++k) {
+      drive.epochs(1, Mode::kLIW);
+      const WheelSlipVerdict& v = up.slip();
+      EXPECT_EQ(v.health, WheelHealth::kOk) << "the watch never stops the wheel";
+      if (v.event) {
+        EXPECT_STREQ(v.event, "wheel_change");
+        change = v.change;
+        return drive.t;
+      }
+    }
+    return -1.0;
+  };
+  double change = 0.0;
+  const double t_found = next_change(350, change);
+  ASSERT_GT(t_found, 30.0) << "found after the step";
+  EXPECT_LT(t_found, 34.0) << "within the window of the step";
+  EXPECT_NEAR(change, 0.2, 1e-6) << "the IMU says 1 m/s, the wheel 1.2";
+  const StateMat P0 = drive.b.P;
+  drive.epochs(50, Mode::kLIW);     // 5 s
+  // The change counts from the start of the epoch it was found in (0.12 m before P0): 1.2 m fused are 1 m true,
+  // E = (1 - 1 / 1.2) (0.12 + D) after D more metres fused at the wheel's 1.2 m/s (scale 1).
+  const double dd = 0.1 * 1.2, D = 50 * dd, rate = 1.0 - 1.0 / (1.0 + change);
+  const double added = rate * rate * ((dd + D) * (dd + D) - dd * dd);
+  EXPECT_NEAR((drive.b.P - P0)(idx::kPos, idx::kPos), added, 1e-9 * added) << "E^2 after D metres";
+  EXPECT_NEAR((drive.b.P - P0)(idx::kPos, idx::kPosGM), added, 1e-9 * added) << "the robot and the map together";
+  const double along_only = (drive.b.P - P0).block<3, 3>(idx::kPos, idx::kPos).norm();
+  EXPECT_NEAR(along_only, added, 1e-9 * added) << "along x only";
+  double back = 0.0;
+  const double t_back = next_change(100, back);
+  EXPECT_GT(t_back, 40.0) << "one change, reported once, until the step back";
+  EXPECT_LT(t_back, 44.0);
+  EXPECT_NEAR(back, 1.0 / 1.2 - 1.0, 1e-6) << "relative to the reading before: 1 / 1.2";
+  drive.epochs(1, Mode::kLIW);  // the epoch after the one that found it
+  const StateMat P1 = drive.b.P;
+  drive.epochs(30, Mode::kLIW);
+  EXPECT_NEAR((drive.b.P - P1)(idx::kPos, idx::kPos), 0.0, 1e-12) << "the reading is right again: E holds";
+}
+
+// Without the watch (and without slip_detect) nothing is tested and nothing is added.
+TEST(WheelUpdater, WithoutTheWatchAChangeAddsNothing) {
+  WheelConfig c;
+  c.estimate_scale = false;
+  c.slip_watch = false;
+  WheelUpdater up(c, false, ImuConfig{}.accel_noise);
+  StraightDrive drive(up, 1.0, 40.0, [](double t) { return t > 30.0 ? 1.2 : 1.0; });
+  const StateMat P0 = drive.b.P;
+  for (int k = 0; k < 390; ++k) {
+    drive.epochs(1, Mode::kLIW);
+    EXPECT_EQ(up.slip().event, nullptr);
+  }
+  EXPECT_EQ((drive.b.P - P0).norm(), 0.0);
 }
 
 // wheel.forward_delay: the NHC rows are fused at once, the forward speeds of the samples taken forward_delay ago

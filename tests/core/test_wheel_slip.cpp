@@ -23,6 +23,7 @@ struct Event {
   std::optional<double> scale;
   std::string message;
   double scale_var = 0.0;
+  double change = 0.0;
 };
 // (the message is printed by the assertions that need it)
 
@@ -60,7 +61,8 @@ struct Drive {
       const WheelSlipVerdict verdict =
           det.observe(t, stats, v_true - v_prev + imu_error(t) * 0.1 + imu_noise * n(rng), scale, 1e-6, watch(t));
       v_prev = v_true;
-      if (verdict.event) events.push_back({t, verdict.event, verdict.scale, verdict.message, verdict.scale_var});
+      if (verdict.event)
+        events.push_back({t, verdict.event, verdict.scale, verdict.message, verdict.scale_var, verdict.change});
       if (verdict.scale) scale = *verdict.scale;
       if (health) health->push_back(verdict.health);
     }
@@ -68,16 +70,18 @@ struct Drive {
   }
 };
 
+/// Stop-and-go: 0 -> 0.3 -> 1.0 -> 0.3 -> 0 m/s with 3 s ramps, repeated every 120 s.
+double stop_and_go(double t) {
+  const double c = std::fmod(t, 120.0);
+  auto ramp = [](double x) { return std::clamp(x / 3.0, 0.0, 1.0); };
+  return 0.3 * ramp(c - 5.0) + 0.7 * ramp(c - 40.0) - 0.7 * ramp(c - 70.0) - 0.3 * ramp(c - 110.0);
+}
+
 }  // namespace
 
 TEST(WheelSlip, CleanDriveWithSpeedChangesGivesNoAlarm) {
   Drive d;
-  // Stop-and-go: 0 -> 0.3 -> 1.0 -> 0.3 -> 0 m/s with 3 s ramps, repeated; the wheel and the IMU agree.
-  d.speed = [](double t) {
-    const double c = std::fmod(t, 120.0);
-    auto ramp = [](double x) { return std::clamp(x / 3.0, 0.0, 1.0); };
-    return 0.3 * ramp(c - 5.0) + 0.7 * ramp(c - 40.0) - 0.7 * ramp(c - 70.0) - 0.3 * ramp(c - 110.0);
-  };
+  d.speed = stop_and_go;  // the wheel and the IMU agree
   for (unsigned seed = 1; seed <= 5; ++seed) {
     d.seed = seed;
     const std::vector<Event> events = d.run(1200.0);
@@ -192,9 +196,42 @@ TEST(WheelSlip, ASlipEndsAtRestAndAfterTheLongestTime) {
       << "a slip that ends at rest keeps the scale";
 }
 
+// wheel.slip_watch with slip_detect off: a step up and a step back are each reported once, at the peak of D (the
+// whole change), as the relative change of the scale; the wheel stays kOk and its scale is never changed.
+TEST(WheelSlip, TheWatchReportsEachChangeOnceAndNeverStopsTheWheel) {
+  Drive d;
+  d.cfg.slip_detect = false;  // slip_watch stays on (the default)
+  d.factor = [](double t) { return (t >= 100.0 && t < 150.0) ? 1.02 * 1.2 : 1.02; };
+  std::vector<WheelHealth> health;
+  const std::vector<Event> ev = d.run(200.0, &health);
+  ASSERT_EQ(ev.size(), 2u) << (ev.empty() ? "" : ev.front().message);
+  EXPECT_EQ(ev[0].name, "wheel_change");
+  EXPECT_GT(ev[0].t, 100.0);
+  EXPECT_LT(ev[0].t, 104.0);
+  EXPECT_NEAR(ev[0].change, 0.2, 0.03) << ev[0].message;
+  EXPECT_EQ(ev[1].name, "wheel_change");
+  EXPECT_GT(ev[1].t, 150.0);
+  EXPECT_LT(ev[1].t, 154.0);
+  EXPECT_NEAR(ev[1].change, 1.0 / 1.2 - 1.0, 0.03) << ev[1].message;
+  for (const Event& e : ev) EXPECT_FALSE(e.scale.has_value());
+  EXPECT_TRUE(std::all_of(health.begin(), health.end(), [](WheelHealth h) { return h == WheelHealth::kOk; }));
+}
+
+TEST(WheelSlip, TheWatchGivesNoAlarmOnACleanDriveWithSpeedChanges) {
+  Drive d;
+  d.cfg.slip_detect = false;
+  d.speed = stop_and_go;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    d.seed = seed;
+    const std::vector<Event> ev = d.run(600.0);
+    EXPECT_TRUE(ev.empty()) << "seed " << seed << ": " << ev.front().message;
+  }
+}
+
 TEST(WheelSlip, OffWhenDisabled) {
   Drive d;
   d.cfg.slip_detect = false;
+  d.cfg.slip_watch = false;
   d.factor = [](double t) { return t >= 100.0 ? 1.5 : 1.02; };
   EXPECT_TRUE(d.run(120.0).empty());
 }

@@ -207,6 +207,37 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const ErrorSeries off = position_errors(io::read_tum(out_off + "/trajectory.tum"), *gt_);
   EXPECT_GT(off.at(76.0) - off.at(59.0), 0.1) << "without slip_detect the slip must be believed";
+  // There wheel.slip_watch (the default) still finds the slip's start and end and the stuck wheel (event
+  // wheel_change), the wheel is fused through them, and the covariance along the roadway (x) covers what the slip
+  // cost: it holds the error the change predicts, about 0.2 x 3 m over the 10 s at 0.3 m/s, beyond what the same run
+  // without the watch has (here the scale was never taught, so var_s D^2 is large already).
+  scans_ = read_table(out_off + "/scans.csv");
+  EXPECT_EQ(count_event("wheel_change", 60.0, 61.5), 1u);
+  EXPECT_EQ(count_event("wheel_change", 70.0, 71.5), 1u);
+  EXPECT_EQ(count_event("wheel_change", 80.0, 81.5), 1u);
+  EXPECT_EQ(count_event("wheel_slip") + count_event("wheel_stuck"), 0u) << "nothing is dropped";
+  auto sigma_x_at = [&](double t) { return std::sqrt(sum_in("var_px", t - 0.05, t + 0.05)); };
+  EXPECT_LT(off.at(76.0), 3.0 * sigma_x_at(76.0)) << "the slip's error inside 3 sigma";
+  EXPECT_LT(off.at(99.0), 3.0 * sigma_x_at(99.0)) << "and at the end";
+  const double var_watched = sigma_x_at(76.0) * sigma_x_at(76.0);
+  std::string unwatched = slurp(sim_ + "/config.sim.yaml");
+  const size_t at = unwatched.find("slip_watch: true");
+  ASSERT_NE(at, std::string::npos) << "the simulator's config.yaml has no 'slip_watch: true'";
+  unwatched.replace(at, 16, "slip_watch: false");
+  write_text(dir_.file("unwatched.yaml"), unwatched);
+  const std::string out_unwatched = dir_.file("out_unwatched");
+  const CmdResult r2 = liuw_run(sim_ + "/data.bag", out_unwatched, "-c '" + dir_.file("unwatched.yaml") + "'",
+                                dir_.path().string());
+  ASSERT_EQ(r2.exit_code, 0) << r2.err;
+  const ErrorSeries unw = position_errors(io::read_tum(out_unwatched + "/trajectory.tum"), *gt_);
+  scans_ = read_table(out_unwatched + "/scans.csv");
+  EXPECT_EQ(count_event("wheel_change"), 0u);
+  EXPECT_NEAR(unw.at(76.0), off.at(76.0), 0.01) << "the watch changes the covariance, barely the estimate";
+  std::cout << "[ watch ] t = 76 s: error " << off.at(76.0) << " m, sigma_x " << std::sqrt(var_watched)
+            << " m with the watch, " << sigma_x_at(76.0) << " m without\n";
+  const double predicted = 0.2 * 0.3 * 10.0;
+  EXPECT_GT(var_watched - sigma_x_at(76.0) * sigma_x_at(76.0), 0.5 * predicted * predicted)
+      << "the change's error in the covariance";
 }
 
 // Issue 12 on a short alternating drive (plain pipe, 25 m of steel sets, plain again; no UWB): LIW is entered when

@@ -29,6 +29,12 @@
 // reason testing starts only once the wheel has aided the IMU for slip_settle seconds after entering LIW (after
 // forward_delay + slip_settle): on slip_tunnel with other seeds a test from the start of LIW found slips there;
 // and in a run, only after 20 s of watched drive (the IMU's tilt and bias are learnt first).
+//
+// With wheel.slip_watch (the default) and slip_detect off the same test runs in LIW only and nothing is dropped:
+// a change is reported once at the peak of |D| (event wheel_change, `change` = the wheel's new reading over its
+// old one, minus 1), the next test sees only windows that begin slip_window after it (the filter fused the change
+// and tilted towards it: an echo of opposite sign followed), and a change whose IMU speed is below
+// min_speed_for_scale is a stop. WheelUpdater turns the changes into covariance.
 #pragma once
 
 #include <deque>
@@ -60,6 +66,9 @@ struct WheelSlipVerdict {
   std::string message;                    ///< the log line of a change
   std::optional<double> scale;            ///< a re-learnt scale (with "wheel_ok" after a slip)
   double scale_var = 0.0;                 ///< its variance
+  /// wheel.slip_watch (slip_detect off): the relative change of the wheel's scale found this epoch (event
+  /// "wheel_change"; the wheel stays kOk and fused), 0 otherwise.
+  double change = 0.0;
 };
 
 class WheelSlipDetector {
@@ -69,9 +78,13 @@ class WheelSlipDetector {
   /// One epoch at t: its wheel samples, the forward-speed change of the IMU propagation over the epoch, the scale
   /// in use with its variance, and whether the wheel's forward speed is fused in this epoch's mode (`watch`):
   /// elsewhere (LIU, LIO) nothing is tested, a slip ends, and the windows start afresh when it is fused again.
+  /// `fused`: the forward speed is fused although not watched (slip_watch in LIO with fuse_in: always): the
+  /// wheel's aiding counts towards the warm-up.
   WheelSlipVerdict observe(double t, const WheelEpochStats& wheel, double imu_dv, double scale, double scale_var,
-                           bool watch = true);
+                           bool watch = true, bool fused = false);
   WheelHealth health() const { return health_; }
+  /// Whether the detector runs: wheel.slip_detect, or wheel.slip_watch (it then only reports changes).
+  bool active() const { return cfg_.slip_detect || cfg_.slip_watch; }
   /// During a slip: the epoch whose posterior anchors the IMU-carried speed (the last before the change).
   double reference_time() const { return t_ref_; }
   /// Samples before this time belong to a slip (or to a span the detector could not test): not to be fused late.
@@ -91,7 +104,21 @@ class WheelSlipDetector {
   };
   /// Sample-weighted means over the epochs in (t0, t1]: the wheel's speed, and the IMU track; false if no sample.
   bool window(double t0, double t1, double& speed, double& track, int& n) const;
+  /// The change D of the window ending at t (after the warm-up, with clean history and both windows sampled).
+  struct Change {
+    double d = 0.0;          ///< D [m/s]
+    double v_b = 0.0;        ///< the wheel's speed of the older window, divided by the scale
+    double track_b = 0.0;    ///< the IMU track there
+    double speed_now = 0.0;  ///< v_b plus the IMU's change: what the IMU says the speed is now
+    double speed_max = 0.0;  ///< the larger of the two
+    double u_a = 0.0;        ///< the wheel's raw speed of the newer window
+    int n_b = 0;             ///< samples of the older window
+  };
+  std::optional<Change> change_over_window(double t, double scale) const;
   void check_onset(double t, double scale, double scale_var, WheelSlipVerdict& v);
+  /// slip_watch: reports a change at the peak of |D| (a step or ramp is then seen whole), then tests only windows
+  /// after it.
+  void check_change(double t, double scale, WheelSlipVerdict& v);
   void check_recovery(double t, double scale, WheelSlipVerdict& v);
   void learn_spread(double d);
   double threshold(double speed) const;
@@ -111,6 +138,7 @@ class WheelSlipDetector {
   // back to it, it is restored rather than re-learnt from the IMU.
   double baseline_ = 1.0, baseline_var_ = 0.0;
   bool relearnt_ = false;
+  std::optional<Change> peak_;  ///< slip_watch: the largest |D| beyond the threshold so far
 };
 
 }  // namespace liuw

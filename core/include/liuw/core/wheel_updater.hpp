@@ -43,8 +43,14 @@ class WheelUpdater {
   /// The forward speed fused this epoch was divided by a scale known to var_s only, and that error is one for the
   /// whole stretch since the scale was last taught, not one per sample: over the epoch's dd metres the position
   /// along the wheel's axis (and the map built from it) gains var_s ((D + dd)^2 - D^2), D the distance fused since
-  /// (so var_s D^2 in all). Nothing when no forward row was fused or wheel.estimate_scale is off.
+  /// (so var_s D^2 in all; nothing with wheel.estimate_scale off). With wheel.slip_watch, the changes of the
+  /// scale found in the stretch (believed, not dropped) add what the error they predict grows by, E(D + dd)^2 -
+  /// E(D)^2 when positive: E integrates 1 - 1 / f per metre fused, f the product of (1 + change) of the changes
+  /// found before. Nothing when no forward row was fused.
   void add_scale_drift(FilterState& b) const;
+  /// The UWB fixed the position this epoch: the error the slip_watch's changes made so far is observed (and
+  /// corrected with the covariance it had); from here on only their product keeps growing an error, from 0.
+  void position_fixed();
   /// This epoch's NHC innovation monitor (every mode): the mean over its samples of the normalised innovation
   /// squared of the lateral and vertical rows against the prior (2 dof: about 2 when the covariance is honest and
   /// the wheel does not skid); NaN without samples.
@@ -83,7 +89,16 @@ class WheelUpdater {
   bool has_post_ = false;
   double nhc_nis_ = 0.0;
   double scale_distance_ = 0.0;    // D of add_scale_drift: forward distance fused since the scale was last taught
-  double scale_drift_var_ = 0.0;   // this epoch's var_s ((D + dd)^2 - D^2) [m^2]
+  double scale_drift_var_ = 0.0;   // this epoch's var_s ((D + dd)^2 - D^2) [m^2], and the changes' share
+  // slip_watch: the changes of the wheel's scale found in this stretch, and D when each was found.
+  struct ScaleChange {
+    double change = 0.0, distance = 0.0;
+  };
+  std::vector<ScaleChange> changes_;
+  /// The position error along the wheel's axis that the changes of this stretch predict at D [m].
+  double predicted_change_error(double D) const;
+  /// The scale was taught: D and the changes start afresh.
+  void restart_stretch();
   std::vector<WheelMeas> epoch_;    // this epoch's samples compensated to t_k, measured forward speed in v_W.x()
   std::unique_ptr<WheelModel> model_;
   std::vector<double> epoch_t_;  // the stamps of epoch_
