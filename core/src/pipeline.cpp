@@ -198,7 +198,6 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   res.converged = up.converged;
   res.matched = lidar.matched(up, models);
   uwb.record(up, models, res);
-  if (res.uwb_ranges_used + res.uwb_positions_used > 0) wheel.position_fixed();
   note_reentry(prior, res);
   if (uwb.rejection_check()) {
     char buf[128];
@@ -208,6 +207,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   }
   if (scan) res.lidar_info_p_G = lidar.position_information_G(belief.x);
   const bool valid = guard_update(up, prior, res);
+  if (valid && res.uwb_ranges_used + res.uwb_positions_used > 0) wheel.position_fixed();
   res.ms_update = ms_since(t1);
   const auto t2 = Clock::now();
   if (scan) lidar.insert(belief.x, res.matched);
@@ -241,7 +241,7 @@ void Pipeline::Impl::note_wheel_health(EpochResult& res) {
   res.wheel_health = v.health;
   if (!v.event) return;
   add_event(res.event, v.event);
-  const bool warn = v.health != WheelHealth::kOk || v.change != 0.0;
+  const bool warn = v.health != WheelHealth::kOk || std::string(v.event) == "wheel_change";
   log(warn ? LogLevel::kWarn : LogLevel::kInfo, rel(res.t) + ": " + v.message);
 }
 

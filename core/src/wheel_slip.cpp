@@ -147,20 +147,28 @@ void WheelSlipDetector::check_change(double t, double scale, WheelSlipVerdict& v
   // change of the scale: the IMU's speed must stay above min_speed_for_scale (a stuck wheel is found while moving).
   const bool beyond =
       c && std::abs(c->d) > threshold(c->speed_max) && std::abs(c->speed_now) >= cfg_.min_speed_for_scale;
-  if (c && !beyond && !peak_) learn_spread(c->d);
+  if (c && std::abs(c->d) <= threshold(c->speed_max) && !peak_) learn_spread(c->d);  // as check_onset learns
   if (beyond && (!peak_ || std::abs(c->d) > std::abs(peak_->d))) {
     peak_ = c;  // still growing
     return;
   }
   if (!peak_) return;
-  // The wheel read (1 + change) times the truth since the change, relative to the IMU-carried speed.
-  // The IMU-carried speed starts from the wheel's reading before the change: the ratio is new over old reading, at
-  // most a doubling or a stop (a stuck wheel that turns again from a reference taken while it was stuck).
-  v.change = std::clamp(peak_->d / peak_->speed_now, -1.0, 1.0);
   v.event = "wheel_change";
-  v.message = format("wheel: its speed changed by %+.3f m/s against the IMU's over the window (%.1f sigma, scale "
-                     "%+.1f %%): still fused, the covariance along its axis grows by the error this predicts",
-                     peak_->d, std::abs(peak_->d) / std::sqrt(var_d_), 100.0 * v.change);
+  if (std::abs(peak_->u_a / scale) < cfg_.stuck_speed) {
+    // A wheel that reads zero while the IMU says it moves is stuck, not scaled: it fuses no distance, so the
+    // error it makes is not in the covariance (and its end may fall in the span after the report that is not
+    // tested); slip_detect takes its speed out instead.
+    v.message = format("wheel: reads %.3f m/s while the IMU says %.3f (stuck?): still fused, not counted as a "
+                       "change of the scale (wheel.slip_detect handles a stuck wheel)",
+                       peak_->u_a / scale, peak_->speed_now);
+  } else {
+    // The wheel read (1 + change) times the truth since the change, relative to the IMU-carried speed, which
+    // starts from the wheel's reading before it: new over old reading, at most a doubling.
+    v.change = std::clamp(peak_->d / peak_->speed_now, -0.5, 1.0);
+    v.message = format("wheel: its speed changed by %+.3f m/s against the IMU's over the window (%.1f sigma, scale "
+                       "%+.1f %%): still fused, the covariance along its axis grows by the error this predicts",
+                       peak_->d, std::abs(peak_->d) / std::sqrt(var_d_), 100.0 * v.change);
+  }
   peak_.reset();
   valid_from_ = t + cfg_.slip_window;  // the next test sees only windows after this change
 }

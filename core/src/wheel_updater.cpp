@@ -70,17 +70,17 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   // again, and false changes were found there at a final stop and on leaving the UWB zone).
   const bool watch = cfg_.slip_detect ? fuses(mode) : (fuses(mode) && mode == Mode::kLIW);
   verdict_ = slip_.observe(t_k, stats, imu_dv, scale_in_use(), scale_variance_in_use(), watch, fuses(mode));
+  if (verdict_.change != 0.0) changes_.push_back({verdict_.change, scale_distance_});
   const bool delayed = cfg_.forward_delay > 0.0;
   const bool forward_ok = verdict_.health == WheelHealth::kOk && !delayed;
   if (delayed) collect_delayed(t_prev, t_k, traj, x_prior, mode, models);
   if (!fuses(mode) || epoch_.empty()) return 0;
   const double s = scale_in_use(), var_s = scale_variance_in_use();
-  if (verdict_.change != 0.0) changes_.push_back({verdict_.change, scale_distance_});
   if (forward_ok || delayed_model_) {
     const double dd = std::abs(stats.sum / stats.n) / s * std::max(t_k - t_prev, 0.0);
     scale_drift_var_ = var_s * ((scale_distance_ + dd) * (scale_distance_ + dd) - scale_distance_ * scale_distance_);
-    // slip_watch: the wheel believed through the changes found, the position along its axis is off by
-    // E(D) = sum of change_i (D - D_i) (D_i where change i was found); the covariance grows as E^2 does.
+    // slip_watch: the wheel believed through the changes found, the position along its axis is off by E(D)
+    // (predicted_change_error); the covariance grows as E^2 does.
     const double e0 = predicted_change_error(scale_distance_), e1 = predicted_change_error(scale_distance_ + dd);
     scale_drift_var_ += std::max(0.0, e1 * e1 - e0 * e0);
     scale_distance_ += dd;
@@ -103,16 +103,18 @@ double WheelUpdater::predicted_change_error(double D) const {
   double e = 0.0, f = 1.0, d_prev = 0.0;
   for (const ScaleChange& c : changes_) {
     e += (1.0 - 1.0 / f) * (c.distance - d_prev);
-    f = std::clamp(f * (1.0 + c.change), 0.5, 2.0);
+    f = after_change(f, c.change);
     d_prev = c.distance;
   }
   return e + (1.0 - 1.0 / f) * (D - d_prev);
 }
 
+double WheelUpdater::after_change(double f, double change) { return std::clamp(f * (1.0 + change), 0.5, 2.0); }
+
 void WheelUpdater::position_fixed() {
   if (changes_.empty()) return;
   double f = 1.0;
-  for (const ScaleChange& c : changes_) f = std::clamp(f * (1.0 + c.change), 0.5, 2.0);
+  for (const ScaleChange& c : changes_) f = after_change(f, c.change);
   changes_.assign(1, ScaleChange{f - 1.0, scale_distance_});
 }
 
@@ -178,7 +180,7 @@ void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajector
   }
   // A slip found now began after the detector's reference epoch: its samples never reach the state; when it
   // ends, only the samples of the steady span that ended it do.
-  if (verdict_.event) {
+  if (cfg_.slip_detect && verdict_.event) {  // (slip_watch's wheel_change drops nothing)
     const bool onset = verdict_.health != WheelHealth::kOk;
     const double t_cut = onset ? slip_.reference_time() : slip_.valid_from();
     pending_.erase(std::remove_if(pending_.begin(), pending_.end(),

@@ -215,11 +215,21 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
   EXPECT_EQ(count_event("wheel_change", 60.0, 61.5), 1u);
   EXPECT_EQ(count_event("wheel_change", 70.0, 71.5), 1u);
   EXPECT_EQ(count_event("wheel_change", 80.0, 81.5), 1u);
+  std::string found;
+  for (size_t i : rows_in(0.0, 1e9)) {
+    if (scans_.text(i, "event").find("wheel_change") != std::string::npos)
+      found += " " + std::to_string(scans_.num(i, "t") - gt_->t0());
+  }
+  // Nothing else before the stuck wheel; after it (fused, believed: the filter's tilt followed it) one echo was
+  // found at 87.4 s (measured), which only adds covariance.
+  EXPECT_EQ(count_event("wheel_change", 0.0, 79.9), 2u) << "found at t =" << found;
+  EXPECT_LE(count_event("wheel_change"), 4u) << "found at t =" << found;
   EXPECT_EQ(count_event("wheel_slip") + count_event("wheel_stuck"), 0u) << "nothing is dropped";
   auto sigma_x_at = [&](double t) { return std::sqrt(sum_in("var_px", t - 0.05, t + 0.05)); };
   EXPECT_LT(off.at(76.0), 3.0 * sigma_x_at(76.0)) << "the slip's error inside 3 sigma";
   EXPECT_LT(off.at(99.0), 3.0 * sigma_x_at(99.0)) << "and at the end";
-  const double var_watched = sigma_x_at(76.0) * sigma_x_at(76.0);
+  EXPECT_LT(sigma_x_at(99.0), 3.0) << "but not blown up (measured 2.0 m, 1.4 m without the watch)";
+  const double var_watched = sigma_x_at(76.0) * sigma_x_at(76.0), sigma_end_watched = sigma_x_at(99.0);
   std::string unwatched = slurp(sim_ + "/config.sim.yaml");
   const size_t at = unwatched.find("slip_watch: true");
   ASSERT_NE(at, std::string::npos) << "the simulator's config.yaml has no 'slip_watch: true'";
@@ -232,9 +242,11 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
   const ErrorSeries unw = position_errors(io::read_tum(out_unwatched + "/trajectory.tum"), *gt_);
   scans_ = read_table(out_unwatched + "/scans.csv");
   EXPECT_EQ(count_event("wheel_change"), 0u);
+  EXPECT_DOUBLE_EQ(unw.at(59.0), off.at(59.0)) << "identical until the first change";
   EXPECT_NEAR(unw.at(76.0), off.at(76.0), 0.01) << "the watch changes the covariance, barely the estimate";
   std::cout << "[ watch ] t = 76 s: error " << off.at(76.0) << " m, sigma_x " << std::sqrt(var_watched)
-            << " m with the watch, " << sigma_x_at(76.0) << " m without\n";
+            << " m with the watch, " << sigma_x_at(76.0) << " m without; t = 99 s: error " << off.at(99.0)
+            << " m, sigma_x " << sigma_end_watched << " m with, " << sigma_x_at(99.0) << " m without\n";
   const double predicted = 0.2 * 0.3 * 10.0;
   EXPECT_GT(var_watched - sigma_x_at(76.0) * sigma_x_at(76.0), 0.5 * predicted * predicted)
       << "the change's error in the covariance";

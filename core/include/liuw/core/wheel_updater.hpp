@@ -2,9 +2,11 @@
 // window to t_k once (rotation and velocity change from the IMU trajectory, the gyro at the sample's time). In LIW
 // (or with wheel.fuse_in "always") they become the NHC velocity model, the forward speed divided by the learnt
 // wheel scale; in LIU / LIO they teach the wheel-scale estimator after the update (beyond the paper). In every mode
-// their NHC rows' innovation is monitored (nhc_nis). Where the forward speed is fused, the slip detector
-// (wheel_slip.hpp) compares the wheel's speed changes with the IMU's: while it finds a slip or a stuck wheel, the
-// forward row is not fused and the scale not taught; afterwards the scale is re-learnt. With
+// their NHC rows' innovation is monitored (nhc_nis). With wheel.slip_detect, where the forward speed is fused, the
+// slip detector (wheel_slip.hpp) compares the wheel's speed changes with the IMU's: while it finds a slip or a
+// stuck wheel, the forward row is not fused and the scale not taught; afterwards the scale is re-learnt. Without it
+// (wheel.slip_watch, the default) the same test runs in LIW only, the wheel stays fused, and the changes it finds
+// grow the covariance along the wheel's axis (add_scale_drift). With
 // wheel.forward_delay > 0 the forward rows are fused that much later (wheel_delayed_model.hpp), once the detector
 // has seen the seconds after them (until the detector's testing starts the delay ramps up from 0, so that the
 // forward speed never pauses); the NHC rows stay at once.
@@ -97,6 +99,8 @@ class WheelUpdater {
   std::vector<ScaleChange> changes_;
   /// The position error along the wheel's axis that the changes of this stretch predict at D [m].
   double predicted_change_error(double D) const;
+  /// The wheel's reading over the truth after a change, from f before it (kept within [0.5, 2]).
+  static double after_change(double f, double change);
   /// The scale was taught: D and the changes start afresh.
   void restart_stretch();
   std::vector<WheelMeas> epoch_;    // this epoch's samples compensated to t_k, measured forward speed in v_W.x()
