@@ -68,9 +68,9 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   // slip_detect watches wherever the forward speed is fused; slip_watch alone only in LIW, where the wheel alone
   // carries the along-roadway motion (in LIO the LiDAR sees a change of the wheel's scale and teaches the scale
   // again, and false changes were found there at a final stop and on leaving the UWB zone).
-  const bool watch = cfg_.slip_detect ? fuses(mode) : (fuses(mode) && mode == Mode::kLIW);
+  const bool watch = fuses(mode) && (cfg_.slip_detect || mode == Mode::kLIW);
   verdict_ = slip_.observe(t_k, stats, imu_dv, scale_in_use(), scale_variance_in_use(), watch, fuses(mode));
-  if (verdict_.change != 0.0) changes_.push_back({verdict_.change, scale_distance_});
+  if (verdict_.change != 0.0) add_change(verdict_.change);
   const bool delayed = cfg_.forward_delay > 0.0;
   const bool forward_ok = verdict_.health == WheelHealth::kOk && !delayed;
   if (delayed) collect_delayed(t_prev, t_k, traj, x_prior, mode, models);
@@ -96,31 +96,24 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   return static_cast<int>(epoch_.size());
 }
 
-double WheelUpdater::predicted_change_error(double D) const {
-  // Each change multiplies the wheel's reading over the truth, f (1 before the first); D metres fused with it are
-  // D / f true ones, off by D (1 - 1 / f). f is kept within [0.5, 2]: a stuck wheel (f = 0) fuses no distance, and
-  // its error grows with the true one, which this does not see.
-  double e = 0.0, f = 1.0, d_prev = 0.0;
-  for (const ScaleChange& c : changes_) {
-    e += (1.0 - 1.0 / f) * (c.distance - d_prev);
-    f = after_change(f, c.change);
-    d_prev = c.distance;
-  }
-  return e + (1.0 - 1.0 / f) * (D - d_prev);
+void WheelUpdater::add_change(double change) {
+  // Each change multiplies the wheel's reading over the truth (1 before the first). f is kept within [0.5, 2]: a
+  // stuck wheel (f = 0) fuses no distance, and its error grows with the true one, which this does not see.
+  change_error_ = predicted_change_error(scale_distance_);
+  change_distance_ = scale_distance_;
+  change_factor_ = std::clamp(change_factor_ * (1.0 + change), 0.5, 2.0);
 }
 
-double WheelUpdater::after_change(double f, double change) { return std::clamp(f * (1.0 + change), 0.5, 2.0); }
-
 void WheelUpdater::position_fixed() {
-  if (changes_.empty()) return;
-  double f = 1.0;
-  for (const ScaleChange& c : changes_) f = after_change(f, c.change);
-  changes_.assign(1, ScaleChange{f - 1.0, scale_distance_});
+  change_error_ = 0.0;
+  change_distance_ = scale_distance_;
 }
 
 void WheelUpdater::restart_stretch() {
   scale_distance_ = 0.0;
-  changes_.clear();
+  change_factor_ = 1.0;
+  change_error_ = 0.0;
+  change_distance_ = 0.0;
 }
 
 void WheelUpdater::add_scale_drift(FilterState& b) const {

@@ -92,15 +92,17 @@ class WheelUpdater {
   double nhc_nis_ = 0.0;
   double scale_distance_ = 0.0;    // D of add_scale_drift: forward distance fused since the scale was last taught
   double scale_drift_var_ = 0.0;   // this epoch's var_s ((D + dd)^2 - D^2) [m^2], and the changes' share
-  // slip_watch: the changes of the wheel's scale found in this stretch, and D when each was found.
-  struct ScaleChange {
-    double change = 0.0, distance = 0.0;
-  };
-  std::vector<ScaleChange> changes_;
-  /// The position error along the wheel's axis that the changes of this stretch predict at D [m].
-  double predicted_change_error(double D) const;
-  /// The wheel's reading over the truth after a change, from f before it (kept within [0.5, 2]).
-  static double after_change(double f, double change);
+  // slip_watch: the changes of the wheel's scale found in this stretch, as the wheel's reading over the truth since
+  // the last of them (f, the product of their 1 + change, kept within [0.5, 2]), and the error they predict at the
+  // distance D where it was found (or where UWB last fixed the position).
+  double change_factor_ = 1.0, change_error_ = 0.0, change_distance_ = 0.0;
+  /// The position error along the wheel's axis that the changes of this stretch predict at D [m]: D metres fused
+  /// with the reading f are D / f true ones, off by D (1 - 1 / f).
+  double predicted_change_error(double D) const {
+    return change_error_ + (1.0 - 1.0 / change_factor_) * (D - change_distance_);
+  }
+  /// A change found at the current D.
+  void add_change(double change);
   /// The scale was taught: D and the changes start afresh.
   void restart_stretch();
   std::vector<WheelMeas> epoch_;    // this epoch's samples compensated to t_k, measured forward speed in v_W.x()
