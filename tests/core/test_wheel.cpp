@@ -234,6 +234,63 @@ TEST(WheelUpdater, AChangeOfTheScaleFoundByTheWatchGrowsTheCovarianceByItsError)
   EXPECT_NEAR((drive.b.P - P1)(idx::kPos, idx::kPos), 0.0, 1e-12) << "the reading is right again: E holds";
 }
 
+// When UWB fixes the position after a change was found (pipeline: a valid update that used ranges or positions),
+// the error the change made so far is observed: E restarts from 0, and only the reading factor f (kept) grows it
+// again, by (1 - 1 / f)^2 (D'^2) over the D' metres fused since, not by what the grown E would add.
+TEST(WheelUpdater, AUwbFixRestartsThePredictedErrorButKeepsTheChange) {
+  WheelConfig c;
+  c.estimate_scale = false;
+  WheelUpdater up(c, false, ImuConfig{}.accel_noise);
+  StraightDrive drive(up, 1.0, 45.0, [](double t) { return t > 30.0 ? 1.2 : 1.0; });  // the step never ends
+  double change = 0.0;
+  for (int k = 0; k < 350 && change == 0.0; ++k) {
+    drive.epochs(1, Mode::kLIW);
+    change = up.slip().change;
+  }
+  ASSERT_NEAR(change, 0.2, 1e-6) << "found";
+  drive.epochs(30, Mode::kLIW);  // 3 s more: E = (1 - 1 / 1.2) x 3.7 m fused, about 0.6 m
+  const double rate = 1.0 - 1.0 / 1.2, dd = 0.1 * 1.2;
+  // Unfixed, the next epoch adds E(D + dd)^2 - E(D)^2 with E(D) = rate x (31 epochs of dd).
+  const double e_now = rate * 31 * dd;
+  const double unfixed = (e_now + rate * dd) * (e_now + rate * dd) - e_now * e_now;
+  up.position_fixed();
+  StateMat P0 = drive.b.P;
+  drive.epochs(1, Mode::kLIW);
+  const double first = (drive.b.P - P0)(idx::kPos, idx::kPos);
+  EXPECT_NEAR(first, rate * rate * dd * dd, 1e-9 * first) << "E from 0 after the fix";
+  EXPECT_LT(first, 0.1 * unfixed) << "the grown E no longer adds 2 E dE per epoch";
+  P0 = drive.b.P;
+  drive.epochs(9, Mode::kLIW);
+  const double D = 10 * dd;
+  EXPECT_NEAR((drive.b.P - P0)(idx::kPos, idx::kPos), rate * rate * (D * D - dd * dd), 1e-9 * rate * rate * D * D)
+      << "the change still grows the error: the product is kept";
+}
+
+// The watch tests only in LIW: with fuse_in: always the wheel is fused in LIO too, but a step of its reading there
+// is neither reported nor counted (the LiDAR sees the motion and teaches the scale); the same step in LIW is.
+TEST(WheelUpdater, TheWatchTestsOnlyInLiw) {
+  WheelConfig c;  // fuse_in: always
+  c.estimate_scale = false;
+  for (const Mode mode : {Mode::kLIO, Mode::kLIW}) {
+    WheelUpdater up(c, false, ImuConfig{}.accel_noise);
+    StraightDrive drive(up, 1.0, 40.0, [](double t) { return t > 30.0 ? 1.2 : 1.0; });
+    const StateMat P0 = drive.b.P;
+    int changes = 0, fused = 0;
+    for (int k = 0; k < 390; ++k) {
+      fused += drive.epochs(1, mode);
+      changes += up.slip().event != nullptr;
+    }
+    EXPECT_GT(fused, 0) << to_string(mode) << ": fused";
+    if (mode == Mode::kLIO) {
+      EXPECT_EQ(changes, 0) << "LIO: not tested";
+      EXPECT_EQ((drive.b.P - P0).norm(), 0.0) << "LIO: nothing added";
+    } else {
+      EXPECT_EQ(changes, 1) << "LIW: the step is found once";
+      EXPECT_GT((drive.b.P - P0)(idx::kPos, idx::kPos), 0.0) << "LIW: its error counted";
+    }
+  }
+}
+
 // Without the watch (and without slip_detect) nothing is tested and nothing is added.
 TEST(WheelUpdater, WithoutTheWatchAChangeAddsNothing) {
   WheelConfig c;

@@ -33,6 +33,7 @@ struct Drive {
   std::function<double(double)> speed = [](double) { return 0.3; };
   std::function<double(double)> factor = [](double) { return 1.02; };
   std::function<bool(double)> watch = [](double) { return true; };  // the wheel's forward speed fused (LIW)
+  std::function<bool(double)> fused = [](double) { return false; };  // fused although not watched (LIO, fuse_in always)
   std::function<double(double)> imu_error = [](double) { return 0.0; };  // IMU acceleration error [m/s^2]
   double wheel_noise = 0.01, imu_noise = 2e-4, scale0 = 1.02;
   unsigned seed = 1;
@@ -59,7 +60,8 @@ struct Drive {
       }
       const double v_true = speed(t);
       const WheelSlipVerdict verdict =
-          det.observe(t, stats, v_true - v_prev + imu_error(t) * 0.1 + imu_noise * n(rng), scale, 1e-6, watch(t));
+          det.observe(t, stats, v_true - v_prev + imu_error(t) * 0.1 + imu_noise * n(rng), scale, 1e-6, watch(t),
+                      fused(t));
       v_prev = v_true;
       if (verdict.event)
         events.push_back({t, verdict.event, verdict.scale, verdict.message, verdict.scale_var, verdict.change});
@@ -225,6 +227,29 @@ TEST(WheelSlip, TheWatchGivesNoAlarmOnACleanDriveWithSpeedChanges) {
     d.seed = seed;
     const std::vector<Event> ev = d.run(600.0);
     EXPECT_TRUE(ev.empty()) << "seed " << seed << ": " << ev.front().message;
+  }
+}
+
+// The watch's 20 s warm-up counts every epoch the wheel aided the IMU: fused in LIO (fuse_in: always) although not
+// watched there, it counts; not fused (fuse_in: liw), it does not. A drive that enters LIW at t = 60 s with a +20 %
+// step at t = 70 s: found in the first case (testing starts slip_settle + a window after LIW begins), not in the
+// second (the warm-up then ends at t = 80 s, after the step's window).
+TEST(WheelSlip, TheWatchWarmUpCountsTheEpochsTheWheelWasFused) {
+  for (const bool fused_in_lio : {true, false}) {
+    Drive d;
+    d.cfg.slip_detect = false;
+    d.watch = [](double t) { return t >= 60.0; };
+    d.fused = [&](double t) { return fused_in_lio && t < 60.0; };
+    d.factor = [](double t) { return t >= 70.0 ? 1.02 * 1.2 : 1.02; };
+    const std::vector<Event> ev = d.run(76.0);
+    if (fused_in_lio) {
+      ASSERT_EQ(ev.size(), 1u) << "the warm-up was done in LIO";
+      EXPECT_GT(ev[0].t, 70.0);
+      EXPECT_LT(ev[0].t, 74.0);
+      EXPECT_NEAR(ev[0].change, 0.2, 0.03) << ev[0].message;
+    } else {
+      EXPECT_TRUE(ev.empty()) << "no test before 20 s of LIW: " << ev.front().message;
+    }
   }
 }
 
