@@ -111,7 +111,11 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
     }
     peak_.reset();
   } else if (!cfg_.slip_detect) {
-    check_change(t, scale, v);
+    if (health_ == WheelHealth::kStuck) {
+      check_unstuck(t, scale, v);
+    } else {
+      check_change(t, scale, v);
+    }
   } else if (health_ == WheelHealth::kOk) {
     check_onset(t, scale, scale_var, v);
   } else {
@@ -147,6 +151,21 @@ void WheelSlipDetector::check_change(double t, double scale, WheelSlipVerdict& v
   // change of the scale: the IMU's speed must stay above min_speed_for_scale (a stuck wheel is found while moving).
   const bool beyond =
       c && std::abs(c->d) > threshold(c->speed_max) && std::abs(c->speed_now) >= cfg_.min_speed_for_scale;
+  // A wheel that reads zero while the IMU says the vehicle moves is stuck, not scaled: found in the epoch whose
+  // samples read zero, before they are fused (a zero reading needs no peak), and held until it turns again.
+  const Epoch& last = hist_.back();
+  if (beyond && last.wheel.n > 0 && std::abs(last.wheel.sum / last.wheel.n / scale) < cfg_.stuck_speed) {
+    health_ = WheelHealth::kStuck;
+    t_onset_ = t;
+    v_ref_ = c->speed_now;  // the IMU-carried speed from here on: v_ref_ + the IMU track since track_ref_
+    track_ref_ = last.track;
+    peak_.reset();
+    v.event = "wheel_stuck";
+    v.message = format("wheel: stuck (reads %.3f m/s while the IMU says %.3f): its forward speed is not fused until "
+                       "it turns again",
+                       last.wheel.sum / last.wheel.n / scale, c->speed_now);
+    return;
+  }
   if (c && std::abs(c->d) <= threshold(c->speed_max) && !peak_) learn_spread(c->d);  // as check_onset learns
   if (beyond && (!peak_ || std::abs(c->d) > std::abs(peak_->d))) {
     peak_ = c;  // still growing
@@ -154,23 +173,36 @@ void WheelSlipDetector::check_change(double t, double scale, WheelSlipVerdict& v
   }
   if (!peak_) return;
   v.event = "wheel_change";
-  if (std::abs(peak_->u_a / scale) < cfg_.stuck_speed) {
-    // A wheel that reads zero while the IMU says it moves is stuck, not scaled: it fuses no distance, so the
-    // error it makes is not in the covariance (and its end may fall in the span after the report that is not
-    // tested); slip_detect takes its speed out instead.
-    v.message = format("wheel: reads %.3f m/s while the IMU says %.3f (stuck?): still fused, not counted as a "
-                       "change of the scale (wheel.slip_detect handles a stuck wheel)",
-                       peak_->u_a / scale, peak_->speed_now);
-  } else {
-    // The wheel read (1 + change) times the truth since the change, relative to the IMU-carried speed, which
-    // starts from the wheel's reading before it: new over old reading, at most a doubling.
-    v.change = std::clamp(peak_->d / peak_->speed_now, -0.5, 1.0);
-    v.message = format("wheel: its speed changed by %+.3f m/s against the IMU's over the window (%.1f sigma, scale "
-                       "%+.1f %%): still fused, the covariance along its axis grows by the error this predicts",
-                       peak_->d, std::abs(peak_->d) / std::sqrt(var_d_), 100.0 * v.change);
-  }
+  // The wheel read (1 + change) times the truth since the change, relative to the IMU-carried speed, which starts
+  // from the wheel's reading before it: new over old reading, at most a doubling.
+  v.change = std::clamp(peak_->d / peak_->speed_now, -0.5, 1.0);
+  v.message = format("wheel: its speed changed by %+.3f m/s against the IMU's over the window (%.1f sigma, scale "
+                     "%+.1f %%): still fused, the covariance along its axis grows by the error this predicts",
+                     peak_->d, std::abs(peak_->d) / std::sqrt(var_d_), 100.0 * v.change);
   peak_.reset();
   valid_from_ = t + cfg_.slip_window;  // the next test sees only windows after this change
+}
+
+void WheelSlipDetector::check_unstuck(double t, double scale, WheelSlipVerdict& v) {
+  const Epoch& last = hist_.back();
+  const double lasted = t - t_onset_;
+  const double speed_imu = v_ref_ + last.track - track_ref_;  // the IMU-carried speed
+  // Turning again: the epoch's mean reading is at least half the IMU's speed (an epoch whose samples are mostly
+  // still zero waits for the next).
+  const bool turning = last.wheel.n > 0 && std::abs(last.wheel.sum / last.wheel.n / scale) >=
+                                               std::max(cfg_.stuck_speed, 0.5 * std::abs(speed_imu));
+  const bool stands = std::abs(speed_imu) < cfg_.min_speed_for_scale;  // a zero that is right
+  if (!turning && !stands && lasted <= cfg_.slip_max_time) return;
+  v.event = "wheel_ok";
+  v.message = turning  ? format("wheel: turns again after %.1f s; its forward speed is fused again", lasted)
+              : stands ? format("wheel: the IMU says the vehicle stands %.1f s after the wheel stuck; its forward "
+                                "speed is fused again",
+                                lasted)
+                       : format("wheel: still reads zero %.1f s after it stuck (wheel.slip_max_time); its forward "
+                                "speed is fused again",
+                                lasted);
+  health_ = WheelHealth::kOk;
+  valid_from_ = t;  // the next test sees only windows after the stuck span
 }
 
 void WheelSlipDetector::check_onset(double t, double scale, double scale_var, WheelSlipVerdict& v) {

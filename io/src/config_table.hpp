@@ -205,7 +205,9 @@ void visit_config(V& v, C& c) {
            "with slip_detect off: the same test watches the wheel's speed changes against the IMU's, a change it "
            "finds is still fused (the estimate changes only through the covariance), but the covariance along the "
            "wheel's axis grows by the position error the change predicts, until the scale is taught again (UWB "
-           "that fixes the position restarts that error from 0; event wheel_change)");
+           "that fixes the position restarts that error from 0; event wheel_change); a wheel that reads zero while "
+           "the IMU says the vehicle moves is stuck: its forward speed is not fused until it turns again (event "
+           "wheel_stuck)");
     v.number("slip_window", c.wheel.slip_window, positive("s"),
              "span over which the change of the wheel's speed is compared with the IMU's");
     v.number("slip_threshold", c.wheel.slip_threshold, positive(),

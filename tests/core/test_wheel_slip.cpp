@@ -219,6 +219,31 @@ TEST(WheelSlip, TheWatchReportsEachChangeOnceAndNeverStopsTheWheel) {
   EXPECT_TRUE(std::all_of(health.begin(), health.end(), [](WheelHealth h) { return h == WheelHealth::kOk; }));
 }
 
+// slip_watch: a wheel that reads zero while the IMU says the vehicle moves is stuck: found in the first epoch that
+// reads zero (its samples are then not fused), held while it reads zero, released when it turns again; a stop
+// (wheel and IMU at zero together) is no stuck wheel.
+TEST(WheelSlip, TheWatchHoldsAStuckWheelUntilItTurnsAgain) {
+  Drive d;
+  d.cfg.slip_detect = false;
+  d.factor = [](double t) { return (t >= 100.0 && t < 103.0) ? 0.0 : 1.02; };
+  std::vector<WheelHealth> health;
+  const std::vector<Event> ev = d.run(130.0, &health);
+  ASSERT_EQ(ev.size(), 2u) << (ev.empty() ? "" : ev.front().message);
+  EXPECT_EQ(ev[0].name, "wheel_stuck");
+  EXPECT_NEAR(ev[0].t, 100.1, 1e-6) << "the first epoch whose samples read zero";
+  EXPECT_EQ(ev[1].name, "wheel_ok");
+  EXPECT_NEAR(ev[1].t, 103.1, 1e-6) << "the first epoch that reads again: " << ev[1].message;
+  for (size_t k = 0; k < health.size(); ++k) {
+    const double t = 0.1 * static_cast<double>(k + 1);
+    const bool held = t > 100.05 && t < 103.05;
+    EXPECT_EQ(health[k], held ? WheelHealth::kStuck : WheelHealth::kOk) << "t = " << t;
+  }
+  // The same drive ending in a stop at t = 100 s (a 3 s ramp down): the wheel reads zero with the IMU at rest.
+  d.factor = [](double) { return 1.02; };
+  d.speed = [](double t) { return 0.3 * std::clamp((100.0 - t) / 3.0, 0.0, 1.0); };
+  EXPECT_TRUE(d.run(130.0).empty());
+}
+
 TEST(WheelSlip, TheWatchGivesNoAlarmOnACleanDriveWithSpeedChanges) {
   Drive d;
   d.cfg.slip_detect = false;

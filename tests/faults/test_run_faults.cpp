@@ -207,28 +207,27 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const ErrorSeries off = position_errors(io::read_tum(out_off + "/trajectory.tum"), *gt_);
   EXPECT_GT(off.at(76.0) - off.at(59.0), 0.1) << "without slip_detect the slip must be believed";
-  // There wheel.slip_watch (the default) still finds the slip's start and end and the stuck wheel (event
-  // wheel_change), the wheel is fused through them, and the covariance along the roadway (x) covers what the slip
-  // cost: it holds the error the change predicts, about 0.2 x 3 m over the 10 s at 0.3 m/s, beyond what the same run
-  // without the watch has (here the scale was never taught, so var_s D^2 is large already).
+  // There wheel.slip_watch (the default) still finds the slip's start and end (event wheel_change), the wheel is
+  // fused through them, and the covariance along the roadway (x) covers what the slip cost: it holds the error the
+  // change predicts, about 0.2 x 3 m over the 10 s at 0.3 m/s, beyond what the same run without the watch has (here
+  // the scale was never taught, so var_s D^2 is large already). The stuck wheel it finds in the first epoch that
+  // reads zero (measured 80.1 s) and holds until it turns again (83.1 s): it then costs next to nothing.
   scans_ = read_table(out_off + "/scans.csv");
   EXPECT_EQ(count_event("wheel_change", 60.0, 61.5), 1u);
   EXPECT_EQ(count_event("wheel_change", 70.0, 71.5), 1u);
-  EXPECT_EQ(count_event("wheel_change", 80.0, 81.5), 1u);
+  EXPECT_EQ(count_event("wheel_stuck", 80.0, 81.0), 1u) << "within 1 s";
+  EXPECT_EQ(count_event("wheel_ok", 83.0, 84.0), 1u) << "released when it turns again";
   std::string found;
   for (size_t i : rows_in(0.0, 1e9)) {
-    if (scans_.text(i, "event").find("wheel_change") != std::string::npos)
-      found += " " + std::to_string(scans_.num(i, "t") - gt_->t0());
+    if (!scans_.text(i, "event").empty()) found += " " + scans_.text(i, "event") + "@" + std::to_string(scans_.num(i, "t") - gt_->t0());
   }
-  // Nothing else before the stuck wheel; after it (fused, believed: the filter's tilt followed it) one echo was
-  // found at 87.4 s (measured), which only adds covariance.
-  EXPECT_EQ(count_event("wheel_change", 0.0, 79.9), 2u) << "found at t =" << found;
-  EXPECT_LE(count_event("wheel_change"), 4u) << "found at t =" << found;
-  EXPECT_EQ(count_event("wheel_slip") + count_event("wheel_stuck"), 0u) << "nothing is dropped";
+  EXPECT_EQ(count_event("wheel_change"), 2u) << "nothing else (the believed stuck wheel gave an echo):" << found;
+  EXPECT_EQ(count_event("wheel_slip") + count_event("wheel_stuck") + count_event("wheel_ok"), 2u) << found;
+  EXPECT_LT(off.at(86.0) - off.at(79.0), 0.1) << "the stuck wheel's cost (1.03 m when it was believed)";
   auto sigma_x_at = [&](double t) { return std::sqrt(sum_in("var_px", t - 0.05, t + 0.05)); };
   EXPECT_LT(off.at(76.0), 3.0 * sigma_x_at(76.0)) << "the slip's error inside 3 sigma";
   EXPECT_LT(off.at(99.0), 3.0 * sigma_x_at(99.0)) << "and at the end";
-  EXPECT_LT(sigma_x_at(99.0), 3.0) << "but not blown up (measured 2.0 m, 1.4 m without the watch)";
+  EXPECT_LT(sigma_x_at(99.0), 3.0) << "but not blown up (measured 1.5 m, 1.4 m without the watch)";
   const double var_watched = sigma_x_at(76.0) * sigma_x_at(76.0), sigma_end_watched = sigma_x_at(99.0);
   std::string unwatched = slurp(sim_ + "/config.sim.yaml");
   const size_t at = unwatched.find("slip_watch: true");

@@ -30,11 +30,14 @@
 // forward_delay + slip_settle): on slip_tunnel with other seeds a test from the start of LIW found slips there;
 // and in a run, only after 20 s of watched drive (the IMU's tilt and bias are learnt first).
 //
-// With wheel.slip_watch (the default) and slip_detect off the same test runs in LIW only and nothing is dropped:
-// a change is reported once at the peak of |D| (event wheel_change, `change` = the wheel's new reading over its
-// old one, minus 1), the next test sees only windows that begin slip_window after it (the filter fused the change
-// and tilted towards it: an echo of opposite sign followed), and a change whose IMU speed is below
-// min_speed_for_scale is a stop. WheelUpdater turns the changes into covariance.
+// With wheel.slip_watch (the default) and slip_detect off the same test runs in LIW only and a change of the scale
+// is not dropped: it is reported once at the peak of |D| (event wheel_change, `change` = the wheel's new reading
+// over its old one, minus 1), the next test sees only windows that begin slip_window after it (the filter fused the
+// change and tilted towards it: an echo of opposite sign followed), and a change whose IMU speed is below
+// min_speed_for_scale is a stop. WheelUpdater turns the changes into covariance. A wheel that reads zero while the
+// IMU says the vehicle moves is stuck (event wheel_stuck, found in the epoch whose samples read zero, before they
+// are fused): its forward speed is not fused until it turns again (or the IMU says the vehicle stands, or
+// slip_max_time), and the IMU carries the speed.
 #pragma once
 
 #include <deque>
@@ -120,6 +123,9 @@ class WheelSlipDetector {
   /// after it.
   void check_change(double t, double scale, WheelSlipVerdict& v);
   void check_recovery(double t, double scale, WheelSlipVerdict& v);
+  /// slip_watch, while a stuck wheel is held: it ends when the wheel turns again, or the IMU says the vehicle stands,
+  /// or after slip_max_time.
+  void check_unstuck(double t, double scale, WheelSlipVerdict& v);
   void learn_spread(double d);
   double threshold(double speed) const;
 
