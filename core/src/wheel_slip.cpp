@@ -77,7 +77,7 @@ void WheelSlipDetector::learn_spread(double d) {
 }
 
 WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& wheel, double imu_dv, double scale,
-                                            double scale_var, bool watch, bool fused) {
+                                            double scale_var, bool watch, bool fused, double speed) {
   WheelSlipVerdict v;
   if (!active() || !(scale > 0.0)) return v;
   if ((watch || fused) && !hist_.empty()) watched_ += std::clamp(t - hist_.back().t, 0.0, 1.0);
@@ -99,9 +99,12 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
     valid_from_ = t + cfg_.forward_delay + cfg_.slip_settle;
     if (health_ != WheelHealth::kOk) {
       v.event = "wheel_ok";
-      v.message = format("wheel: the slip ends after %.1f s: LiDAR / UWB constrain the motion (the scale %.4f is "
-                         "learnt from them)",
-                         t - t_onset_, relearnt_ ? baseline_ : scale);
+      v.message = health_ == WheelHealth::kStuck && !cfg_.slip_detect
+                      ? format("wheel: the hold of the stuck wheel ends after %.1f s: LiDAR / UWB constrain the motion",
+                               t - t_onset_)
+                      : format("wheel: the slip ends after %.1f s: LiDAR / UWB constrain the motion (the scale %.4f is "
+                               "learnt from them)",
+                               t - t_onset_, relearnt_ ? baseline_ : scale);
       if (relearnt_) {
         v.scale = baseline_;
         v.scale_var = baseline_var_;
@@ -112,8 +115,8 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
     peak_.reset();
   } else if (!cfg_.slip_detect) {
     if (health_ == WheelHealth::kStuck) {
-      check_unstuck(t, scale, v);
-    } else {
+      check_unstuck(t, scale, speed, v);
+    } else if (!check_stuck(t, scale, speed, v)) {
       check_change(t, scale, v);
     }
   } else if (health_ == WheelHealth::kOk) {
@@ -137,6 +140,7 @@ std::optional<WheelSlipDetector::Change> WheelSlipDetector::change_over_window(d
   c.track_b = track_b;
   const double imu_change = track_a - track_b;
   c.speed_now = c.v_b + imu_change;
+  c.speed_last = c.v_b + hist_.back().track - track_b;
   c.d = (u_a - u_b) / scale - imu_change;
   c.speed_max = std::max(std::abs(c.v_b), std::abs(c.speed_now));
   c.u_a = u_a;
@@ -148,30 +152,22 @@ std::optional<WheelSlipDetector::Change> WheelSlipDetector::change_over_window(d
 void WheelSlipDetector::check_change(double t, double scale, WheelSlipVerdict& v) {
   const std::optional<Change> c = change_over_window(t, scale);
   // A change that ends near rest is a stop (the wheel's reading and the IMU's settle at different moments), not a
-  // change of the scale: the IMU's speed must stay above min_speed_for_scale (a stuck wheel is found while moving).
-  const bool beyond =
-      c && std::abs(c->d) > threshold(c->speed_max) && std::abs(c->speed_now) >= cfg_.min_speed_for_scale;
-  // A wheel that reads zero while the IMU says the vehicle moves is stuck, not scaled: found in the epoch whose
-  // samples read zero, before they are fused (a zero reading needs no peak), and held until it turns again.
-  const Epoch& last = hist_.back();
-  if (beyond && last.wheel.n > 0 && std::abs(last.wheel.sum / last.wheel.n / scale) < cfg_.stuck_speed) {
-    health_ = WheelHealth::kStuck;
-    t_onset_ = t;
-    v_ref_ = c->speed_now;  // the IMU-carried speed from here on: v_ref_ + the IMU track since track_ref_
-    track_ref_ = last.track;
-    peak_.reset();
-    v.event = "wheel_stuck";
-    v.message = format("wheel: stuck (reads %.3f m/s while the IMU says %.3f): its forward speed is not fused until "
-                       "it turns again",
-                       last.wheel.sum / last.wheel.n / scale, c->speed_now);
-    return;
-  }
+  // change of the scale: the IMU's speed must stay above min_speed_for_scale, over the window and at its last epoch
+  // (a hard stop's window still averages the speed before it).
+  const bool beyond = c && std::abs(c->d) > threshold(c->speed_max) &&
+                      std::min(std::abs(c->speed_now), std::abs(c->speed_last)) >= cfg_.min_speed_for_scale;
   if (c && std::abs(c->d) <= threshold(c->speed_max) && !peak_) learn_spread(c->d);  // as check_onset learns
   if (beyond && (!peak_ || std::abs(c->d) > std::abs(peak_->d))) {
     peak_ = c;  // still growing
     return;
   }
   if (!peak_) return;
+  // A change that ends in a zero reading, or with the vehicle (nearly) standing, is a stop (check_stuck takes a zero
+  // while moving), no change of the scale.
+  if (std::abs(peak_->u_a / scale) < cfg_.stuck_speed || (c && std::abs(c->speed_last) < cfg_.min_speed_for_scale)) {
+    peak_.reset();
+    return;
+  }
   v.event = "wheel_change";
   // The wheel read (1 + change) times the truth since the change, relative to the IMU-carried speed, which starts
   // from the wheel's reading before it: new over old reading, at most a doubling.
@@ -183,15 +179,37 @@ void WheelSlipDetector::check_change(double t, double scale, WheelSlipVerdict& v
   valid_from_ = t + cfg_.slip_window;  // the next test sees only windows after this change
 }
 
-void WheelSlipDetector::check_unstuck(double t, double scale, WheelSlipVerdict& v) {
+std::optional<double> WheelSlipDetector::last_reading(double scale) const {
   const Epoch& last = hist_.back();
+  if (last.wheel.n == 0) return std::nullopt;
+  return last.wheel.sum / last.wheel.n / scale;
+}
+
+bool WheelSlipDetector::check_stuck(double t, double scale, double speed, WheelSlipVerdict& v) {
+  // A wheel that reads zero while the filter's prior (the IMU propagation) says the vehicle moves is stuck, not
+  // scaled: found in the epoch whose samples read zero, before they are fused, without the window (so also in the
+  // warm-up and after a change); at a stop the prior's speed is near zero too.
+  const std::optional<double> reading = last_reading(scale);
+  if (!reading || !(std::abs(*reading) < cfg_.stuck_speed) || !(std::abs(speed) >= cfg_.min_speed_for_scale))
+    return false;
+  health_ = WheelHealth::kStuck;
+  t_onset_ = t;
+  t_ref_ = hist_.size() >= 2 ? hist_[hist_.size() - 2].t : t;  // the zeros began after the previous epoch
+  peak_.reset();  // (a change still growing is not counted)
+  v.event = "wheel_stuck";
+  v.message = format("wheel: stuck (reads %.3f m/s while the IMU says %.3f): its forward speed is not fused until it "
+                     "turns again",
+                     *reading, speed);
+  return true;
+}
+
+void WheelSlipDetector::check_unstuck(double t, double scale, double speed, WheelSlipVerdict& v) {
   const double lasted = t - t_onset_;
-  const double speed_imu = v_ref_ + last.track - track_ref_;  // the IMU-carried speed
-  // Turning again: the epoch's mean reading is at least half the IMU's speed (an epoch whose samples are mostly
-  // still zero waits for the next).
-  const bool turning = last.wheel.n > 0 && std::abs(last.wheel.sum / last.wheel.n / scale) >=
-                                               std::max(cfg_.stuck_speed, 0.5 * std::abs(speed_imu));
-  const bool stands = std::abs(speed_imu) < cfg_.min_speed_for_scale;  // a zero that is right
+  const std::optional<double> reading = last_reading(scale);
+  // Turning again: the epoch's mean reading is at least half the IMU-carried speed (an epoch whose samples are
+  // mostly still zero waits for the next).
+  const bool turning = reading && std::abs(*reading) >= std::max(cfg_.stuck_speed, 0.5 * std::abs(speed));
+  const bool stands = std::abs(speed) < cfg_.min_speed_for_scale;  // the zero is right
   if (!turning && !stands && lasted <= cfg_.slip_max_time) return;
   v.event = "wheel_ok";
   v.message = turning  ? format("wheel: turns again after %.1f s; its forward speed is fused again", lasted)
@@ -202,7 +220,9 @@ void WheelSlipDetector::check_unstuck(double t, double scale, WheelSlipVerdict& 
                                 "speed is fused again",
                                 lasted);
   health_ = WheelHealth::kOk;
-  valid_from_ = t;  // the next test sees only windows after the stuck span
+  // As on entering LIW: the IMU carried the speed alone during the hold, and the wheel needs slip_settle to pull it
+  // back before a window may start (an echo of +100 % was found 3 s after the release otherwise).
+  valid_from_ = t + cfg_.forward_delay + cfg_.slip_settle;
 }
 
 void WheelSlipDetector::check_onset(double t, double scale, double scale_var, WheelSlipVerdict& v) {
@@ -235,9 +255,8 @@ void WheelSlipDetector::check_onset(double t, double scale, double scale_var, Wh
     baseline_ = scale;
     baseline_var_ = scale_var;
   }
-  const Epoch& last = hist_.back();
-  const bool stuck = last.wheel.n > 0 && std::abs(last.wheel.sum / last.wheel.n / scale) < cfg_.stuck_speed &&
-                     std::abs(speed_now) > cfg_.min_speed_for_scale;
+  const std::optional<double> reading = last_reading(scale);
+  const bool stuck = reading && std::abs(*reading) < cfg_.stuck_speed && std::abs(speed_now) > cfg_.min_speed_for_scale;
   health_ = stuck ? WheelHealth::kStuck : WheelHealth::kSlip;
   v.event = stuck ? "wheel_stuck" : "wheel_slip";
   v.message = format(stuck ? "wheel: stuck (reads %.3f m/s while the IMU says %.3f; its speed changed by %+.3f m/s "

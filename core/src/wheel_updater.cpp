@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace liuw {
@@ -60,16 +61,17 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
   }
   if (!epoch_.empty()) nhc_nis_ = nhc_monitor(x_prior, P_prior);
   // The slip detector: the forward-speed change of the IMU propagation alone over the epoch.
-  double imu_dv = 0.0;
+  double imu_dv = 0.0, speed_prior = std::numeric_limits<double>::quiet_NaN();
   if (slip_.active()) {
     gyro_k_ = traj.empty() ? x_prior.b_g : gyro_at(traj, t_k, x_prior.b_g);
-    if (has_post_) imu_dv = forward_speed(x_prior, gyro_k_) - v_post_prev_;
+    speed_prior = forward_speed(x_prior, gyro_k_);
+    if (has_post_) imu_dv = speed_prior - v_post_prev_;
   }
   // slip_detect watches wherever the forward speed is fused; slip_watch alone only in LIW, where the wheel alone
   // carries the along-roadway motion (in LIO the LiDAR sees a change of the wheel's scale and teaches the scale
   // again, and false changes were found there at a final stop and on leaving the UWB zone).
   const bool watch = fuses(mode) && (cfg_.slip_detect || mode == Mode::kLIW);
-  verdict_ = slip_.observe(t_k, stats, imu_dv, scale_in_use(), scale_variance_in_use(), watch, fuses(mode));
+  verdict_ = slip_.observe(t_k, stats, imu_dv, scale_in_use(), scale_variance_in_use(), watch, fuses(mode), speed_prior);
   if (verdict_.change != 0.0) add_change(verdict_.change);
   const bool delayed = cfg_.forward_delay > 0.0;
   const bool forward_ok = verdict_.health == WheelHealth::kOk && !delayed;
@@ -171,9 +173,9 @@ void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajector
     q.m.extend(epoch_[i].dR, -epoch_[i].dv, x_prior.R_G_I, x_prior.g_G, t_k - q.t);
     pending_.push_back(q);
   }
-  // A slip found now began after the detector's reference epoch: its samples never reach the state; when it
-  // ends, only the samples of the steady span that ended it do.
-  if (cfg_.slip_detect && verdict_.event) {  // (slip_watch's wheel_change drops nothing)
+  // A slip (or slip_watch's stuck wheel) found now began after the detector's reference epoch: its samples never
+  // reach the state; when it ends, only the samples of the steady span that ended it do.
+  if (verdict_.event && std::strcmp(verdict_.event, "wheel_change") != 0) {  // (a wheel_change drops nothing)
     const bool onset = verdict_.health != WheelHealth::kOk;
     const double t_cut = onset ? slip_.reference_time() : slip_.valid_from();
     pending_.erase(std::remove_if(pending_.begin(), pending_.end(),

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <string>
 
 #include "liuw/core/wheel_scale.hpp"
 #include "liuw/core/wheel_updater.hpp"
@@ -289,6 +290,37 @@ TEST(WheelUpdater, TheWatchTestsOnlyInLiw) {
       EXPECT_GT((drive.b.P - P0)(idx::kPos, idx::kPos), 0.0) << "LIW: its error counted";
     }
   }
+}
+
+// slip_watch with wheel.forward_delay: the zeros of a stuck wheel never come due (the samples taken after the epoch
+// before it are dropped when it is found, those before its release when it turns again), and the good samples
+// fused late all agree with the drive.
+TEST(WheelUpdater, AStuckWheelsZerosAreNeverFusedLate) {
+  WheelConfig c;
+  c.estimate_scale = false;
+  c.forward_delay = 0.5;
+  WheelUpdater up(c, false, ImuConfig{}.accel_noise);
+  StraightDrive drive(up, 1.0, 40.0, [](double t) { return (t > 30.0 && t <= 33.0) ? 0.0 : 1.0; });
+  std::vector<std::string> events;
+  double worst = 0.0;  // the largest cost a fused model shows at the true state (a zero row: (1 / 0.02)^2 = 2500)
+  int rows = 0;
+  for (int k = 0; k < 390; ++k, drive.t += drive.dt) {
+    std::vector<MeasurementModel*> models;
+    up.collect(drive.t, drive.t + drive.dt, drive.traj, drive.b.x, drive.b.P, Mode::kLIW, models);
+    if (up.slip().event) events.push_back(std::string(up.slip().event) + "@" + std::to_string(drive.t + drive.dt));
+    for (MeasurementModel* m : models) {
+      NormalEquations ne;
+      rows += m->linearize(drive.b.x, LinearizeContext{}, ne).used;
+      worst = std::max(worst, ne.cost);
+    }
+    up.learn_scale(drive.dt, drive.b.x, drive.b.P, Mode::kLIW, true);
+    up.prune_through(drive.t + drive.dt);
+  }
+  ASSERT_EQ(events.size(), 2u) << (events.empty() ? "" : events.front());
+  EXPECT_EQ(events[0].substr(0, 11), "wheel_stuck");
+  EXPECT_EQ(events[1].substr(0, 8), "wheel_ok");
+  EXPECT_GT(rows, 1000);
+  EXPECT_LT(worst, 1.0) << "a zero reading was fused";
 }
 
 // Without the watch (and without slip_detect) nothing is tested and nothing is added.

@@ -61,7 +61,7 @@ struct Drive {
       const double v_true = speed(t);
       const WheelSlipVerdict verdict =
           det.observe(t, stats, v_true - v_prev + imu_error(t) * 0.1 + imu_noise * n(rng), scale, 1e-6, watch(t),
-                      fused(t));
+                      fused(t), v_true + 0.01 * std::sin(t));  // the prior's forward speed, 1 cm/s off
       v_prev = v_true;
       if (verdict.event)
         events.push_back({t, verdict.event, verdict.scale, verdict.message, verdict.scale_var, verdict.change});
@@ -238,10 +238,42 @@ TEST(WheelSlip, TheWatchHoldsAStuckWheelUntilItTurnsAgain) {
     const bool held = t > 100.05 && t < 103.05;
     EXPECT_EQ(health[k], held ? WheelHealth::kStuck : WheelHealth::kOk) << "t = " << t;
   }
-  // The same drive ending in a stop at t = 100 s (a 3 s ramp down): the wheel reads zero with the IMU at rest.
+  // A hard stop (0.3 m/s to 0 in 0.3 s) at t = 100 s: the wheel reads zero with the IMU at rest, no stuck wheel and
+  // no change (the window's IMU speed still averaged 0.1 m/s at the last epoch's zero reading).
   d.factor = [](double) { return 1.02; };
-  d.speed = [](double t) { return 0.3 * std::clamp((100.0 - t) / 3.0, 0.0, 1.0); };
-  EXPECT_TRUE(d.run(130.0).empty());
+  d.speed = [](double t) { return 0.3 * std::clamp((100.3 - t) / 0.3, 0.0, 1.0); };
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    d.seed = seed;
+    const std::vector<Event> stop = d.run(130.0);
+    EXPECT_TRUE(stop.empty()) << "seed " << seed << ": " << stop.front().name << " at t = " << stop.front().t << ": "
+                              << stop.front().message;
+  }
+}
+
+// The hold of a stuck wheel also ends when the prior says the vehicle stands (a zero that is right), after
+// wheel.slip_max_time, and when LIW ends (LiDAR / UWB hold the speed).
+TEST(WheelSlip, TheWatchReleasesAStuckWheelAtRestAfterTheLongestTimeAndOutsideLiw) {
+  Drive d;
+  d.cfg.slip_detect = false;
+  d.factor = [](double t) { return t >= 100.0 ? 0.0 : 1.02; };
+  d.speed = [](double t) { return 0.3 * std::clamp((102.0 - t) / 1.0, 0.0, 1.0); };  // stops over t = 101-102 s
+  std::vector<Event> ev = d.run(110.0);
+  ASSERT_EQ(ev.size(), 2u);
+  EXPECT_EQ(ev[0].name, "wheel_stuck");
+  EXPECT_EQ(ev[1].name, "wheel_ok");
+  EXPECT_GT(ev[1].t, 101.5) << ev[1].message;  // the prior's speed below min_speed_for_scale (0.1) from ~101.7 s
+  EXPECT_LT(ev[1].t, 102.0) << ev[1].message;
+  d.speed = [](double) { return 0.3; };
+  ev = d.run(120.0);
+  ASSERT_GE(ev.size(), 2u);
+  EXPECT_EQ(ev[1].name, "wheel_ok");
+  EXPECT_NEAR(ev[1].t - ev[0].t, d.cfg.slip_max_time, 0.15) << ev[1].message;
+  d.watch = [](double t) { return t < 102.0; };
+  ev = d.run(110.0);
+  ASSERT_EQ(ev.size(), 2u);
+  EXPECT_EQ(ev[1].name, "wheel_ok");
+  EXPECT_NEAR(ev[1].t, 102.0, 1e-6) << ev[1].message;
+  EXPECT_NE(ev[1].message.find("stuck"), std::string::npos) << ev[1].message;
 }
 
 TEST(WheelSlip, TheWatchGivesNoAlarmOnACleanDriveWithSpeedChanges) {

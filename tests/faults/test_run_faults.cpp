@@ -153,12 +153,13 @@ TEST_F(RunFaults, LiwUsesTheWheelThroughSlipAndStuckWheel) {
   const auto faulty = rows_in(8.0, 18.0);
   ASSERT_FALSE(faulty.empty());
   EXPECT_GE(count_mode("LIW", 8.0, 18.0), faulty.size() / 2) << "the plain tunnel must be run in LIW";
-  // Bounds: the error stays below 1.2 m through both faults and to the end (measured 1.07 m: LIO slides ~0.3 m
+  // Bounds: the error stays below 1.2 m through both faults and to the end (measured 0.42 m: LIO slides ~0.3 m
   // while the robot pulls away, because the scan's along-axis information at rest is an artefact of re-observing
-  // the first scan's own points; then LIW trusts the wheel along the axis, and the stuck wheel (3 s at 0.3 m/s)
-  // costs the rest. Before the degeneracy measure came from the scan's own information: 0.54 m).
+  // the first scan's own points; then LIW trusts the wheel along the axis; the stuck wheel (3 s at 0.3 m/s)
+  // wheel.slip_watch holds from its first zero epoch (15.1 s) until it turns again (18.1 s); believed, it cost 0.65 m
+  // in all. Before the degeneracy measure came from the scan's own information: 0.54 m).
   EXPECT_LT(err_.max(), 1.2);
-  // The wheel is used: the slip error is still there at the end, more than 0.1 m (measured 0.35 m). A run that
+  // The wheel is used: the slip error is still there at the end, more than 0.1 m (measured 0.41 m). A run that
   // ignored the wheel in LIW would not carry it.
   EXPECT_GT(err_.at(23.5), 0.1);
 }
@@ -211,7 +212,8 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
   // fused through them, and the covariance along the roadway (x) covers what the slip cost: it holds the error the
   // change predicts, about 0.2 x 3 m over the 10 s at 0.3 m/s, beyond what the same run without the watch has (here
   // the scale was never taught, so var_s D^2 is large already). The stuck wheel it finds in the first epoch that
-  // reads zero (measured 80.1 s) and holds until it turns again (83.1 s): it then costs next to nothing.
+  // reads zero (measured 80.1 s) and holds until it turns again (83.1 s): it then costs next to nothing (measured
+  // +0.03 m).
   scans_ = read_table(out_off + "/scans.csv");
   EXPECT_EQ(count_event("wheel_change", 60.0, 61.5), 1u);
   EXPECT_EQ(count_event("wheel_change", 70.0, 71.5), 1u);
@@ -223,7 +225,7 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
   }
   EXPECT_EQ(count_event("wheel_change"), 2u) << "nothing else (the believed stuck wheel gave an echo):" << found;
   EXPECT_EQ(count_event("wheel_slip") + count_event("wheel_stuck") + count_event("wheel_ok"), 2u) << found;
-  EXPECT_LT(off.at(86.0) - off.at(79.0), 0.1) << "the stuck wheel's cost (1.03 m when it was believed)";
+  EXPECT_LT(off.at(86.0) - off.at(79.0), 0.1) << "the stuck wheel's cost (believed, it moved the estimate ~1 m back)";
   auto sigma_x_at = [&](double t) { return std::sqrt(sum_in("var_px", t - 0.05, t + 0.05)); };
   EXPECT_LT(off.at(76.0), 3.0 * sigma_x_at(76.0)) << "the slip's error inside 3 sigma";
   EXPECT_LT(off.at(99.0), 3.0 * sigma_x_at(99.0)) << "and at the end";

@@ -35,12 +35,13 @@
 // over its old one, minus 1), the next test sees only windows that begin slip_window after it (the filter fused the
 // change and tilted towards it: an echo of opposite sign followed), and a change whose IMU speed is below
 // min_speed_for_scale is a stop. WheelUpdater turns the changes into covariance. A wheel that reads zero while the
-// IMU says the vehicle moves is stuck (event wheel_stuck, found in the epoch whose samples read zero, before they
-// are fused): its forward speed is not fused until it turns again (or the IMU says the vehicle stands, or
-// slip_max_time), and the IMU carries the speed.
+// filter's prior (the IMU propagation) says the vehicle moves is stuck (event wheel_stuck, found in the epoch whose
+// samples read zero, before they are fused, in LIW; no window needed): its forward speed is not fused until it turns
+// again (or the prior says the vehicle stands, or slip_max_time), and the IMU carries the speed.
 #pragma once
 
 #include <deque>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -83,10 +84,13 @@ class WheelSlipDetector {
   /// elsewhere (LIU, LIO) nothing is tested, a slip ends, and the windows start afresh when it is fused again.
   /// `fused`: the forward speed is fused although not watched (slip_watch in LIO with fuse_in: always): the
   /// wheel's aiding counts towards the warm-up.
+  /// `speed`: the forward speed of the filter's prior at t (slip_watch's stuck-wheel test; NaN: not known).
   WheelSlipVerdict observe(double t, const WheelEpochStats& wheel, double imu_dv, double scale, double scale_var,
-                           bool watch = true, bool fused = false);
+                           bool watch = true, bool fused = false,
+                           double speed = std::numeric_limits<double>::quiet_NaN());
   WheelHealth health() const { return health_; }
-  /// Whether the detector runs: wheel.slip_detect, or wheel.slip_watch (it then only reports changes).
+  /// Whether the detector runs: wheel.slip_detect, or wheel.slip_watch (it then reports changes and holds a stuck
+  /// wheel).
   bool active() const { return cfg_.slip_detect || cfg_.slip_watch; }
   /// During a slip: the epoch whose posterior anchors the IMU-carried speed (the last before the change).
   double reference_time() const { return t_ref_; }
@@ -112,7 +116,8 @@ class WheelSlipDetector {
     double d = 0.0;          ///< D [m/s]
     double v_b = 0.0;        ///< the wheel's speed of the older window, divided by the scale
     double track_b = 0.0;    ///< the IMU track there
-    double speed_now = 0.0;  ///< v_b plus the IMU's change: what the IMU says the speed is now
+    double speed_now = 0.0;  ///< v_b plus the IMU's change: what the IMU says the speed is now (the newer window)
+    double speed_last = 0.0; ///< the same at the last epoch
     double speed_max = 0.0;  ///< the larger of the two
     double u_a = 0.0;        ///< the wheel's raw speed of the newer window
     int n_b = 0;             ///< samples of the older window
@@ -125,7 +130,11 @@ class WheelSlipDetector {
   void check_recovery(double t, double scale, WheelSlipVerdict& v);
   /// slip_watch, while a stuck wheel is held: it ends when the wheel turns again, or the IMU says the vehicle stands,
   /// or after slip_max_time.
-  void check_unstuck(double t, double scale, WheelSlipVerdict& v);
+  void check_unstuck(double t, double scale, double speed, WheelSlipVerdict& v);
+  /// slip_watch: a zero reading while the prior's forward speed says the vehicle moves; true when found.
+  bool check_stuck(double t, double scale, double speed, WheelSlipVerdict& v);
+  /// The last epoch's mean reading divided by the scale; none without samples.
+  std::optional<double> last_reading(double scale) const;
   void learn_spread(double d);
   double threshold(double speed) const;
 
@@ -135,7 +144,7 @@ class WheelSlipDetector {
   double var_d_;                 ///< learnt variance of D
   double var_d_start_;           ///< its start from the configured noise, also its ceiling
   double var_wheel_;             ///< learnt per-sample wheel noise variance
-  double valid_from_ = -1e300;   ///< D is tested only on windows after this time (the last change)
+  double valid_from_ = -1e300;   ///< D is tested only on windows after this time (the last change or slip's end)
   // The slip in progress: when it began, and the IMU-carried speed's anchor (the last epoch before the change).
   double t_onset_ = 0.0, t_ref_ = 0.0, track_ref_ = 0.0, v_ref_ = 0.0, var_ref_ = 0.0, scale_before_ = 1.0;
   double var_anchor_ = 0.0;  ///< var_ref_ without the scale's uncertainty
