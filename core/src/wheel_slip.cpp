@@ -209,7 +209,9 @@ void WheelSlipDetector::check_unstuck(double t, double scale, double speed, Whee
   // Turning again: the epoch's mean reading is at least half the IMU-carried speed (an epoch whose samples are
   // mostly still zero waits for the next).
   const bool turning = reading && std::abs(*reading) >= std::max(cfg_.stuck_speed, 0.5 * std::abs(speed));
-  const bool stands = std::abs(speed) < cfg_.min_speed_for_scale;  // the zero is right
+  // The zero is right: the prior stands, with hysteresis against the stuck test's min_speed_for_scale (a wheel stuck
+  // at about that speed would flap otherwise).
+  const bool stands = std::abs(speed) < 0.5 * cfg_.min_speed_for_scale;
   if (!turning && !stands && lasted <= cfg_.slip_max_time) return;
   v.event = "wheel_ok";
   v.message = turning  ? format("wheel: turns again after %.1f s; its forward speed is fused again", lasted)

@@ -274,6 +274,14 @@ TEST(WheelSlip, TheWatchReleasesAStuckWheelAtRestAfterTheLongestTimeAndOutsideLi
   EXPECT_EQ(ev[1].name, "wheel_ok");
   EXPECT_NEAR(ev[1].t, 102.0, 1e-6) << ev[1].message;
   EXPECT_NE(ev[1].message.find("stuck"), std::string::npos) << ev[1].message;
+  // Stuck, then slowing to about min_speed_for_scale (0.105 m/s, the prior 1 cm/s about it): held, not released and
+  // found again by turns.
+  d.watch = [](double) { return true; };
+  d.speed = [](double t) { return t < 100.5 ? 0.12 : 0.105; };
+  ev = d.run(114.0);
+  ASSERT_FALSE(ev.empty());
+  EXPECT_EQ(ev.size(), 1u) << ev.size() << " events: " << ev[0].t << " " << ev[0].message << " / " << (ev.size() > 1 ? ev[1].message : "");
+  EXPECT_EQ(ev[0].name, "wheel_stuck");
 }
 
 TEST(WheelSlip, TheWatchGivesNoAlarmOnACleanDriveWithSpeedChanges) {
