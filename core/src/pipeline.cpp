@@ -241,7 +241,7 @@ void Pipeline::Impl::note_wheel_health(EpochResult& res) {
   res.wheel_health = v.health;
   if (!v.event) return;
   add_event(res.event, v.event);
-  const bool warn = v.health != WheelHealth::kOk || std::string(v.event) == "wheel_change";
+  const bool warn = v.health != WheelHealth::kOk || v.reports_change();
   log(warn ? LogLevel::kWarn : LogLevel::kInfo, rel(res.t) + ": " + v.message);
 }
 

@@ -231,12 +231,10 @@ void WheelSlipDetector::check_onset(double t, double scale, double scale_var, Wh
   const std::optional<Change> c = change_over_window(t, scale);
   if (!c) return;
   const double t_b = t - cfg_.slip_window;
-  const double v_b = c->v_b, speed_now = c->speed_now, d = c->d, u_a = c->u_a, track_b = c->track_b;
-  const int n_b = c->n_b;
   // The floor on the larger speed of the window: a scale that is a few per cent off turns a braking from 1.2 m/s
   // into a D of that fraction of the whole change, which is no slip.
-  if (std::abs(d) <= threshold(c->speed_max)) {
-    learn_spread(d);
+  if (std::abs(c->d) <= threshold(c->speed_max)) {
+    learn_spread(c->d);
     return;
   }
   // The anchor of the IMU-carried speed: the last epoch of the older window, before the change.
@@ -248,24 +246,24 @@ void WheelSlipDetector::check_onset(double t, double scale, double scale_var, Wh
   // The IMU-carried speed starts from the wheel's own speed before the change (the older window's mean with the
   // scale then; the posterior there may itself be IMU-carried when the wheel is fused late).
   t_ref_ = ref->t;
-  track_ref_ = track_b;
-  v_ref_ = v_b;
-  var_anchor_ = var_wheel_ / n_b;
-  var_ref_ = var_anchor_ + v_b * v_b * scale_var / (scale * scale);
+  track_ref_ = c->track_b;
+  v_ref_ = c->v_b;
+  var_anchor_ = var_wheel_ / c->n_b;
+  var_ref_ = var_anchor_ + c->v_b * c->v_b * scale_var / (scale * scale);
   scale_before_ = scale;
   if (!relearnt_) {  // the scale LiDAR / UWB taught (or the prior): a slip that ends returns to it
     baseline_ = scale;
     baseline_var_ = scale_var;
   }
   const std::optional<double> reading = last_reading(scale);
-  const bool stuck = reading && std::abs(*reading) < cfg_.stuck_speed && std::abs(speed_now) > cfg_.min_speed_for_scale;
+  const bool stuck = reading && std::abs(*reading) < cfg_.stuck_speed && std::abs(c->speed_now) > cfg_.min_speed_for_scale;
   health_ = stuck ? WheelHealth::kStuck : WheelHealth::kSlip;
   v.event = stuck ? "wheel_stuck" : "wheel_slip";
   v.message = format(stuck ? "wheel: stuck (reads %.3f m/s while the IMU says %.3f; its speed changed by %+.3f m/s "
                              "against the IMU over the window, %.1f sigma): its forward speed is not fused until it agrees again"
                            : "wheel: slip (reads %.3f m/s where the IMU says %.3f; its speed changed by %+.3f m/s "
                              "against the IMU over the window, %.1f sigma): its forward speed is not fused until it agrees again",
-                     u_a / scale, speed_now, d, std::abs(d) / std::sqrt(var_d_));
+                     c->u_a / scale, c->speed_now, c->d, std::abs(c->d) / std::sqrt(var_d_));
 }
 
 void WheelSlipDetector::check_recovery(double t, double scale, WheelSlipVerdict& v) {

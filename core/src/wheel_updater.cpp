@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 
 namespace liuw {
@@ -175,7 +174,7 @@ void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajector
   }
   // A slip (or slip_watch's stuck wheel) found now began after the detector's reference epoch: its samples never
   // reach the state; when it ends, only the samples of the steady span that ended it do.
-  if (verdict_.event && std::strcmp(verdict_.event, "wheel_change") != 0) {  // (a wheel_change drops nothing)
+  if (verdict_.event && !verdict_.reports_change()) {  // (a wheel_change drops nothing)
     const bool onset = verdict_.health != WheelHealth::kOk;
     const double t_cut = onset ? slip_.reference_time() : slip_.valid_from();
     pending_.erase(std::remove_if(pending_.begin(), pending_.end(),

@@ -40,6 +40,7 @@
 // again (or the prior says the vehicle stands, or slip_max_time), and the IMU carries the speed.
 #pragma once
 
+#include <cstring>
 #include <deque>
 #include <limits>
 #include <optional>
@@ -73,6 +74,8 @@ struct WheelSlipVerdict {
   /// wheel.slip_watch (slip_detect off): the relative change of the wheel's scale found this epoch (event
   /// "wheel_change"; the wheel stays kOk and fused), 0 otherwise.
   double change = 0.0;
+  /// Whether this epoch reports slip_watch's change of the scale (event "wheel_change": nothing is dropped).
+  bool reports_change() const { return event != nullptr && std::strcmp(event, "wheel_change") == 0; }
 };
 
 class WheelSlipDetector {
