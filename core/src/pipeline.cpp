@@ -190,7 +190,8 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   prior = belief;  // a located start, a widened covariance or a found heading is what a failed update falls back to
   res.wheel_used = wheel.collect(t_prev, t_k, traj, prior.x, prior.P, aid_mode, models);
   wheel.add_scale_drift(belief);
-  prior.P = belief.P;
+  wheel.undo_slip_share(belief);
+  prior = belief;
   res.wheel_nhc_nis = wheel.nhc_nis();
   note_wheel_health(res);
   const UpdateResult up = models.empty() ? UpdateResult{} : iterated_update(belief.x, belief.P, models, iekf);
@@ -207,6 +208,7 @@ void Pipeline::Impl::process_epoch(double t_k, const LidarScan* scan) {
   }
   if (scan) res.lidar_info_p_G = lidar.position_information_G(belief.x);
   const bool valid = guard_update(up, prior, res);
+  wheel.note_share(belief.P, valid);
   if (valid && res.uwb_ranges_used + res.uwb_positions_used > 0) wheel.position_fixed();
   res.ms_update = ms_since(t1);
   const auto t2 = Clock::now();

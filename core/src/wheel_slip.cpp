@@ -39,7 +39,22 @@ WheelSlipDetector::WheelSlipDetector(const WheelConfig& config, double accel_noi
       var_d_(config.noise_std.x() * config.noise_std.x() * (2.0 / 25.0) +
              accel_noise * accel_noise * config.slip_window),
       var_d_start_(var_d_),
-      var_wheel_(config.noise_std.x() * config.noise_std.x()) {}
+      var_wheel_(config.noise_std.x() * config.noise_std.x()) {
+  shares_ = config.slip_detect && !(config.forward_delay > 0.0);
+}
+
+std::vector<double> WheelSlipDetector::clean_tracks(double anchor) const {
+  std::vector<double> out(hist_.size());
+  Eigen::Matrix<double, 9, 1> acc = Eigen::Matrix<double, 9, 1>::Zero();
+  double corr = 0.0;
+  for (size_t i = 0; i < hist_.size(); ++i) {
+    const Epoch& e = hist_[i];
+    if (e.t > anchor + kEpsilon) corr += e.a * acc;  // this epoch's increment, moved by the shares before it
+    out[i] = e.track - corr;
+    if (e.t > anchor + kEpsilon) acc += e.w;
+  }
+  return out;
+}
 
 double WheelSlipDetector::first_test() const {
   const double t_last = hist_.empty() ? valid_from_ : hist_.back().t;
@@ -49,14 +64,16 @@ double WheelSlipDetector::first_test() const {
 double WheelSlipDetector::sigma_d() const { return std::sqrt(var_d_); }
 double WheelSlipDetector::wheel_noise() const { return std::sqrt(var_wheel_); }
 
-bool WheelSlipDetector::window(double t0, double t1, double& speed, double& track, int& n) const {
+bool WheelSlipDetector::window(double t0, double t1, double& speed, double& track, int& n,
+                               const std::vector<double>* tracks) const {
   double sum = 0.0, sum_track = 0.0;
   n = 0;
-  for (const Epoch& e : hist_) {
+  for (size_t i = 0; i < hist_.size(); ++i) {
+    const Epoch& e = hist_[i];
     if (e.t <= t0 + kEpsilon || e.t > t1 + kEpsilon || e.wheel.n == 0) continue;
     n += e.wheel.n;
     sum += e.wheel.sum;
-    sum_track += e.wheel.n * e.track;
+    sum_track += e.wheel.n * (tracks ? (*tracks)[i] : e.track);
   }
   if (n == 0) return false;
   speed = sum / n;
@@ -85,6 +102,8 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
   e.t = t;
   e.wheel = wheel;
   e.track = (hist_.empty() ? 0.0 : hist_.back().track) + (std::isfinite(imu_dv) ? imu_dv : 0.0);
+  e.a = pending_a_;
+  pending_a_.setZero();
   hist_.push_back(e);
   const double keep = std::max(cfg_.slip_window, cfg_.slip_settle) + kAverage + 1.0;
   while (!hist_.empty() && hist_.front().t < t - keep) hist_.pop_front();
@@ -99,7 +118,7 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
     valid_from_ = t + cfg_.forward_delay + cfg_.slip_settle;
     if (health_ != WheelHealth::kOk) {
       v.event = "wheel_ok";
-      v.message = health_ == WheelHealth::kStuck && !cfg_.slip_detect
+      v.message = held_stuck_
                       ? format("wheel: the hold of the stuck wheel ends after %.1f s: LiDAR / UWB constrain the motion",
                                t - t_onset_)
                       : format("wheel: the slip ends after %.1f s: LiDAR / UWB constrain the motion (the scale %.4f is "
@@ -111,14 +130,15 @@ WheelSlipVerdict WheelSlipDetector::observe(double t, const WheelEpochStats& whe
         relearnt_ = false;
       }
       health_ = WheelHealth::kOk;
+      held_stuck_ = false;
     }
     peak_.reset();
+  } else if (held_stuck_) {
+    check_unstuck(t, scale, speed, v);
+  } else if (health_ == WheelHealth::kOk && check_stuck(t, scale, speed, v)) {
+    // (a zero reading while the prior moves: held before it is fused, also in the warm-up and after a slip)
   } else if (!cfg_.slip_detect) {
-    if (health_ == WheelHealth::kStuck) {
-      check_unstuck(t, scale, speed, v);
-    } else if (!check_stuck(t, scale, speed, v)) {
-      check_change(t, scale, v);
-    }
+    check_change(t, scale, v);
   } else if (health_ == WheelHealth::kOk) {
     check_onset(t, scale, scale_var, v);
   } else {
@@ -134,13 +154,18 @@ std::optional<WheelSlipDetector::Change> WheelSlipDetector::change_over_window(d
   if (t_b - kAverage < valid_from_ || hist_.front().t > t_b - kAverage + kEpsilon) return std::nullopt;  // not enough clean history
   double u_a, track_a, u_b, track_b;
   int n_a, n_b;
-  if (!window(t - kAverage, t, u_a, track_a, n_a) || !window(t_b - kAverage, t_b, u_b, track_b, n_b)) return std::nullopt;
+  const std::vector<double> clean = shares_ ? clean_tracks(t_b - kAverage) : std::vector<double>();
+  const std::vector<double>* tracks = shares_ ? &clean : nullptr;
+  if (!window(t - kAverage, t, u_a, track_a, n_a, tracks) || !window(t_b - kAverage, t_b, u_b, track_b, n_b, tracks))
+    return std::nullopt;
   Change c;
   c.v_b = u_b / scale;
   c.track_b = track_b;
+  // (with the wheel's share taken out, the track's last value differs from the raw one by what onset shifts)
+  c.track_shift = shares_ ? hist_.back().track - clean.back() : 0.0;
   const double imu_change = track_a - track_b;
   c.speed_now = c.v_b + imu_change;
-  c.speed_last = c.v_b + hist_.back().track - track_b;
+  c.speed_last = c.v_b + hist_.back().track - c.track_shift - track_b;
   c.d = (u_a - u_b) / scale - imu_change;
   c.speed_max = std::max(std::abs(c.v_b), std::abs(c.speed_now));
   c.u_a = u_a;
@@ -193,6 +218,7 @@ bool WheelSlipDetector::check_stuck(double t, double scale, double speed, WheelS
   if (!reading || !(std::abs(*reading) < cfg_.stuck_speed) || !(std::abs(speed) >= cfg_.min_speed_for_scale))
     return false;
   health_ = WheelHealth::kStuck;
+  held_stuck_ = true;
   t_onset_ = t;
   t_ref_ = hist_.size() >= 2 ? hist_[hist_.size() - 2].t : t;  // the zeros began after the previous epoch
   peak_.reset();  // (a change still growing is not counted)
@@ -222,6 +248,7 @@ void WheelSlipDetector::check_unstuck(double t, double scale, double speed, Whee
                                 "speed is fused again",
                                 lasted);
   health_ = WheelHealth::kOk;
+  held_stuck_ = false;
   // As on entering LIW: the IMU carried the speed alone during the hold, and the wheel needs slip_settle to pull it
   // back before a window may start (an echo of +100 % was found 3 s after the release otherwise).
   valid_from_ = t + cfg_.forward_delay + cfg_.slip_settle;
@@ -237,6 +264,9 @@ void WheelSlipDetector::check_onset(double t, double scale, double scale_var, Wh
     learn_spread(c->d);
     return;
   }
+  // A change that ends near rest is a stop (the wheel's reading and the IMU's settle at different moments), as in
+  // check_change: the reentry scenario's final stop raised a "slip" at 0.03 m/s.
+  if (std::min(std::abs(c->speed_now), std::abs(c->speed_last)) < cfg_.min_speed_for_scale) return;
   // The anchor of the IMU-carried speed: the last epoch of the older window, before the change.
   const Epoch* ref = &hist_.front();
   for (const Epoch& e : hist_) {
@@ -246,7 +276,10 @@ void WheelSlipDetector::check_onset(double t, double scale, double scale_var, Wh
   // The IMU-carried speed starts from the wheel's own speed before the change (the older window's mean with the
   // scale then; the posterior there may itself be IMU-carried when the wheel is fused late).
   t_ref_ = ref->t;
-  track_ref_ = c->track_b;
+  // Without forward_delay the IMU's track since the older window carries the wheel's share (undone in the state by
+  // WheelUpdater at this onset): the IMU-carried speed continues from the clean track.
+  track_ref_ = c->track_b + c->track_shift;
+  share_anchor_ = t_b - kAverage;
   v_ref_ = c->v_b;
   var_anchor_ = var_wheel_ / c->n_b;
   var_ref_ = var_anchor_ + c->v_b * c->v_b * scale_var / (scale * scale);
@@ -258,6 +291,7 @@ void WheelSlipDetector::check_onset(double t, double scale, double scale_var, Wh
   const std::optional<double> reading = last_reading(scale);
   const bool stuck = reading && std::abs(*reading) < cfg_.stuck_speed && std::abs(c->speed_now) > cfg_.min_speed_for_scale;
   health_ = stuck ? WheelHealth::kStuck : WheelHealth::kSlip;
+  v.take_back = shares_;
   v.event = stuck ? "wheel_stuck" : "wheel_slip";
   v.message = format(stuck ? "wheel: stuck (reads %.3f m/s while the IMU says %.3f; its speed changed by %+.3f m/s "
                              "against the IMU over the window, %.1f sigma): its forward speed is not fused until it agrees again"

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "liuw/core/so3.hpp"
+
 namespace liuw {
 namespace {
 
@@ -66,12 +68,43 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
     speed_prior = forward_speed(x_prior, gyro_k_);
     if (has_post_) imu_dv = speed_prior - v_post_prev_;
   }
-  // slip_detect watches wherever the forward speed is fused; slip_watch alone only in LIW, where the wheel alone
-  // carries the along-roadway motion (in LIO the LiDAR sees a change of the wheel's scale and teaches the scale
-  // again, and false changes were found there at a final stop and on leaving the UWB zone).
-  const bool watch = fuses(mode) && (cfg_.slip_detect || mode == Mode::kLIW);
+  const bool shares = detects_at_once();
+  if (shares) {
+    // How this epoch's IMU speed change moves with the estimate before it (R <- R Exp(dtheta): the body gravity
+    // moves by [g_b]x dtheta; b_a and g_G enter the specific force directly), for the detector's wheel share.
+    const double dt = std::max(t_k - t_prev, 0.0);
+    const Eigen::RowVector3d fwd = x_prior.R_I_W.col(0).transpose();
+    const Eigen::Vector3d g_b = x_prior.R_G_I.transpose() * x_prior.g_G;
+    Eigen::Matrix<double, 1, 9> a;
+    a << dt * fwd * so3::hat(g_b), -dt * fwd, dt * fwd * x_prior.R_G_I.transpose();
+    slip_.note_sensitivity(a);
+  }
+  // The detector watches in LIW only, where the wheel alone carries the along-roadway motion (in LIO the LiDAR sees
+  // a change of the wheel's scale and teaches the scale again; without the wheel's aiding the IMU's tilt wanders,
+  // and false changes were found there at a final stop and on leaving the UWB zone).
+  const bool watch = fuses(mode) && mode == Mode::kLIW;
   verdict_ = slip_.observe(t_k, stats, imu_dv, scale_in_use(), scale_variance_in_use(), watch, fuses(mode), speed_prior);
   if (verdict_.change != 0.0) add_change(verdict_.change);
+  // Fused at once, this epoch's samples are the steady ones that ended the slip: they use the scale they gave (with
+  // the old one, one epoch of a +30 % zone's end tilted the state by 5 mrad on long_tunnel).
+  scale_applied_ = shares && verdict_.scale && cfg_.estimate_scale;
+  if (scale_applied_) {
+    scale_.reset(*verdict_.scale, verdict_.scale_var);
+    restart_stretch();
+  }
+  undo_.setZero();
+  if (verdict_.take_back) {
+    // The onset of a slip found without forward_delay: the samples since the detector's older window were fused at
+    // once; their share of the corrections (and the position their velocity share moved since) is taken back.
+    for (const Share& sh : shares_) {
+      if (sh.t <= slip_.share_anchor() + 1e-9) continue;
+      undo_ -= sh.dx;
+      undo_.segment<3>(idx::kPos) -= sh.dx.segment<3>(idx::kVel) * (t_k - sh.t);
+    }
+    shares_.clear();
+  }
+  prior_ = x_prior;
+  t_k_ = t_k;
   const bool delayed = cfg_.forward_delay > 0.0;
   const bool forward_ok = verdict_.health == WheelHealth::kOk && !delayed;
   if (delayed) collect_delayed(t_prev, t_k, traj, x_prior, mode, models);
@@ -92,6 +125,8 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
     m.extra_var = Eigen::Vector3d(m.v_W.x() * m.v_W.x() * var_s / (s * s), 0.0, 0.0);
     m.use_forward = forward_ok;  // a slipping or stuck wheel keeps its NHC rows only (so does a delayed one)
   }
+  if (forward_ok) model_meas_ = meas;
+  else model_meas_.clear();
   model_ = std::make_unique<WheelModel>(cfg_, estimate_extrinsic_, std::move(meas));
   models.push_back(model_.get());
   return static_cast<int>(epoch_.size());
@@ -197,6 +232,35 @@ void WheelUpdater::collect_delayed(double t_prev, double t_k, const ImuTrajector
   models.push_back(delayed_model_.get());
 }
 
+void WheelUpdater::undo_slip_share(FilterState& b) const {
+  if (undo_.isZero()) return;
+  b.x = b.x.boxplus(undo_);
+}
+
+void WheelUpdater::note_share(const StateMat& P, bool valid) {
+  if (!detects_at_once()) return;
+  while (!shares_.empty() && shares_.front().t < t_k_ - (cfg_.slip_window + 2.0)) shares_.pop_front();
+  Eigen::Matrix<double, 9, 1> w = Eigen::Matrix<double, 9, 1>::Zero();
+  if (valid && model_ && verdict_.health == WheelHealth::kOk) {
+    // The forward rows' share of the update: P+ H^T W r at the prior (the shares of all rows sum to the step).
+    StateVec g = StateVec::Zero();
+    const int nc = estimate_extrinsic_ ? 5 : 3;
+    constexpr int kCols[5] = {idx::kRot, idx::kVel, idx::kBg, idx::kRotIW, idx::kPosIW};
+    for (const WheelMeas& m : model_meas_) {
+      Eigen::Matrix<double, 3, 15> H;
+      const double r = m.v_W.x() - predicted_wheel_velocity(prior_, m, &H).x();
+      const double var = cfg_.noise_std.x() * cfg_.noise_std.x() + m.extra_var.x();
+      for (int c = 0; c < nc; ++c) g.segment<3>(kCols[c]) += H.block<1, 3>(0, 3 * c).transpose() * (r / var);
+    }
+    Share sh;
+    sh.t = t_k_;
+    sh.dx = P * g;
+    shares_.push_back(sh);
+    w << sh.dx.segment<3>(idx::kRot), sh.dx.segment<3>(idx::kBa), sh.dx.segment<3>(idx::kGrav);
+  }
+  slip_.note_wheel_share(w);
+}
+
 void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mode mode, bool valid) {
   if (!cfg_.enabled) return;
   if (slip_.active()) {
@@ -206,7 +270,7 @@ void WheelUpdater::learn_scale(double dt, const State& x, const StateMat& P, Mod
   if (!cfg_.estimate_scale) return;
   const Eigen::Matrix3d Pv = P.block<3, 3>(idx::kVel, idx::kVel);
   scale_.predict(dt);
-  if (verdict_.scale) {
+  if (verdict_.scale && !scale_applied_) {
     scale_.reset(*verdict_.scale, verdict_.scale_var);
     restart_stretch();
   }

@@ -198,9 +198,10 @@ void visit_config(V& v, C& c) {
              "degeneracy.threshold_p (the LiDAR pins the motion clearly)");
     v.number("max_age", c.wheel.max_age, positive("s"), "samples older than this at the update are dropped");
     v.flag("slip_detect", c.wheel.slip_detect,
-           "watch the wheel for slips and a stuck wheel: its forward speed is then not fused until it agrees with "
-           "the IMU again, and its scale is re-learnt (opt-in; needs forward_delay > 0, 2 s, and fuse_in: liw; best "
-           "with degeneracy.threshold_p 0.010: docs/robustness.md section 5)");
+           "watch the wheel in LIW for slips and a stuck wheel (its speed changes against the IMU's, without the "
+           "wheel's own share of the corrections): its forward speed is then not fused until it agrees with the IMU "
+           "again, the share of the samples fused before the slip was found is taken back, and its scale is "
+           "re-learnt (docs/robustness.md section 5)");
     v.flag("slip_watch", c.wheel.slip_watch,
            "with slip_detect off: the same test watches the wheel's speed changes against the IMU's, a change it "
            "finds is still fused (the estimate changes only through the covariance), but the covariance along the "
@@ -221,7 +222,8 @@ void visit_config(V& v, C& c) {
              "a slip that has not settled after this long ends: the IMU alone cannot carry the speed for long");
     v.number("forward_delay", c.wheel.forward_delay, non_negative("s"),
              "fuse the wheel's forward speed this late (with the IMU's motion over the delay), so that the slip "
-             "detector has seen the seconds after a sample before it reaches the state (0: at once, the paper)");
+             "detector has seen the seconds after a sample before it reaches the state (0: at once, the paper; > 0 "
+             "with slip_detect needs fuse_in: liw)");
     v.number("slip_max_change", c.wheel.slip_max_change, positive(),
              "a re-learnt scale further than this fraction from the old one is refused (the old one is kept)");
   });

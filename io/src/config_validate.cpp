@@ -133,15 +133,11 @@ void check_consistency(const Checker& k, const Config& c) {
                               choice_name(c.uwb.measurement, uwb_measurements()) +
                               "\" needs anchors (or set uwb.enabled: false)");
   }
-  if (c.wheel.slip_detect && !(c.wheel.forward_delay > 0.0)) {
-    k.fail("wheel.slip_detect", "needs wheel.forward_delay > 0 (2 s): without it the first second of a slip reaches "
-                                "the state before it is found, and the scale re-learnt from the IMU can run away "
-                                "(docs/robustness.md section 5)");
-  }
-  if (c.wheel.slip_detect && c.wheel.fuse_in != WheelFusion::kLiw) {
-    k.fail("wheel.slip_detect", "needs wheel.fuse_in: liw: the detector's warm-up and its delayed forward speeds are "
-                                "built for a wheel fused in LIW only (with always, long_tunnel seed 11 diverged; "
-                                "degeneracy.threshold_p 0.010 goes with it: docs/robustness.md section 5)");
+  if (c.wheel.slip_detect && c.wheel.forward_delay > 0.0 && c.wheel.fuse_in != WheelFusion::kLiw) {
+    k.fail("wheel.forward_delay", "with wheel.slip_detect needs wheel.fuse_in: liw: the detector's warm-up and its "
+                                  "delayed forward speeds are built for a wheel fused in LIW only (with always, "
+                                  "long_tunnel seed 11 diverged; forward_delay: 0, the default, works with both: "
+                                  "docs/robustness.md section 5)");
   }
   check_zones(k, c);
   const std::pair<const char*, const ExtrinsicConfig*> extrinsics[] = {

@@ -191,6 +191,7 @@ TEST(WheelUpdater, TheStretchGrowsInLioUntilASampleTeachesTheScale) {
 // back is found too, and the error then stops growing (the two changes multiply to 1).
 TEST(WheelUpdater, AChangeOfTheScaleFoundByTheWatchGrowsTheCovarianceByItsError) {
   WheelConfig c;
+  c.slip_detect = false;  // the watch, not the detector
   c.estimate_scale = false;  // no var_s share: the change's term alone
   WheelUpdater up(c, false, ImuConfig{}.accel_noise);
   // 1 m/s; the wheel reads 20 % more from t = 30 s (after the watch's 20 s warm-up) to 40 s.
@@ -240,6 +241,7 @@ TEST(WheelUpdater, AChangeOfTheScaleFoundByTheWatchGrowsTheCovarianceByItsError)
 // again, by (1 - 1 / f)^2 (D'^2) over the D' metres fused since, not by what the grown E would add.
 TEST(WheelUpdater, AUwbFixRestartsThePredictedErrorButKeepsTheChange) {
   WheelConfig c;
+  c.slip_detect = false;  // the watch, not the detector
   c.estimate_scale = false;
   WheelUpdater up(c, false, ImuConfig{}.accel_noise);
   StraightDrive drive(up, 1.0, 45.0, [](double t) { return t > 30.0 ? 1.2 : 1.0; });  // the step never ends
@@ -271,6 +273,7 @@ TEST(WheelUpdater, AUwbFixRestartsThePredictedErrorButKeepsTheChange) {
 // is neither reported nor counted (the LiDAR sees the motion and teaches the scale); the same step in LIW is.
 TEST(WheelUpdater, TheWatchTestsOnlyInLiw) {
   WheelConfig c;  // fuse_in: always
+  c.slip_detect = false;  // the watch, not the detector
   c.estimate_scale = false;
   for (const Mode mode : {Mode::kLIO, Mode::kLIW}) {
     WheelUpdater up(c, false, ImuConfig{}.accel_noise);
@@ -297,6 +300,7 @@ TEST(WheelUpdater, TheWatchTestsOnlyInLiw) {
 // fused late all agree with the drive.
 TEST(WheelUpdater, AStuckWheelsZerosAreNeverFusedLate) {
   WheelConfig c;
+  c.slip_detect = false;  // the watch, not the detector
   c.estimate_scale = false;
   c.forward_delay = 0.5;
   WheelUpdater up(c, false, ImuConfig{}.accel_noise);
@@ -326,6 +330,7 @@ TEST(WheelUpdater, AStuckWheelsZerosAreNeverFusedLate) {
 // Without the watch (and without slip_detect) nothing is tested and nothing is added.
 TEST(WheelUpdater, WithoutTheWatchAChangeAddsNothing) {
   WheelConfig c;
+  c.slip_detect = false;  // (and without the detector)
   c.estimate_scale = false;
   c.slip_watch = false;
   WheelUpdater up(c, false, ImuConfig{}.accel_noise);
@@ -343,6 +348,7 @@ TEST(WheelUpdater, WithoutTheWatchAChangeAddsNothing) {
 // drive at constant speed.
 TEST(WheelUpdater, DelayedForwardSpeedsArriveLateAndAgreeWithTheTrajectory) {
   WheelConfig c;
+  c.slip_detect = false;  // the delay alone
   c.estimate_scale = false;
   c.forward_delay = 0.3;
   WheelUpdater up(c, false, ImuConfig{}.accel_noise);
@@ -464,4 +470,58 @@ TEST(WheelUpdater, TheDelayRampsUpWhenTheSlipDetectorStartsTesting) {
   EXPECT_EQ(first_epoch_rows, 5) << "in the warm-up the forward speeds are fused at once";
   EXPECT_GE(min_rows, 3) << "the forward speed never pauses while the delay ramps up (due times at 1.5x)";
   EXPECT_EQ(total, 5 * epochs - 100) << "at the end all samples but the last forward_delay (100 of them) are fused";
+}
+
+// wheel.slip_detect fuses the forward speed at once (the default): at a slip's onset the share of the corrections
+// that the forward rows made since the detector's older window (3.5 s back) is taken back before the update. On a
+// straight drive whose "IMU" says the speed stays 1 m/s (no propagation: each prior is the last posterior) and whose
+// wheel ramps to +20 % over 3 s from t = 60 s (the detector's spread learnt for 40 s), the forward rows are linear in the velocity and the NHC rows see no residual,
+// so each epoch's share is its whole correction: after the take-back the velocity is the posterior's of the epoch
+// 3.5 s before, exactly, and the position moves back by what each share's velocity carried it since,
+// -sum dv_j (t - t_j).
+TEST(WheelUpdater, AnOnsetTakesBackTheShareOfTheSamplesFusedAtOnce) {
+  WheelConfig c;  // slip_detect, forward_delay 0
+  c.estimate_scale = false;
+  WheelUpdater up(c, false, ImuConfig{}.accel_noise);
+  StraightDrive drive(up, 1.0, 70.0, [](double t) { return 1.0 + 0.2 * std::clamp((t - 60.0) / 3.0, 0.0, 1.0); });
+  FilterState& b = drive.b;
+  b.P(idx::kVel, idx::kVel) = 1e-3;
+  struct Epoch {
+    double t, v_post, dv;
+  };
+  std::vector<Epoch> epochs;
+  const IekfOptions opts;
+  bool found = false;
+  for (int k = 0; k < 690 && !found; ++k, drive.t += drive.dt) {
+    const double t_k = drive.t + drive.dt;
+    std::vector<MeasurementModel*> models;
+    up.collect(drive.t, t_k, drive.traj, b.x, b.P, Mode::kLIW, models);
+    const State before = b.x;
+    up.undo_slip_share(b);
+    if (up.slip().event && std::string(up.slip().event) == "wheel_slip") {
+      found = true;
+      EXPECT_GT(t_k, 60.0);
+      EXPECT_LT(t_k, 62.0) << "found while the ramp rises (measured 61.5 s)";
+      const Epoch* anchor = nullptr;
+      double dp = 0.0;
+      for (const Epoch& e : epochs) {
+        if (e.t <= t_k - 3.5 + 1e-9) anchor = &e;
+        else dp -= e.dv * (t_k - e.t);
+      }
+      ASSERT_NE(anchor, nullptr);
+      EXPECT_GT(before.v_G_I.x() - anchor->v_post, 0.005) << "the ramp's first samples pulled the velocity up";
+      EXPECT_NEAR(b.x.v_G_I.x(), anchor->v_post, 1e-9) << "taken back to the posterior 3.5 s before";
+      EXPECT_NEAR(b.x.p_G_I.x() - before.p_G_I.x(), dp, 1e-9) << "and the position its velocity moved";
+      EXPECT_LT(dp, -0.001);
+      EXPECT_NEAR((b.x.v_G_I - before.v_G_I).tail<2>().norm(), 0.0, 1e-12) << "along the wheel's axis only";
+    }
+    const double v_prior = b.x.v_G_I.x();
+    if (!models.empty()) iterated_update(b.x, b.P, models, opts);
+    up.note_share(b.P, true);
+    up.learn_scale(drive.dt, b.x, b.P, Mode::kLIW, true);
+    up.prune_through(t_k);
+    b.P(idx::kVel, idx::kVel) += 1e-4;  // the IMU's velocity noise over the epoch
+    epochs.push_back({t_k, b.x.v_G_I.x(), b.x.v_G_I.x() - v_prior});
+  }
+  EXPECT_TRUE(found) << "the ramp was found";
 }

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "liuw/core/wheel_slip.hpp"
 
 using namespace liuw;
@@ -324,4 +326,60 @@ TEST(WheelSlip, OffWhenDisabled) {
   d.cfg.slip_watch = false;
   d.factor = [](double t) { return t >= 100.0 ? 1.5 : 1.02; };
   EXPECT_TRUE(d.run(120.0).empty());
+}
+
+// wheel.slip_detect fuses the forward speed at once: a filter that fuses a slipping wheel tilts towards it (here each
+// epoch its forward rows move the pitch by 0.04 rad per m/s of the speed's innovation, and the velocity by a fifth
+// of it), so that the IMU's speed change follows the wheel's and D grows slowly. Told each epoch's sensitivity of
+// the IMU's speed change to the pitch (g dt) and the wheel's share of the pitch correction, the detector takes that
+// share out of its window and finds a +20 % ramp over 3 s at 1 m/s while it rises; not told, a second later.
+TEST(WheelSlip, TheWheelsOwnShareIsTakenOutOfTheImuReference) {
+  constexpr double kG = 9.81, kDt = 0.1, kKappa = 0.04, kVelocityGain = 0.2;
+  for (const bool told : {true, false}) {
+    SCOPED_TRACE(told ? "told" : "not told");
+    WheelConfig c;
+    c.noise_std.x() = 0.02;
+    c.slip_detect = true;  // forward_delay 0: the shares are taken out
+    WheelSlipDetector det(c, 2e-3);
+    std::mt19937 rng(3);
+    std::normal_distribution<double> n(0.0, 1.0);
+    double v = 1.0, pitch = 0.0, t_found = -1.0;
+    for (int k = 1; k <= 400 && t_found < 0.0; ++k) {
+      const double t = kDt * k, reading = 1.0 + 0.2 * std::clamp((t - 30.0) / 3.0, 0.0, 1.0);  // a 3 s ramp
+      WheelEpochStats stats;
+      for (int j = 0; j < 5; ++j) stats.add(reading + 0.01 * n(rng));
+      const double imu_dv = kDt * kG * pitch + 2e-4 * n(rng);  // the truth: constant speed, level
+      Eigen::Matrix<double, 1, 9> a = Eigen::Matrix<double, 1, 9>::Zero();
+      a(1) = kDt * kG;
+      if (told) det.note_sensitivity(a);
+      const WheelSlipVerdict verdict = det.observe(t, stats, imu_dv, 1.0, 1e-6, true, false, v + imu_dv);
+      v += imu_dv;
+      Eigen::Matrix<double, 9, 1> w = Eigen::Matrix<double, 9, 1>::Zero();
+      if (verdict.health == WheelHealth::kOk) {  // the filter fuses the forward speed
+        const double r = stats.sum / stats.n - v;
+        w(1) = kKappa * r;
+        pitch += w(1);
+        v += kVelocityGain * r;
+      }
+      if (told) det.note_wheel_share(w);
+      if (verdict.event && std::string(verdict.event) == "wheel_slip") {
+        t_found = t;
+        EXPECT_EQ(verdict.take_back, true) << "its share is to be taken back";
+        const size_t at = verdict.message.find("where the IMU says ");
+        ASSERT_NE(at, std::string::npos) << verdict.message;
+        const double imu_says = std::stod(verdict.message.substr(at + 19));
+        if (told) {
+          EXPECT_NEAR(imu_says, 1.0, 0.01) << "the IMU's speed without the wheel's share (measured 0.999)";
+        } else {
+          EXPECT_GT(imu_says, 1.03) << "the IMU followed the wheel (measured 1.062)";
+        }
+      }
+    }
+    if (told) {
+      EXPECT_GT(t_found, 30.0);
+      EXPECT_LT(t_found, 31.0) << "found while the ramp rises (measured 30.8 s)";
+    } else {
+      EXPECT_TRUE(t_found < 0.0 || t_found > 31.5) << "found at " << t_found << " (measured 31.8 s: the IMU follows)";
+    }
+  }
 }

@@ -156,7 +156,8 @@ TEST_F(RunFaults, LiwUsesTheWheelThroughSlipAndStuckWheel) {
   // Bounds: the error stays below 1.2 m through both faults and to the end (measured 0.42 m: LIO slides ~0.3 m
   // while the robot pulls away, because the scan's along-axis information at rest is an artefact of re-observing
   // the first scan's own points; then LIW trusts the wheel along the axis; the stuck wheel (3 s at 0.3 m/s)
-  // wheel.slip_watch holds from its first zero epoch (15.1 s) until it turns again (18.1 s); believed, it cost 0.65 m
+  // the stuck-wheel test (slip_detect's, as slip_watch's) holds from its first zero epoch (15.1 s) until it turns
+  // again (18.1 s); believed, it cost 0.65 m
   // in all. Before the degeneracy measure came from the scan's own information: 0.54 m).
   EXPECT_LT(err_.max(), 1.2);
   // The wheel is used: the slip error is still there at the end, more than 0.1 m (measured 0.41 m). A run that
@@ -165,15 +166,13 @@ TEST_F(RunFaults, LiwUsesTheWheelThroughSlipAndStuckWheel) {
 }
 
 // Issue 18 end to end: the plain tunnel in LIW for a minute (the slip detector's warm-up and learnt spread), then
-// +20 % wheel slip for t = 60-70 s and a stuck wheel for t = 80-83 s. With wheel.slip_detect and a 2 s
-// wheel.forward_delay both are found at once and cost next to nothing; with both off (the default) the slip is
-// believed.
+// +20 % wheel slip for t = 60-70 s and a stuck wheel for t = 80-83 s. With wheel.slip_detect (the default: the
+// forward speed fused at once, the wheel's own share taken out of the detector's IMU reference and taken back at an
+// onset) both are found at once and cost next to nothing; so they do with the older opt-in of a 2 s
+// wheel.forward_delay; with slip_detect off (slip_watch) the slip is believed.
 TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
-  auto both_on = [](const std::string& yaml) {
-    std::string y = yaml;
-    for (const auto& [from, to] : {std::pair<std::string, std::string>{"slip_detect: false", "slip_detect: true"},
-                                   {"forward_delay: 0.0", "forward_delay: 2.0"},
-                                   {"fuse_in: always", "fuse_in: liw"}}) {
+  auto replaced = [](std::string y, const std::vector<std::pair<std::string, std::string>>& edits) {
+    for (const auto& [from, to] : edits) {
       const size_t at = y.find(from);
       EXPECT_NE(at, std::string::npos) << "the simulator's config.yaml has no '" << from << "'";
       if (at != std::string::npos) y.replace(at, from.size(), to);
@@ -184,31 +183,55 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
                        "faults:\n"
                        "  wheel_slip: [{t_begin: 60.0, t_end: 70.0, slip: 0.2}]\n"
                        "  wheel_stuck: [{t_begin: 80.0, t_end: 83.0}]\n",
-                   "", both_on);
+                   "", [](const std::string& y) { return y; });
   if (HasFatalFailure()) return;
   EXPECT_GE(count_mode("LIW", 20.0, 100.0), rows_in(20.0, 100.0).size() * 9 / 10);
   // Found within 1.5 s (measured 0.3 s), the slip's end too (the wheel's speed drops against the IMU's), the
-  // stuck wheel within 1 s (0.1 s); nothing else.
-  EXPECT_EQ(count_event("wheel_slip", 60.0, 61.5), 1u);
-  EXPECT_EQ(count_event("wheel_slip", 70.0, 71.5), 1u);
-  EXPECT_EQ(count_event("wheel_stuck", 80.0, 81.0), 1u);
-  EXPECT_EQ(count_event("wheel_slip") + count_event("wheel_stuck"), 3u) << "no false alarm";
-  // The scale re-learnt in the slip (1.2 times the one before, measured 1.2279 / 1.0219) and restored after it.
-  auto scale_at = [&](double t) { return sum_in("wheel_scale", t - 0.05, t + 0.05); };
-  ASSERT_GT(scale_at(59.0), 0.0);
-  EXPECT_NEAR(scale_at(66.0) / scale_at(59.0), 1.2, 0.03);
-  EXPECT_DOUBLE_EQ(scale_at(76.0), scale_at(59.0));
-  // Bounds: the slip adds < 0.1 m (measured 0.04 m), the stuck wheel < 0.1 m (0.02 m), max < 0.6 m (0.38 m).
+  // stuck wheel within 1 s (0.1 s, in the epoch whose samples read zero, before they are fused); nothing else.
+  auto expect_found = [&](const char* run) {
+    SCOPED_TRACE(run);
+    EXPECT_EQ(count_event("wheel_slip", 60.0, 61.5), 1u);
+    EXPECT_EQ(count_event("wheel_slip", 70.0, 71.5), 1u);
+    EXPECT_EQ(count_event("wheel_stuck", 80.0, 81.0), 1u);
+    EXPECT_EQ(count_event("wheel_slip") + count_event("wheel_stuck"), 3u) << "no false alarm";
+    // The scale re-learnt in the slip (1.2 times the one before) and restored after it.
+    auto scale_at = [&](double t) { return sum_in("wheel_scale", t - 0.05, t + 0.05); };
+    ASSERT_GT(scale_at(59.0), 0.0);
+    EXPECT_NEAR(scale_at(66.0) / scale_at(59.0), 1.2, 0.03);
+    EXPECT_DOUBLE_EQ(scale_at(76.0), scale_at(59.0));
+  };
+  expect_found("slip_detect (the default)");
+  // Bounds: the slip adds < 0.1 m (measured 0.08 m; 0.04 m with forward_delay 2 below), the stuck wheel < 0.1 m
+  // (0.03 m; 0.01 m), max < 0.6 m (0.38 m; 0.37 m).
   EXPECT_LT(err_.at(76.0) - err_.at(59.0), 0.1);
   EXPECT_LT(err_.at(86.0) - err_.at(79.0), 0.1);
   EXPECT_LT(err_.max(), 0.6);
-  // The same bag with both keys off (the simulator's config): the slip costs more than 0.1 m (measured 0.17 m).
+  const std::string sim_config = slurp(sim_ + "/config.sim.yaml");
+  // The opt-in of before: the forward speed fused 2 s late (fuse_in: liw, which the delay needs).
+  write_text(dir_.file("delayed.yaml"), replaced(sim_config, {{"forward_delay: 0.0", "forward_delay: 2.0"},
+                                                              {"fuse_in: always", "fuse_in: liw"}}));
+  const std::string out_delayed = dir_.file("out_delayed");
+  const CmdResult rd = liuw_run(sim_ + "/data.bag", out_delayed, "-c '" + dir_.file("delayed.yaml") + "'",
+                                dir_.path().string());
+  ASSERT_EQ(rd.exit_code, 0) << rd.err;
+  const ErrorSeries delayed = position_errors(io::read_tum(out_delayed + "/trajectory.tum"), *gt_);
+  scans_ = read_table(out_delayed + "/scans.csv");
+  expect_found("forward_delay 2");
+  EXPECT_LT(delayed.at(76.0) - delayed.at(59.0), 0.1);
+  EXPECT_LT(delayed.at(86.0) - delayed.at(79.0), 0.1);
+  std::cout << "[ slip ] added by the slip / the stuck wheel, max: " << err_.at(76.0) - err_.at(59.0) << " / "
+            << err_.at(86.0) - err_.at(79.0) << " m, " << err_.max() << " m at once; "
+            << delayed.at(76.0) - delayed.at(59.0) << " / " << delayed.at(86.0) - delayed.at(79.0) << " m, "
+            << delayed.max() << " m with forward_delay 2\n";
+  // The same bag with slip_detect off: the slip costs more than 0.1 m (measured 0.17 m).
+  const std::string watched = replaced(sim_config, {{"slip_detect: true", "slip_detect: false"}});
+  write_text(dir_.file("watched.yaml"), watched);
   const std::string out_off = dir_.file("out_off");
-  const CmdResult r = liuw_run(sim_ + "/data.bag", out_off, "-c '" + sim_ + "/config.sim.yaml'", dir_.path().string());
+  const CmdResult r = liuw_run(sim_ + "/data.bag", out_off, "-c '" + dir_.file("watched.yaml") + "'", dir_.path().string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const ErrorSeries off = position_errors(io::read_tum(out_off + "/trajectory.tum"), *gt_);
   EXPECT_GT(off.at(76.0) - off.at(59.0), 0.1) << "without slip_detect the slip must be believed";
-  // There wheel.slip_watch (the default) still finds the slip's start and end (event wheel_change), the wheel is
+  // There wheel.slip_watch still finds the slip's start and end (event wheel_change), the wheel is
   // fused through them, and the covariance along the roadway (x) covers what the slip cost: it holds the error the
   // change predicts, about 0.2 x 3 m over the 10 s at 0.3 m/s, beyond what the same run without the watch has (here
   // the scale was never taught, so var_s D^2 is large already). The stuck wheel it finds in the first epoch that
@@ -231,11 +254,7 @@ TEST_F(RunFaults, SlipAndStuckWheelAreFoundAndCostLittleWithSlipDetect) {
   EXPECT_LT(off.at(99.0), 3.0 * sigma_x_at(99.0)) << "and at the end";
   EXPECT_LT(sigma_x_at(99.0), 3.0) << "but not blown up (measured 1.5 m, 1.4 m without the watch)";
   const double var_watched = sigma_x_at(76.0) * sigma_x_at(76.0), sigma_end_watched = sigma_x_at(99.0);
-  std::string unwatched = slurp(sim_ + "/config.sim.yaml");
-  const size_t at = unwatched.find("slip_watch: true");
-  ASSERT_NE(at, std::string::npos) << "the simulator's config.yaml has no 'slip_watch: true'";
-  unwatched.replace(at, 16, "slip_watch: false");
-  write_text(dir_.file("unwatched.yaml"), unwatched);
+  write_text(dir_.file("unwatched.yaml"), replaced(watched, {{"slip_watch: true", "slip_watch: false"}}));
   const std::string out_unwatched = dir_.file("out_unwatched");
   const CmdResult r2 = liuw_run(sim_ + "/data.bag", out_unwatched, "-c '" + dir_.file("unwatched.yaml") + "'",
                                 dir_.path().string());
@@ -345,7 +364,15 @@ TEST_F(RunFaults, ReentryIntoASecondZoneCorrectsTheDrift) {
                    "        - {id: 200, position: [157.420, 1.710, 2.251]}\n"
                    "        - {id: 201, position: [162.690, 1.752, 2.238], bias: 0.04}\n"
                    "        - {id: 202, position: [162.571, -1.468, 2.230]}\n"
-                   "        - {id: 203, position: [157.533, -1.521, 0.121]}\n");
+                   "        - {id: 203, position: [157.533, -1.521, 0.121]}\n",
+                   "", [](std::string y) {
+                     // The drift for the zone to correct is the slip's: believed (slip_detect off; it finds the
+                     // slip and leaves 0.2 m).
+                     const size_t at = y.find("slip_detect: true");
+                     EXPECT_NE(at, std::string::npos);
+                     if (at != std::string::npos) y.replace(at, 17, "slip_detect: false");
+                     return y;
+                   });
   if (HasFatalFailure()) return;
   // The truth: when the second zone's ranges begin and end, and how many are clean.
   const Table truth = read_table(sim_ + "/uwb_ranges_truth.csv");

@@ -122,8 +122,7 @@ class Mutator {
 /// A config that validates: the defaults with one anchor (and a wheel.forward_delay).
 Config base_config() {
   Config c;
-  c.wheel.forward_delay = 2.0;  // so that wheel.slip_detect may be flipped alone
-  c.wheel.fuse_in = WheelFusion::kLiw;
+  c.wheel.slip_detect = false;  // so that wheel.forward_delay and wheel.fuse_in may be flipped alone
   c.uwb.anchors = {{1, {0.5, -1.5, 2.25}, 0, std::nullopt}};
   return c;
 }
@@ -179,12 +178,14 @@ TEST(ConfigYaml, EveryKeyOfTheTableRoundTripsExactly) {
   }
 }
 
-TEST(ConfigYaml, SlipDetectWithoutForwardDelayIsAnError) {
-  expect_error(std::string(kNoUwb) + "wheel:\n  slip_detect: true\n", {"bad.yaml", "wheel.slip_detect", "forward_delay > 0"});
-  expect_error(std::string(kNoUwb) + "wheel:\n  slip_detect: true\n  forward_delay: 2.0\n",
-               {"bad.yaml", "wheel.slip_detect", "fuse_in: liw"});
-  EXPECT_NO_THROW(
-      parse_config(std::string(kNoUwb) + "wheel:\n  slip_detect: true\n  forward_delay: 2.0\n  fuse_in: liw\n"));
+// wheel.slip_detect (the default) fuses the forward speed at once with either fuse_in; with a forward_delay it needs
+// fuse_in: liw (the delayed rows were built for a wheel fused in LIW only).
+TEST(ConfigYaml, ForwardDelayWithSlipDetectNeedsFuseInLiw) {
+  expect_error(std::string(kNoUwb) + "wheel:\n  forward_delay: 2.0\n", {"bad.yaml", "wheel.forward_delay", "fuse_in: liw"});
+  EXPECT_NO_THROW(parse_config(std::string(kNoUwb) + "wheel:\n  forward_delay: 2.0\n  fuse_in: liw\n"));
+  EXPECT_NO_THROW(parse_config(std::string(kNoUwb) + "wheel:\n  forward_delay: 2.0\n  slip_detect: false\n"));
+  EXPECT_NO_THROW(parse_config(std::string(kNoUwb) + "wheel:\n  fuse_in: liw\n"));
+  EXPECT_TRUE(parse_config(kNoUwb).wheel.slip_detect) << "the default";
 }
 
 TEST(ConfigYaml, AbsentOptionalKeysStayAbsent) {

@@ -174,9 +174,9 @@ struct WheelConfig {
   double max_age = 0.2;               ///< [max_age] [s]
   // Slip and stuck-wheel detection (wheel_slip.hpp, docs/robustness.md): the change of the wheel's speed over
   // slip_window against the IMU's.
-  bool slip_detect = false;           ///< [slip_detect] watch the wheel for slips and a stuck wheel (opt-in, with
-                                      ///< forward_delay: 2 and fuse_in: liw, which it needs, and
-                                      ///< degeneracy.threshold_p 0.010; docs/robustness.md section 5)
+  bool slip_detect = true;            ///< [slip_detect] watch the wheel for slips and a stuck wheel in LIW: its
+                                      ///< forward speed is not fused while it disagrees with the IMU, and its scale
+                                      ///< is re-learnt (docs/robustness.md section 5)
   bool slip_watch = true;             ///< [slip_watch] with slip_detect off: a change the detector's test finds is
                                       ///< still fused, but the along-axis covariance grows by the error it
                                       ///< predicts (event wheel_change); a stuck wheel is not fused until it turns
@@ -188,7 +188,8 @@ struct WheelConfig {
   double stuck_speed = 0.02;          ///< [stuck_speed] a wheel below this while the IMU says it moves is stuck [m/s]
   double slip_max_time = 15.0;        ///< [slip_max_time] a slip not settled after this long: the wheel is fused again [s]
   double forward_delay = 0.0;         ///< [forward_delay] fuse the forward speed this late, after the slip detector
-                                      ///< has seen the seconds after it (0 = at once, the paper) [s]
+                                      ///< has seen the seconds after it (0 = at once, the paper; > 0 needs
+                                      ///< fuse_in: liw) [s]
   double slip_max_change = 0.5;       ///< [slip_max_change] a re-learnt scale further than this fraction from the old is refused
 };
 

@@ -40,11 +40,13 @@
 // again (or the prior says the vehicle stands, or slip_max_time), and the IMU carries the speed.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstring>
 #include <deque>
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "liuw/core/config.hpp"
 
@@ -74,6 +76,10 @@ struct WheelSlipVerdict {
   /// wheel.slip_watch (slip_detect off): the relative change of the wheel's scale found this epoch (event
   /// "wheel_change"; the wheel stays kOk and fused), 0 otherwise.
   double change = 0.0;
+  /// A slip (or stuck wheel) found by its window, after samples of it were fused at once: their share is to be
+  /// taken back (WheelUpdater, wheel.slip_detect without forward_delay). A zero reading found before it is fused
+  /// leaves this false.
+  bool take_back = false;
   /// Whether this epoch reports slip_watch's change of the scale (event "wheel_change": nothing is dropped).
   bool reports_change() const { return event != nullptr && std::strcmp(event, "wheel_change") == 0; }
 };
@@ -102,6 +108,16 @@ class WheelSlipDetector {
   /// The earliest time the next onset test can run (the warm-up, a full window after valid_from); a past time
   /// when testing runs.
   double first_test() const;
+  /// wheel.slip_detect without forward_delay: the next epoch's IMU speed change moves by `a` . dz when the
+  /// estimate's [dtheta (body), b_a, g_G] moved by dz before it (note before observe)...
+  void note_sensitivity(const Eigen::Matrix<double, 1, 9>& a) { pending_a_ = a; }
+  /// ... and this epoch's forward wheel rows moved the estimate's [dtheta, b_a, g_G] by w (note after the update):
+  /// the tests take the wheel's own share out of the IMU's speed change over their window.
+  void note_wheel_share(const Eigen::Matrix<double, 9, 1>& w) {
+    if (!hist_.empty()) hist_.back().w = w;
+  }
+  /// The start of the older window of the last onset: the wheel's corrections since then are the slip's.
+  double share_anchor() const { return share_anchor_; }
   /// The learnt spread of D [m/s] and the wheel's per-sample noise [m/s].
   double sigma_d() const;
   double wheel_noise() const;
@@ -111,9 +127,18 @@ class WheelSlipDetector {
     double t = 0.0;
     WheelEpochStats wheel;
     double track = 0.0;  ///< cumulative forward-speed change of the IMU propagation
+    Eigen::Matrix<double, 1, 9> a = Eigen::Matrix<double, 1, 9>::Zero();  ///< note_sensitivity
+    Eigen::Matrix<double, 9, 1> w = Eigen::Matrix<double, 9, 1>::Zero();  ///< note_wheel_share
   };
-  /// Sample-weighted means over the epochs in (t0, t1]: the wheel's speed, and the IMU track; false if no sample.
-  bool window(double t0, double t1, double& speed, double& track, int& n) const;
+  /// Sample-weighted means over the epochs in (t0, t1]: the wheel's speed, and the IMU track (without the wheel's
+  /// share since `anchor` when tracks are given, from clean_tracks); false if no sample.
+  bool window(double t0, double t1, double& speed, double& track, int& n,
+              const std::vector<double>* tracks = nullptr) const;
+  /// Per epoch of hist_, its track without what the wheel's corrections after `anchor` added to it.
+  std::vector<double> clean_tracks(double anchor) const;
+  bool shares_ = false;  ///< slip_detect without forward_delay: the wheel's share is taken out
+  Eigen::Matrix<double, 1, 9> pending_a_ = Eigen::Matrix<double, 1, 9>::Zero();
+  double share_anchor_ = 0.0;
   /// The change D of the window ending at t (after the warm-up, with clean history and both windows sampled).
   struct Change {
     double d = 0.0;          ///< D [m/s]
@@ -124,6 +149,7 @@ class WheelSlipDetector {
     double speed_max = 0.0;  ///< the larger of the two
     double u_a = 0.0;        ///< the wheel's raw speed of the newer window
     int n_b = 0;             ///< samples of the older window
+    double track_shift = 0.0;  ///< the raw track's last value minus the clean one (the wheel's share)
   };
   std::optional<Change> change_over_window(double t, double scale) const;
   void check_onset(double t, double scale, double scale_var, WheelSlipVerdict& v);
@@ -156,6 +182,7 @@ class WheelSlipDetector {
   // back to it, it is restored rather than re-learnt from the IMU.
   double baseline_ = 1.0, baseline_var_ = 0.0;
   bool relearnt_ = false;
+  bool held_stuck_ = false;  ///< the stuck wheel in progress was found by check_stuck (released by check_unstuck)
   std::optional<Change> peak_;  ///< slip_watch: the largest |D| beyond the threshold so far
 };
 

@@ -50,6 +50,12 @@ class WheelUpdater {
   /// E(D)^2 when positive: E integrates 1 - 1 / f per metre fused, f the product of (1 + change) of the changes
   /// found before. Nothing when no forward row was fused.
   void add_scale_drift(FilterState& b) const;
+  /// wheel.slip_detect without forward_delay: at a slip's onset, takes back the share of the corrections that the
+  /// wheel's forward rows made since the detector's older window (they were the slip's), before the update.
+  void undo_slip_share(FilterState& b) const;
+  /// After the update (P_post; `valid`: the guard kept it): this epoch's forward rows' share of the correction, kept
+  /// for undo_slip_share and given to the detector.
+  void note_share(const StateMat& P_post, bool valid);
   /// The UWB fixed the position this epoch: the error the slip_watch's changes made so far is observed (and
   /// corrected with the covariance it had); from here on only their product keeps growing an error, from 0.
   void position_fixed();
@@ -71,6 +77,9 @@ class WheelUpdater {
 
  private:
   bool fuses(Mode mode) const;
+  /// wheel.slip_detect without forward_delay: the forward speed is fused at once and the wheel's share of each
+  /// update is kept (the detector's IMU reference without it; taken back at a slip's onset).
+  bool detects_at_once() const { return cfg_.slip_detect && !(cfg_.forward_delay > 0.0); }
   /// The mean NIS of epoch_'s NHC rows against the prior (x, P).
   double nhc_monitor(const State& x, const StateMat& P) const;
   /// The scale the forward speed is divided by (1 without wheel.estimate_scale), and its variance.
@@ -105,6 +114,16 @@ class WheelUpdater {
   void add_change(double change);
   /// The scale was taught: D and the changes start afresh.
   void restart_stretch();
+  struct Share {
+    double t = 0.0;
+    StateVec dx = StateVec::Zero();
+  };
+  std::deque<Share> shares_;
+  StateVec undo_ = StateVec::Zero();
+  State prior_;
+  bool scale_applied_ = false;  // this epoch's re-learnt scale was applied before its rows
+  double t_k_ = 0.0;
+  std::vector<WheelMeas> model_meas_;  // the rows of model_ when its forward rows are fused
   std::vector<WheelMeas> epoch_;    // this epoch's samples compensated to t_k, measured forward speed in v_W.x()
   std::unique_ptr<WheelModel> model_;
   std::vector<double> epoch_t_;  // the stamps of epoch_
