@@ -13,6 +13,9 @@ constexpr double kSpreadTime = 20.0;    // [s] time constant of the learnt sprea
 // (a short drive that started in LIW found a "slip" 8 s in, with the IMU 0.045 m/s off over the window).
 constexpr double kWarmup = 20.0;
 constexpr double kEpsilon = 1e-9;
+// While a re-learnt scale is in use, a change back towards the scale before the slip is found beyond this many
+// sigmas (instead of slip_threshold): the end of a patch is expected.
+constexpr double kBackSigmas = 4.0;
 
 template <class... Args>
 std::string format(const char* fmt, Args... args) {
@@ -260,7 +263,14 @@ void WheelSlipDetector::check_onset(double t, double scale, double scale_var, Wh
   const double t_b = t - cfg_.slip_window;
   // The floor on the larger speed of the window: a scale that is a few per cent off turns a braking from 1.2 m/s
   // into a D of that fraction of the whole change, which is no slip.
-  if (std::abs(c->d) <= threshold(c->speed_max)) {
+  // While a re-learnt scale is in use (inside a slip patch) its end is expected: a change back towards the scale
+  // before the patch needs kBackSigmas (the end of slip_tunnel's +12 % patch, a ramp longer than the window, stayed
+  // below 5 sigma on seed 105 and the patch's scale was kept for the rest of the drive; found at 4.1-4.7 sigma on
+  // seeds 18 and 101-105). At 3 sigma a noisy IMU found false ends inside a patch (WheelSlip.TheEndOfAPatch...).
+  const bool back = relearnt_ && c->d * (baseline_ / scale - 1.0) > 0.0;
+  const double limit = back ? std::max(kBackSigmas * std::sqrt(var_d_), cfg_.slip_min_change * std::abs(c->speed_max))
+                            : threshold(c->speed_max);
+  if (std::abs(c->d) <= limit) {
     learn_spread(c->d);
     return;
   }

@@ -170,6 +170,31 @@ TEST(WheelSlip, ARampInTheScaleIsFoundWhileItRises) {
   EXPECT_DOUBLE_EQ(*events[3].scale, 1.02) << "back to the scale before the slip: " << events[3].message;
 }
 
+// While a re-learnt scale is in use its end is expected: a change back towards the scale before the slip needs 4
+// sigma, not slip_threshold's 5. A +12 % patch that begins as a step and ends in a 1 m ramp at 0.3 m/s (longer than
+// the window, so D sees only part of it) with a noisy IMU: the onset is beyond 5 sigma, the end only beyond 4;
+// without the lower bar the patch's scale would be kept for the rest of the drive.
+TEST(WheelSlip, TheEndOfAPatchNeedsOnlyFourSigma) {
+  Drive d;
+  d.imu_noise = 7e-4;  // 3.5 times the other tests'
+  // (found at 162.6 s; with 5 sigma, as before, not at all with 5e-4 to 1e-3; with 3 sigma a false end at 123 s)
+  d.factor = [](double t) {
+    const double w = t < 100.0 ? 0.0 : std::clamp((163.33 - t) / 3.33, 0.0, 1.0);
+    return 1.02 * (1.0 + 0.12 * w);
+  };
+  const std::vector<Event> events = d.run(190.0);
+  ASSERT_EQ(events.size(), 4u);
+  EXPECT_EQ(events[0].name, "wheel_slip");
+  EXPECT_LT(events[0].t, 100.5);
+  ASSERT_TRUE(events[1].scale.has_value());
+  EXPECT_NEAR(*events[1].scale, 1.02 * 1.12, 0.02);
+  EXPECT_EQ(events[2].name, "wheel_slip");
+  EXPECT_GT(events[2].t, 160.0);
+  EXPECT_LT(events[2].t, 164.0) << "the end found while its ramp falls (measured 162.6 s)";
+  ASSERT_TRUE(events[3].scale.has_value());
+  EXPECT_DOUBLE_EQ(*events[3].scale, 1.02) << "back to the scale before the patch: " << events[3].message;
+}
+
 TEST(WheelSlip, AStuckWheelIsFoundAtOnceAndTheScaleKeptWhenItTurnsAgain) {
   Drive d;
   d.factor = [](double t) { return (t >= 100.0 && t < 103.0) ? 0.0 : 1.02; };
