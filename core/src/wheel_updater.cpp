@@ -27,6 +27,15 @@ double forward_speed(const State& x, const Eigen::Vector3d& gyro) {
 
 }  // namespace
 
+Eigen::Matrix<double, 1, 9> forward_increment_sensitivity(const State& x, double dt) {
+  // R <- R Exp(dtheta): the body gravity R^T g moves by [g_b]x dtheta; b_a and g_G enter the specific force directly.
+  const Eigen::RowVector3d fwd = x.R_I_W.col(0).transpose();
+  const Eigen::Vector3d g_b = x.R_G_I.transpose() * x.g_G;
+  Eigen::Matrix<double, 1, 9> a;
+  a << dt * fwd * so3::hat(g_b), -dt * fwd, dt * fwd * x.R_G_I.transpose();
+  return a;
+}
+
 WheelUpdater::WheelUpdater(const WheelConfig& config, bool estimate_extrinsic, double accel_noise)
     : cfg_(config), estimate_extrinsic_(estimate_extrinsic), scale_(config), slip_(config, accel_noise) {}
 
@@ -69,20 +78,11 @@ int WheelUpdater::collect(double t_prev, double t_k, const ImuTrajectory& traj, 
     if (has_post_) imu_dv = speed_prior - v_post_prev_;
   }
   const bool shares = detects_at_once();
-  if (shares) {
-    // How this epoch's IMU speed change moves with the estimate before it (R <- R Exp(dtheta): the body gravity
-    // moves by [g_b]x dtheta; b_a and g_G enter the specific force directly), for the detector's wheel share.
-    const double dt = std::max(t_k - t_prev, 0.0);
-    const Eigen::RowVector3d fwd = x_prior.R_I_W.col(0).transpose();
-    const Eigen::Vector3d g_b = x_prior.R_G_I.transpose() * x_prior.g_G;
-    Eigen::Matrix<double, 1, 9> a;
-    a << dt * fwd * so3::hat(g_b), -dt * fwd, dt * fwd * x_prior.R_G_I.transpose();
-    slip_.note_sensitivity(a);
-  }
+  if (shares) slip_.note_sensitivity(forward_increment_sensitivity(x_prior, std::max(t_k - t_prev, 0.0)));
   // The detector watches in LIW only, where the wheel alone carries the along-roadway motion (in LIO the LiDAR sees
   // a change of the wheel's scale and teaches the scale again; without the wheel's aiding the IMU's tilt wanders,
   // and false changes were found there at a final stop and on leaving the UWB zone).
-  const bool watch = fuses(mode) && mode == Mode::kLIW;
+  const bool watch = mode == Mode::kLIW;  // (fused there whenever the wheel is enabled)
   verdict_ = slip_.observe(t_k, stats, imu_dv, scale_in_use(), scale_variance_in_use(), watch, fuses(mode), speed_prior);
   if (verdict_.change != 0.0) add_change(verdict_.change);
   // Fused at once, this epoch's samples are the steady ones that ended the slip: they use the scale they gave (with

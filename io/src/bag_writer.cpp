@@ -13,6 +13,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <memory>
+#include <vector>
 
 #include "message_sink.hpp"
 #include "msg_encode.hpp"
@@ -88,7 +90,16 @@ void put(uint8_t* dst, T value) {
 }  // namespace
 
 struct BagWriter::Impl {
-  rosbag::Bag bag;
+  // Held by pointer: a bag whose close failed (a full disk) is left unclosed, since rosbag::Bag's destructor would
+  // close it again and throw out of a destructor (std::terminate: `liuw sim` aborted on a full disk).
+  std::unique_ptr<rosbag::Bag> bag_owner = std::make_unique<rosbag::Bag>();
+  rosbag::Bag& bag = *bag_owner;
+  /// After a failed open or close: the bag is kept for the rest of the process, never destroyed (its destructor
+  /// would throw); reachable, so no leak checker counts it.
+  void abandon() {
+    static auto* const graveyard = new std::vector<std::unique_ptr<rosbag::Bag>>();  // NOLINT: never freed
+    graveyard->push_back(std::move(bag_owner));
+  }
   BagTopics topics;
   CloudLayout layout = CloudLayout::kRobosense;
   RangeLimits limits;
@@ -122,6 +133,7 @@ BagWriter::BagWriter(const std::string& path, const BagTopics& topics, CloudLayo
     impl_->bag.open(path, rosbag::bagmode::Write);
     impl_->bag.setCompression(rosbag::compression::Uncompressed);
   } catch (const std::exception& e) {
+    impl_->abandon();
     throw BagWriteError("bag_writer: cannot create " + path + ": " + e.what());
   }
   impl_->open = true;
@@ -140,6 +152,7 @@ void BagWriter::close() {
   try {
     impl_->bag.close();
   } catch (const std::exception& e) {
+    impl_->abandon();
     throw BagWriteError("bag_writer: closing " + impl_->path + " failed: " + e.what());
   }
 }

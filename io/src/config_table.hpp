@@ -208,7 +208,7 @@ void visit_config(V& v, C& c) {
            "wheel's axis grows by the position error the change predicts, until the scale is taught again (UWB "
            "that fixes the position restarts that error from 0; event wheel_change); a wheel that reads zero while "
            "the IMU says the vehicle moves is stuck: its forward speed is not fused until it turns again (event "
-           "wheel_stuck)");
+           "wheel_stuck, as with slip_detect)");
     v.number("slip_window", c.wheel.slip_window, positive("s"),
              "span over which the change of the wheel's speed is compared with the IMU's");
     v.number("slip_threshold", c.wheel.slip_threshold, positive(),

@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include "liuw/core/so3.hpp"
 #include "liuw/core/wheel_scale.hpp"
 #include "liuw/core/wheel_updater.hpp"
 
@@ -483,7 +484,10 @@ TEST(WheelUpdater, AnOnsetTakesBackTheShareOfTheSamplesFusedAtOnce) {
   WheelConfig c;  // slip_detect, forward_delay 0
   c.estimate_scale = false;
   WheelUpdater up(c, false, ImuConfig{}.accel_noise);
-  StraightDrive drive(up, 1.0, 70.0, [](double t) { return 1.0 + 0.2 * std::clamp((t - 60.0) / 3.0, 0.0, 1.0); });
+  // (a reading that wobbles by 0.5 % keeps every epoch's share nonzero, so that the anchor's epoch matters)
+  StraightDrive drive(up, 1.0, 70.0, [](double t) {
+    return 1.0 + 0.005 * std::sin(2.0 * t) + 0.2 * std::clamp((t - 60.0) / 3.0, 0.0, 1.0);
+  });
   FilterState& b = drive.b;
   b.P(idx::kVel, idx::kVel) = 1e-3;
   struct Epoch {
@@ -511,6 +515,8 @@ TEST(WheelUpdater, AnOnsetTakesBackTheShareOfTheSamplesFusedAtOnce) {
       ASSERT_NE(anchor, nullptr);
       EXPECT_GT(before.v_G_I.x() - anchor->v_post, 0.005) << "the ramp's first samples pulled the velocity up";
       EXPECT_NEAR(b.x.v_G_I.x(), anchor->v_post, 1e-9) << "taken back to the posterior 3.5 s before";
+      const Epoch* later = anchor + 5;  // 0.5 s after it: the start of the window's older half plus its span
+      EXPECT_GT(std::abs(later->v_post - anchor->v_post), 1e-6) << "the anchor's epoch is told apart";
       EXPECT_NEAR(b.x.p_G_I.x() - before.p_G_I.x(), dp, 1e-9) << "and the position its velocity moved";
       EXPECT_LT(dp, -0.001);
       EXPECT_NEAR((b.x.v_G_I - before.v_G_I).tail<2>().norm(), 0.0, 1e-12) << "along the wheel's axis only";
@@ -524,4 +530,36 @@ TEST(WheelUpdater, AnOnsetTakesBackTheShareOfTheSamplesFusedAtOnce) {
     epochs.push_back({t_k, b.x.v_G_I.x(), b.x.v_G_I.x() - v_prior});
   }
   EXPECT_TRUE(found) << "the ramp was found";
+}
+
+// The slip detector's sensitivity of an epoch's IMU forward-speed change to the estimate before it, against finite
+// differences of a propagation over the epoch: v' = v + (R (f - b_a) + g) dt at a constant attitude, the change
+// fwd . (R^T v') - fwd . (R^T v), for a perturbed attitude (R Exp(d)), accelerometer bias and gravity.
+TEST(WheelUpdater, TheForwardIncrementSensitivityIsTheFiniteDifference) {
+  State x;
+  x.R_G_I = so3::Exp(Eigen::Vector3d(0.02, -0.03, 0.8));
+  x.R_I_W = so3::Exp(Eigen::Vector3d(0.0, 0.01, 0.05));
+  x.v_G_I = Eigen::Vector3d(0.9, 0.4, 0.02);
+  x.b_a = Eigen::Vector3d(0.01, -0.02, 0.005);
+  x.g_G = Eigen::Vector3d(0.0, 0.0, -9.81);
+  const double dt = 0.1;
+  const Eigen::Vector3d f = -x.R_G_I.transpose() * x.g_G + Eigen::Vector3d(0.05, 0.0, 0.0) + x.b_a;  // 5 cm/s^2
+  auto change = [&](const State& s) -> double {
+    const Eigen::Vector3d v1 = s.v_G_I + (s.R_G_I * (f - s.b_a) + s.g_G) * dt;
+    const Eigen::Vector3d fwd = s.R_I_W.col(0);
+    return fwd.dot(s.R_G_I.transpose() * v1) - fwd.dot(s.R_G_I.transpose() * s.v_G_I);
+  };
+  const Eigen::Matrix<double, 1, 9> a = forward_increment_sensitivity(x, dt);
+  constexpr int kBlocks[3] = {idx::kRot, idx::kBa, idx::kGrav};
+  const double h = 1e-6;
+  for (int b = 0; b < 3; ++b) {
+    for (int i = 0; i < 3; ++i) {
+      StateVec dx = StateVec::Zero();
+      dx(kBlocks[b] + i) = h;
+      const double fd = (change(x.boxplus(dx)) - change(x.boxplus(-dx))) / (2.0 * h);
+      // (the attitude's column leaves out fwd . [R^T (v' - v)]x, the epoch's own speed change: 5 mm/s here)
+      EXPECT_NEAR(a(3 * b + i), fd, b == 0 ? 0.006 : 1e-9) << "block " << b << " axis " << i;
+    }
+  }
+  EXPECT_GT(a.head<3>().norm(), 0.5) << "g dt: about 1 m/s per rad";
 }

@@ -2,6 +2,7 @@
 // message that names the file / topic / key at fault; a truncated bag must keep what was computed.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <memory>
 
 #include "fault_util.hpp"
@@ -174,3 +175,23 @@ TEST_F(BadInput, BagWithOnlyImu) {
 
 }  // namespace
 }  // namespace liuw::faults
+
+// A disk that fills up while a bag is written (here /dev/full: every write fails with ENOSPC) is a BagWriteError
+// naming the bag, not an abort: rosbag::Bag's destructor closed the failed bag again and threw out of a destructor
+// (`liuw sim` ended in std::terminate on a full disk).
+TEST(BagWriterFull, AFullDiskIsAnErrorNotAnAbort) {
+  if (!std::ifstream("/dev/full").good()) GTEST_SKIP() << "no /dev/full";
+  std::string message;
+  try {
+    liuw::io::BagWriter w("/dev/full", liuw::io::BagTopics{}, liuw::io::CloudLayout::kVelodyne);
+    liuw::ImuSample s;
+    for (int i = 0; i < 200000; ++i) {
+      s.t = 1.0 + 0.005 * i;
+      w.write_imu(s);
+    }
+    w.close();
+  } catch (const liuw::io::BagWriteError& e) {
+    message = e.what();
+  }
+  EXPECT_NE(message.find("/dev/full"), std::string::npos) << "the error names the bag: " << message;
+}

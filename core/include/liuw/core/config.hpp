@@ -180,7 +180,8 @@ struct WheelConfig {
   bool slip_watch = true;             ///< [slip_watch] with slip_detect off: a change the detector's test finds is
                                       ///< still fused, but the along-axis covariance grows by the error it
                                       ///< predicts (event wheel_change); a stuck wheel is not fused until it turns
-                                      ///< again (event wheel_stuck; docs/robustness.md section 5)
+                                      ///< again (event wheel_stuck; as with slip_detect; docs/robustness.md
+                                      ///< section 5)
   double slip_window = 3.0;           ///< [slip_window] span over which the speed changes are compared [s]
   double slip_threshold = 5.0;        ///< [slip_threshold] a slip is a change beyond this many learnt sigmas ...
   double slip_min_change = 0.04;      ///< [slip_min_change] ... and beyond this fraction of the speed

@@ -3,12 +3,14 @@
 // the IMU (WheelScaleEstimator learns it where LiDAR or UWB constrain the motion), but a change of the scale is
 // not: the wheel's speed changes while the IMU feels no acceleration.
 //
-// Where the wheel's forward speed is fused (LIW, or always with wheel.fuse_in: always), per epoch the detector
-// compares the change of the wheel's forward speed over `wheel.slip_window` seconds (the
-// mean of the samples of the last 0.5 s against the mean of the 0.5 s that ended slip_window earlier, divided by
-// the scale) with the change of the forward speed that the IMU propagation alone gives over the same span (the
-// prior of each epoch minus the posterior of the one before, summed: no wheel, LiDAR or UWB correction enters
-// it). Their difference D is zero-mean while the scale holds. Its spread sigma_D is learnt online on the clean
+// In LIW, per epoch the detector compares the change of the wheel's forward speed over `wheel.slip_window` seconds
+// (the mean of the samples of the last 0.5 s against the mean of the 0.5 s that ended slip_window earlier, divided
+// by the scale) with the change of the forward speed that the IMU propagation gives over the same span (the prior
+// of each epoch minus the posterior of the one before, summed). With the forward speed fused at once (the default,
+// forward_delay 0) the wheel's corrections of the attitude, b_a and g since the older window would make the IMU's
+// change follow the wheel's: WheelUpdater notes each epoch's sensitivity (note_sensitivity) and the wheel's share
+// of each update (note_wheel_share), and the windows take that share out (clean_tracks). Their difference D is
+// zero-mean while the scale holds. Its spread sigma_D is learnt online on the clean
 // drive (starting from the configured wheel and accelerometer noise, so that a fresh start is conservative). A
 // |D| above max(slip_threshold * sigma_D, slip_min_change * |v|) is a slip, or a stuck wheel when the wheel
 // reads below `stuck_speed` while the IMU says the vehicle moves.
@@ -30,12 +32,12 @@
 // forward_delay + slip_settle): on slip_tunnel with other seeds a test from the start of LIW found slips there;
 // and in a run, only after 20 s of watched drive (the IMU's tilt and bias are learnt first).
 //
-// With wheel.slip_watch (the default) and slip_detect off the same test runs in LIW only and a change of the scale
+// With slip_detect off and wheel.slip_watch on the same test runs in LIW and a change of the scale
 // is not dropped: it is reported once at the peak of |D| (event wheel_change, `change` = the wheel's new reading
 // over its old one, minus 1), the next test sees only windows that begin slip_window after it (the filter fused the
 // change and tilted towards it: an echo of opposite sign followed), and a change whose IMU speed is below
-// min_speed_for_scale is a stop. WheelUpdater turns the changes into covariance. A wheel that reads zero while the
-// filter's prior (the IMU propagation) says the vehicle moves is stuck (event wheel_stuck, found in the epoch whose
+// min_speed_for_scale is a stop. WheelUpdater turns the changes into covariance. With either key, a wheel that
+// reads zero while the filter's prior (the IMU propagation) says the vehicle moves is stuck (event wheel_stuck, found in the epoch whose
 // samples read zero, before they are fused, in LIW; no window needed): its forward speed is not fused until it turns
 // again (or the prior says the vehicle stands, or slip_max_time), and the IMU carries the speed.
 #pragma once

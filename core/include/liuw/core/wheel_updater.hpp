@@ -2,11 +2,13 @@
 // window to t_k once (rotation and velocity change from the IMU trajectory, the gyro at the sample's time). In LIW
 // (or with wheel.fuse_in "always") they become the NHC velocity model, the forward speed divided by the learnt
 // wheel scale; in LIU / LIO they teach the wheel-scale estimator after the update (beyond the paper). In every mode
-// their NHC rows' innovation is monitored (nhc_nis). With wheel.slip_detect, where the forward speed is fused, the
-// slip detector (wheel_slip.hpp) compares the wheel's speed changes with the IMU's: while it finds a slip or a
-// stuck wheel, the forward row is not fused and the scale not taught; afterwards the scale is re-learnt. Without it
-// (wheel.slip_watch, the default) the same test runs in LIW only, the wheel stays fused, and the changes it finds
-// grow the covariance along the wheel's axis (add_scale_drift). With
+// their NHC rows' innovation is monitored (nhc_nis). With wheel.slip_detect (the default) the slip detector
+// (wheel_slip.hpp) compares in LIW the wheel's speed changes with the IMU's, without the wheel's own share of the
+// corrections (note_share): while it finds a slip or a stuck wheel the forward row is not fused and the scale not
+// taught, at a slip's onset the share of the samples fused since the detector's older window is taken back
+// (undo_slip_share), and afterwards the scale is re-learnt. Without it (wheel.slip_watch) the same test runs in
+// LIW, the wheel stays fused, and the changes it finds grow the covariance along the wheel's axis
+// (add_scale_drift). With
 // wheel.forward_delay > 0 the forward rows are fused that much later (wheel_delayed_model.hpp), once the detector
 // has seen the seconds after them (until the detector's testing starts the delay ramps up from 0, so that the
 // forward speed never pauses); the NHC rows stay at once.
@@ -28,6 +30,10 @@
 #include "liuw/core/wheel_slip.hpp"
 
 namespace liuw {
+
+/// How an epoch's IMU forward-speed change (the prior's forward speed minus the last posterior's, over dt) moves with
+/// the estimate's [dtheta (body), b_a, g_G] before it: the slip detector's take-out of the wheel's share.
+Eigen::Matrix<double, 1, 9> forward_increment_sensitivity(const State& x, double dt);
 
 class WheelUpdater {
  public:
