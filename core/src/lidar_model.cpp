@@ -1,6 +1,7 @@
 #include "liuw/core/lidar_model.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 
 #include "liuw/core/parallel.hpp"
@@ -22,8 +23,12 @@ bool fit_plane(const Eigen::Vector3f* pts, int n, double threshold, Plane& plane
   es.computeDirect(C);
   plane.n = es.eigenvectors().col(0).normalized();
   plane.d = -plane.n.dot(c);
-  for (int i = 0; i < n; ++i)
-    if (std::abs(plane.n.dot(pts[i].cast<double>()) + plane.d) > threshold) return false;
+  plane.spread = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double e = std::abs(plane.n.dot(pts[i].cast<double>()) + plane.d);
+    if (e > threshold) return false;
+    plane.spread = std::max(plane.spread, e);
+  }
   // Reject collinear neighbours: the plane normal would be arbitrary.
   return es.eigenvalues()(1) > 1e-6;
 }
@@ -73,10 +78,14 @@ struct RowSums {
   explicit RowSums(int columns) : nc(columns) {}
   // The upper triangle of A written out (Eigen's rankUpdate goes through a generic BLAS-like kernel per row); the
   // products are formed as rankUpdate forms them, (wi H_c) H_j, so the sums are bit-identical.
-  void add(const Eigen::Matrix<double, 1, 12>& H, double r, double wi) {
+  void add(const Eigen::Matrix<double, 1, 12>& H, double r, double wi, double wg) {
     for (int c = 0; c < nc; ++c) {
       const double s = wi * H(c);
       for (int j = 0; j <= c; ++j) A(j, c) += s * H(j);
+    }
+    for (int c = 0; c < 6; ++c) {
+      const double s = wg * H(c);
+      for (int j = 0; j <= c; ++j) G(j, c) += s * H(j);
     }
     b += H.transpose() * (wi * r);
     cost += wi * r * r;
@@ -84,6 +93,7 @@ struct RowSums {
   }
   int nc;  ///< 12 with the extrinsic's columns, else 6
   Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
+  Eigen::Matrix<double, 6, 6> G = Eigen::Matrix<double, 6, 6>::Zero();  ///< the pose's, without the planes' spread
   Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
   double cost = 0.0;
   int m = 0;
@@ -140,7 +150,9 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
     search_next_ = false;
   }
   const State x = pose_in_map(x_G);
-  const double w = 1.0 / (cfg_.noise_std * cfg_.noise_std);
+  const double noise2 = cfg_.noise_std * cfg_.noise_std;
+  const double w = 1.0 / noise2;
+  const double spread_k = cfg_.plane_spread_factor;
   const double gate = cfg_.inlier_gate * cfg_.noise_std;
   // The first iteration uses a wide Cauchy weight so that a prior off by decimetres (after a blackout) still pulls
   // the scan in; from the second on, the configured (by default redescending) kernel.
@@ -149,7 +161,7 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
   const double c_kernel = (first ? kFirstIterationCauchyScale : cfg_.kernel_scale) * cfg_.noise_std;
   const bool gm = !first && cfg_.kernel == RobustKernel::kGemanMcClure;
   // One row of eq. (14): its Jacobian H, residual r and robust weight wi; false when the row is not used.
-  auto row = [&](size_t i, Eigen::Matrix<double, 1, 12>& H, double& r, double& wi) {
+  auto row = [&](size_t i, Eigen::Matrix<double, 1, 12>& H, double& r, double& wi, double& wg) {
     if (!valid_[i]) return false;
     const Eigen::Vector3d p_L = points_L_[i].cast<double>();
     const double h = estimate_extrinsic_ ? point_to_plane_row<true>(x, p_L, planes_[i], H)
@@ -161,30 +173,37 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
     // Robust weight (iteratively reweighted): thin structure and mixed neighbourhoods do not bias the pose.
     const double u2 = (r / c_kernel) * (r / c_kernel);
     wi = gm ? w / ((1.0 + u2) * (1.0 + u2)) : w / (1.0 + u2);
+    // The plane's own error: variance noise_std^2 + (k e)^2 (lidar.plane_spread_factor), so that a neighbourhood
+    // that is not quite a plane (across a structure's edge, a curved wall, a rough rib) pulls less.
+    // The degeneracy measure and the map drift see the geometry's information (information()), without it.
+    wg = wi;
+    const double q = spread_k * planes_[i].spread;
+    wi *= noise2 / (noise2 + q * q);
     return true;
   };
   RowSums sums(estimate_extrinsic_ ? 12 : 6);
   if (threads_ == 1) {
     Eigen::Matrix<double, 1, 12> H = Eigen::Matrix<double, 1, 12>::Zero();  // columns 6-11 stay 0 without extrinsic
-    double r = 0.0, wi = 0.0;
+    double r = 0.0, wi = 0.0, wg = 0.0;
     for (size_t i = 0; i < points_L_.size(); ++i)
-      if (row(i, H, r, wi)) sums.add(H, r, wi);
+      if (row(i, H, r, wi, wg)) sums.add(H, r, wi, wg);
   } else {
     // The rows on the threads, then the same sums in the same (point) order: the same result for any thread count.
     rows_.resize(points_L_.size());
     parallel_for(points_L_.size(), threads_, [&](size_t i) {
       Row& o = rows_[i];
       o.H.setZero();
-      o.used = row(i, o.H, o.r, o.wi);
+      o.used = row(i, o.H, o.r, o.wi, o.wg);
     });
     for (const Row& o : rows_)
-      if (o.used) sums.add(o.H, o.r, o.wi);
+      if (o.used) sums.add(o.H, o.r, o.wi, o.wg);
   }
   const RowCounts counts{sums.m, static_cast<int>(points_L_.size()) - sums.m};
   information_.setZero();
   if (sums.m < cfg_.min_matches) return counts;
   sums.A.triangularView<Eigen::StrictlyLower>() = sums.A.transpose();
-  information_ = sums.A.topLeftCorner<6, 6>();
+  sums.G.triangularView<Eigen::StrictlyLower>() = sums.G.transpose();
+  information_ = sums.G;
   add_to_state(x_G, sums.A, sums.b, sums.cost, sums.m, ne);
   return counts;
 }

@@ -118,6 +118,9 @@ void visit_config(V& v, C& c) {
     v.integer("num_neighbors", c.lidar.num_neighbors, in_range(3, 16, false, false), "k of the k-nearest-neighbour plane fit");
     v.number("max_neighbor_dist", c.lidar.max_neighbor_dist, positive("m"), "farthest neighbour accepted");
     v.number("plane_threshold", c.lidar.plane_threshold, positive("m"), "max distance of a neighbour to its fitted plane");
+    v.number("plane_spread_factor", c.lidar.plane_spread_factor, non_negative(),
+             "k: a row's variance is noise_std^2 + (k e)^2, e the largest distance of the plane's neighbours to it; "
+             "0 = every plane alike (docs/design.md, \"The plane's spread\")");
     v.number("max_residual", c.lidar.max_residual, positive("m"), "point-to-plane outlier rejection at association");
     v.flag("deskew", c.lidar.deskew, "backward propagation of every point to the scan end");
     v.integer("min_matches", c.lidar.min_matches, at_least(0), "fewer matched planes than this: the scan brings no update");

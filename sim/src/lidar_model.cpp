@@ -21,7 +21,8 @@ double rs32_channel_offset(int ring) { return kPairSpacing * static_cast<double>
 double block_period(double azimuth_step_deg) { return kBlockPeriod * azimuth_step_deg / 0.2; }
 
 LidarModel::LidarModel(const Scenario& sc, const World& world, const Trajectory& trajectory)
-    : world_(world), traj_(trajectory), lidar_(sc.lidar), seed_(sc.seed), t0_(sc.t0), noise_free_(sc.noise_free) {
+    : world_(world), traj_(trajectory), lidar_(sc.lidar), seed_(sc.seed), t0_(sc.t0), noise_free_(sc.noise_free),
+      roughness_(sc.lidar.roughness, sc.lidar.roughness_scale, derive_seed(sc.seed, Stream::kWorld)) {
   if (!(lidar_.rate > 0.0) || !(lidar_.azimuth_step_deg > 0.0)) {
     throw ScenarioError("scenario " + sc.name + ": lidar.rate and lidar.azimuth_step_deg must be > 0");
   }
@@ -80,6 +81,9 @@ LidarScan LidarModel::scan(size_t k, ScanStats* stats) const {
       const double power = hit.reflectivity * cosi * std::exp(-two_alpha * range) / (range * range);
       if (power < p_threshold_) continue;
       double measured = range;
+      // A rough surface: the ideal one displaced by h along its normal moves the hit by h / cos(incidence) along
+      // the ray (capped at 4 h for grazing rays, where the local slope of the roughness dominates).
+      if (roughness_.enabled()) measured += roughness_.offset(o_G + range * dir_G) / std::max(cosi, 0.25);
       if (!noise_free_) {
         if (unif(rng) < lidar_.dropout) continue;
         measured += noise(rng);

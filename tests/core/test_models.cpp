@@ -2,6 +2,7 @@
 // LiDAR point-to-plane (eq. 14), UWB tag position and range (eq. 6, 8-9), wheel NHC velocity (eq. 12).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "random_state.hpp"
@@ -63,6 +64,15 @@ TEST(LidarModel, PlaneFitRecoversPlaneAndRejectsNonPlanar) {
   ASSERT_TRUE(fit_plane(pts.data(), 5, 0.01, pl));
   EXPECT_NEAR(std::abs(pl.n.dot(n)), 1.0, 1e-6);
   EXPECT_NEAR(std::abs(pl.d), 1.5, 1e-5);
+  EXPECT_LT(pl.spread, 1e-6);
+  // One neighbour 2 cm off: the plane's spread is the largest distance of a neighbour to the fitted plane.
+  std::vector<Eigen::Vector3f> off = pts;
+  off[2] += (n * 0.02).cast<float>();
+  ASSERT_TRUE(fit_plane(off.data(), 5, 0.05, pl));
+  double largest = 0.0;
+  for (const auto& p : off) largest = std::max(largest, std::abs(pl.n.dot(p.cast<double>()) + pl.d));
+  EXPECT_NEAR(pl.spread, largest, 1e-9);
+  EXPECT_GT(pl.spread, 0.01);
   pts[2] += (n * 0.3).cast<float>();
   EXPECT_FALSE(fit_plane(pts.data(), 5, 0.05, pl));
 }

@@ -190,7 +190,8 @@ TEST(Registration, NormalEquationsEqualThoseOfPointToPlaneRows) {
   const Eigen::Vector3d p_true = p_G_L + Eigen::Vector3d(0.03, -0.01, 0.01);
   std::vector<Eigen::Vector3f> scan_L;
   for (const auto& p : scene(0.23)) scan_L.push_back((R_true.transpose() * (p.cast<double>() - p_true)).cast<float>());
-  const LidarConfig lcfg;
+  LidarConfig lcfg;
+  lcfg.plane_spread_factor = 2.0;  // the planes' spread weight on (off by default)
   const double w = 1.0 / (lcfg.noise_std * lcfg.noise_std), c = 3.0 * lcfg.noise_std;
   const float max_d2 = static_cast<float>(lcfg.max_neighbor_dist * lcfg.max_neighbor_dist);
   for (const bool extrinsic : {false, true}) {
@@ -212,9 +213,10 @@ TEST(Registration, NormalEquationsEqualThoseOfPointToPlaneRows) {
     }
 
     Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
+    Eigen::Matrix<double, 6, 6> A_geometry = Eigen::Matrix<double, 6, 6>::Zero();  // without the spread weight
     Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
     double cost = 0.0;
-    int m = 0;
+    int m = 0, spread_rows = 0;
     for (const auto& p : scan_L) {
       const Eigen::Vector3d p_G = R_G_L * p.cast<double>() + p_G_L;
       Eigen::Vector3f nn[16];
@@ -225,16 +227,23 @@ TEST(Registration, NormalEquationsEqualThoseOfPointToPlaneRows) {
       if (std::abs(pl.n.dot(p_G) + pl.d) > lcfg.max_residual) continue;
       Eigen::Matrix<double, 1, 12> H;
       const double r = -point_to_plane(x, p.cast<double>(), pl, &H);
-      const double wi = w / (1.0 + (r / c) * (r / c));
+      const double q = lcfg.plane_spread_factor * pl.spread;  // the plane's own error (lidar.plane_spread_factor)
+      const double wi = w / (1.0 + (r / c) * (r / c)) * (1.0 / w) / (1.0 / w + q * q);
+      if (q > 0.3 * lcfg.noise_std) ++spread_rows;
       A += wi * H.transpose() * H;
+      A_geometry += w / (1.0 + (r / c) * (r / c)) * H.leftCols<6>().transpose() * H.leftCols<6>();
       b += wi * r * H.transpose();
       cost += wi * r * r;
       ++m;
     }
     ASSERT_GT(m, 500);
+    EXPECT_GT(spread_rows, 20);  // neighbourhoods across the scene's edges: the spread's weight is exercised
     EXPECT_EQ(counts.used, m);
     EXPECT_EQ(ne.rows, m);
     EXPECT_NEAR(ne.cost, cost, 1e-9 * cost);
+    // information() is the geometry's: the degeneracy measure and the map drift do not see the spread weight.
+    EXPECT_LT((model.information() - A_geometry).cwiseAbs().maxCoeff(), 1e-9 * A_geometry.cwiseAbs().maxCoeff());
+    EXPECT_GT((A_geometry - A.topLeftCorner<6, 6>()).cwiseAbs().maxCoeff(), 1e-3 * A_geometry.cwiseAbs().maxCoeff());
     const int blocks[] = {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL};
     const int nb = extrinsic ? 4 : 2;
     const double scale = A.topLeftCorner<6, 6>().cwiseAbs().maxCoeff();

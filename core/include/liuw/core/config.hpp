@@ -93,6 +93,10 @@ struct LidarConfig {
   int num_neighbors = 5;         ///< [num_neighbors] k of the k-nearest-neighbour plane fit
   double max_neighbor_dist = 1.5;///< [max_neighbor_dist] farthest neighbour accepted [m]
   double plane_threshold = 0.1;  ///< [plane_threshold] max distance of a neighbour to its fitted plane [m]
+  double plane_spread_factor = 0.0;  ///< [plane_spread_factor] k: a row's variance is noise_std^2 + (k e)^2, e the
+                                     ///< largest distance of its neighbours to their plane (the plane's own error,
+                                     ///< e.g. a neighbourhood across a structure's edge); 0 = every plane alike
+                                     ///< (the default; docs/design.md, "The plane's spread")
   double max_residual = 0.5;     ///< [max_residual] point-to-plane outlier rejection in the first iteration [m]
   bool deskew = true;            ///< [deskew] backward propagation of every point to the scan end
   int min_matches = 20;          ///< [min_matches] fewer matched planes than this: the scan brings no update

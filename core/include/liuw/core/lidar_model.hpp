@@ -15,10 +15,11 @@ namespace liuw {
 struct Plane {
   Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
   double d = 0.0;
+  double spread = 0.0;  ///< the largest distance of a fitted neighbour to the plane [m]
 };
 
 /// Fits a plane to points by PCA (centroid + smallest eigenvector); false if any point is farther than
-/// `threshold` from it or fewer than 3 points are given.
+/// `threshold` from it or fewer than 3 points are given. Sets plane.spread, the largest distance of a point to it.
 bool fit_plane(const Eigen::Vector3f* pts, int n, double threshold, Plane& plane);
 
 /// eq. (14) for one point: residual h = n^T (R_G_I (R_I_L p_L + p_I_L) + p_G_I) + d and its Jacobian
@@ -42,7 +43,8 @@ class LidarModel : public MeasurementModel {
   /// The rows are the pose in the map (T_M_I = T_M_G T_G_I), so they constrain the pose relative to the map anchor.
   RowCounts linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
   /// The LiDAR's information on the pose in the map, [dtheta (body), dp_M], of the last linearisation, before the
-  /// LIW projection (zero when fewer than min_matches planes matched).
+  /// LIW projection and without the planes' spread weight (lidar.plane_spread_factor): the geometry's constraint,
+  /// which the degeneracy measure and the map drift read (zero when fewer than min_matches planes matched).
   const Eigen::Matrix<double, 6, 6>& information() const { return information_; }
   /// x with its pose expressed in the map frame M (T_M_I), the frame the map's points are stored in.
   static State pose_in_map(const State& x);
@@ -65,7 +67,7 @@ class LidarModel : public MeasurementModel {
   /// With threads: each point's row, computed in parallel and summed in point order.
   struct Row {
     Eigen::Matrix<double, 1, 12> H;
-    double r = 0.0, wi = 0.0;
+    double r = 0.0, wi = 0.0, wg = 0.0;  ///< wg: the weight without the plane's spread
     bool used = false;
   };
   std::vector<Row> rows_;

@@ -10,6 +10,7 @@
 #include <cstdint>
 
 #include "liuw/core/types.hpp"
+#include "liuw/sim/roughness.hpp"
 #include "liuw/sim/scenario.hpp"
 #include "liuw/sim/trajectory.hpp"
 #include "liuw/sim/world.hpp"
@@ -50,6 +51,7 @@ class LidarModel {
   uint64_t seed_;
   double t0_;
   bool noise_free_;
+  SurfaceRoughness roughness_;  ///< part of the world, so kept by noise_free
   size_t n_azimuth_;
   double dt_block_, p_threshold_;
   std::array<Eigen::Vector3d, 32> unit_el_;  // (cos el, 0, sin el) per ring

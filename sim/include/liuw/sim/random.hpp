@@ -7,7 +7,7 @@
 
 namespace liuw::sim {
 
-enum class Stream : uint64_t { kImu = 1, kWheel = 2, kUwb = 3, kLidar = 4, kStart = 5 };
+enum class Stream : uint64_t { kImu = 1, kWheel = 2, kUwb = 3, kLidar = 4, kStart = 5, kWorld = 6 };
 
 /// SplitMix64 finaliser of the three inputs.
 inline uint64_t derive_seed(uint64_t seed, Stream stream, uint64_t index = 0) {

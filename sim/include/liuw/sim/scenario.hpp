@@ -83,6 +83,8 @@ struct LidarSpec {
   double rate = 10.0;                ///< [rate] [Hz]
   double azimuth_step_deg = 0.4;     ///< [azimuth_step_deg] 0.2 = native RS-32, 0.4 default
   double range_noise = 0.02;         ///< [range_noise] [m]
+  double roughness = 0.0;            ///< [roughness] std of the surfaces' deviation from their ideal shape [m]
+  double roughness_scale = 0.25;     ///< [roughness_scale] its correlation length [m]
   double dropout = 0.02;             ///< [dropout] random loss of valid returns
   double min_range = 0.4;            ///< [min_range] [m]
   double dust_cap = 60.0;            ///< [dust_cap] no return beyond [m]

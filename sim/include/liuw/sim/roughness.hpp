@@ -1,0 +1,30 @@
+// Surface roughness of the roadway: a deterministic, spatially correlated deviation of every surface from its ideal
+// plane or cylinder (rock, shotcrete, mesh), so that the same surface point is off by the same amount from every
+// viewpoint (unlike range noise, which is drawn per ray). Real mine walls are rough at the centimetre level; the
+// LiDAR's plane fits (lidar.plane_threshold) must cope with it.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+
+namespace liuw::sim {
+
+/// A zero-mean Gaussian-like field h(p) over world positions: 3-D value noise, N(0, 1) values on a cubic lattice of
+/// spacing `scale`, interpolated with smoothstep weights and normalised so that its standard deviation over space
+/// is `std`. h is continuous and its correlation length is about `scale`.
+class SurfaceRoughness {
+ public:
+  SurfaceRoughness(double std, double scale, uint64_t seed);
+  bool enabled() const { return std_ > 0.0; }
+  /// The surface's deviation along its normal at p [m].
+  double offset(const Eigen::Vector3d& p) const;
+  /// The lattice value at integer cell (i, j, k): N(0, 1), a pure function of (seed, i, j, k).
+  double lattice(int64_t i, int64_t j, int64_t k) const;
+
+ private:
+  double std_, scale_;
+  uint64_t seed_;
+  double norm_;  ///< 1 / the interpolation's own standard deviation (value noise is smoother than its lattice)
+};
+
+}  // namespace liuw::sim
