@@ -81,7 +81,7 @@ LidarScan LidarModel::scan(size_t k, ScanStats* stats) const {
       const double power = hit.reflectivity * cosi * std::exp(-two_alpha * range) / (range * range);
       if (power < p_threshold_) continue;
       double measured = range;
-      // A rough surface: the ideal one displaced by h along its normal moves the hit by h / cos(incidence) along
+      // A rough surface: the ideal one receding by h along its normal moves the hit by h / cos(incidence) along
       // the ray (capped at 4 h for grazing rays, where the local slope of the roughness dominates).
       if (roughness_.enabled()) measured += roughness_.offset(o_G + range * dir_G) / std::max(cosi, 0.25);
       if (!noise_free_) {

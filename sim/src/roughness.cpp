@@ -1,6 +1,9 @@
 #include "liuw/sim/roughness.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "liuw/sim/random.hpp"
 
@@ -19,7 +22,19 @@ constexpr double kAxisVariance = 26.0 / 35.0;
 }  // namespace
 
 SurfaceRoughness::SurfaceRoughness(double std, double scale, uint64_t seed)
-    : std_(std), scale_(scale), seed_(seed), norm_(1.0 / std::sqrt(kAxisVariance * kAxisVariance * kAxisVariance)) {}
+    : std_(std),
+      scale_(scale),
+      seed_(seed),
+      norm_(1.0 / std::sqrt(kAxisVariance * kAxisVariance * kAxisVariance)),
+      // A fixed, generic orientation and offset of the lattice: a roadway's floor and walls lie on planes such as
+      // z = 0 or y = 2.25, which an axis-aligned lattice of 0.25 m would contain, and there one axis's fraction is
+      // fixed and the std is off by up to 16 %. Tilted, every face sees all fractions, hence the std of space.
+      R_Q_G_(Eigen::AngleAxisd(0.9, Eigen::Vector3d(1.0, 2.0, 3.0).normalized()).toRotationMatrix()),
+      offset_(0.31, 0.47, 0.73) {
+  if (std_ > 0.0 && !(scale_ >= 1e-3)) {
+    throw std::invalid_argument("lidar.roughness_scale must be >= 0.001 m (got " + std::to_string(scale_) + ")");
+  }
+}
 
 double SurfaceRoughness::lattice(int64_t i, int64_t j, int64_t k) const {
   // Two uniforms from the cell's hash, then Box-Muller.
@@ -35,7 +50,7 @@ double SurfaceRoughness::lattice(int64_t i, int64_t j, int64_t k) const {
 
 double SurfaceRoughness::offset(const Eigen::Vector3d& p) const {
   if (!enabled()) return 0.0;
-  const Eigen::Vector3d q = p / scale_;
+  const Eigen::Vector3d q = R_Q_G_ * (p / scale_) + offset_;  // in lattice cells
   const double fx = std::floor(q.x()), fy = std::floor(q.y()), fz = std::floor(q.z());
   const auto i0 = static_cast<int64_t>(fx), j0 = static_cast<int64_t>(fy), k0 = static_cast<int64_t>(fz);
   const double sx = smoothstep(q.x() - fx), sy = smoothstep(q.y() - fy), sz = smoothstep(q.z() - fz);

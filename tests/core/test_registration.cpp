@@ -210,6 +210,7 @@ TEST(Registration, NormalEquationsEqualThoseOfPointToPlaneRows) {
       EXPECT_EQ(ne2.HtWH, ne.HtWH);
       EXPECT_EQ(ne2.HtWr, ne.HtWr);
       EXPECT_EQ(ne2.cost, ne.cost);
+      EXPECT_EQ(model2.information(), model.information());  // the threads' rows carry the weight without spread
     }
 
     Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();

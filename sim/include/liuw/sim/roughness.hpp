@@ -10,21 +10,25 @@
 namespace liuw::sim {
 
 /// A zero-mean Gaussian-like field h(p) over world positions: 3-D value noise, N(0, 1) values on a cubic lattice of
-/// spacing `scale`, interpolated with smoothstep weights and normalised so that its standard deviation over space
-/// is `std`. h is continuous and its correlation length is about `scale`.
+/// spacing `scale` (tilted and offset against G by a fixed rotation), interpolated with smoothstep weights and
+/// normalised so that its standard deviation over space, and over any plane, is `std`. h is continuous; its
+/// correlation is 0.67 at half a `scale`, 0.19 at one and 0 beyond two.
 class SurfaceRoughness {
  public:
+  /// Throws std::invalid_argument for std > 0 with scale < 1 mm.
   SurfaceRoughness(double std, double scale, uint64_t seed);
   bool enabled() const { return std_ > 0.0; }
-  /// The surface's deviation along its normal at p [m].
+  /// The surface's deviation at p [m], positive away from the sensor's side (the face recedes: a longer range).
   double offset(const Eigen::Vector3d& p) const;
-  /// The lattice value at integer cell (i, j, k): N(0, 1), a pure function of (seed, i, j, k).
-  double lattice(int64_t i, int64_t j, int64_t k) const;
 
  private:
+  /// The lattice value at integer cell (i, j, k): N(0, 1), a pure function of (seed, i, j, k).
+  double lattice(int64_t i, int64_t j, int64_t k) const;
   double std_, scale_;
   uint64_t seed_;
   double norm_;  ///< 1 / the interpolation's own standard deviation (value noise is smoother than its lattice)
+  Eigen::Matrix3d R_Q_G_;   ///< the lattice's orientation against G
+  Eigen::Vector3d offset_;  ///< the lattice's offset [cells]
 };
 
 }  // namespace liuw::sim
