@@ -75,7 +75,8 @@ inline double point_to_plane_row(const State& x, const Eigen::Vector3d& p_L, con
 
 /// The normal equations of the used rows: A += wi H^T H (upper triangle), b += wi r H^T, cost += wi r^2.
 struct RowSums {
-  explicit RowSums(int columns) : nc(columns) {}
+  /// spread_weighted: the rows' weights carry the planes' spread, so the information without it is summed apart.
+  RowSums(int columns, bool spread_weighted) : nc(columns), separate_information(spread_weighted) {}
   // The upper triangle of A written out (Eigen's rankUpdate goes through a generic BLAS-like kernel per row); the
   // products are formed as rankUpdate forms them, (wi H_c) H_j, so the sums are bit-identical.
   void add(const Eigen::Matrix<double, 1, 12>& H, double r, double wi, double wg) {
@@ -83,17 +84,27 @@ struct RowSums {
       const double s = wi * H(c);
       for (int j = 0; j <= c; ++j) A(j, c) += s * H(j);
     }
-    for (int c = 0; c < 6; ++c) {
-      const double s = wg * H(c);
-      for (int j = 0; j <= c; ++j) G(j, c) += s * H(j);
+    if (separate_information) {
+      for (int c = 0; c < 6; ++c) {
+        const double s = wg * H(c);
+        for (int j = 0; j <= c; ++j) G(j, c) += s * H(j);
+      }
     }
     b += H.transpose() * (wi * r);
     cost += wi * r * r;
     ++m;
   }
+  /// The pose's information without the planes' spread weight (information()): A's top-left block unless the
+  /// weights carry the spread, then G.
+  Eigen::Matrix<double, 6, 6> information() const {
+    Eigen::Matrix<double, 6, 6> I = separate_information ? G : Eigen::Matrix<double, 6, 6>(A.topLeftCorner<6, 6>());
+    I.triangularView<Eigen::StrictlyLower>() = I.transpose();
+    return I;
+  }
   int nc;  ///< 12 with the extrinsic's columns, else 6
+  bool separate_information;
   Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
-  Eigen::Matrix<double, 6, 6> G = Eigen::Matrix<double, 6, 6>::Zero();  ///< the pose's, without the planes' spread
+  Eigen::Matrix<double, 6, 6> G = Eigen::Matrix<double, 6, 6>::Zero();  ///< upper triangle, used when separate
   Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
   double cost = 0.0;
   int m = 0;
@@ -175,13 +186,13 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
     wi = gm ? w / ((1.0 + u2) * (1.0 + u2)) : w / (1.0 + u2);
     // The plane's own error: variance noise_std^2 + (k e)^2 (lidar.plane_spread_factor), so that a neighbourhood
     // that is not quite a plane (across a structure's edge, a curved wall, a rough rib) pulls less.
-    // The degeneracy measure and the map drift see the geometry's information (information()), without it.
+    // The degeneracy measure and the map drift read the information without it (information()).
     wg = wi;
     const double q = spread_k * planes_[i].spread;
     wi *= noise2 / (noise2 + q * q);
     return true;
   };
-  RowSums sums(estimate_extrinsic_ ? 12 : 6);
+  RowSums sums(estimate_extrinsic_ ? 12 : 6, spread_k > 0.0);
   if (threads_ == 1) {
     Eigen::Matrix<double, 1, 12> H = Eigen::Matrix<double, 1, 12>::Zero();  // columns 6-11 stay 0 without extrinsic
     double r = 0.0, wi = 0.0, wg = 0.0;
@@ -201,9 +212,8 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
   const RowCounts counts{sums.m, static_cast<int>(points_L_.size()) - sums.m};
   information_.setZero();
   if (sums.m < cfg_.min_matches) return counts;
+  information_ = sums.information();
   sums.A.triangularView<Eigen::StrictlyLower>() = sums.A.transpose();
-  sums.G.triangularView<Eigen::StrictlyLower>() = sums.G.transpose();
-  information_ = sums.G;
   add_to_state(x_G, sums.A, sums.b, sums.cost, sums.m, ne);
   return counts;
 }
