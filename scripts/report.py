@@ -6,7 +6,7 @@ Input: the folder written by the C++ side (eval/src/report.cpp):
                              "map", "map_figure", "anchors": [{"id", "p_G"}], "zones": [{"center", "radius"}],
                              "consistency"}]}
   run_<k>.csv     t,x,y,z,var_px,var_py,var_pz,sigma_p_max,dist,mode   (one row per scan, absolute t)
-  consistency_<k>.csv  t,e_along,s_along,...,e_yaw,s_yaw,mode   (error and sigma per axis; "" in index.json when
+  consistency_<k>.csv  t,e_along,s_along,...,e_yaw,s_yaw,e_x,...,s_z,mode   (error and sigma per axis; "" in index.json when
                   the run has no ground truth or no full covariance)
   gt_<j>.csv      t,x,y,z   (ground truth, IMU position in G)
   points_<j>.csv  t,x,y,z   (control points)

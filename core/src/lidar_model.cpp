@@ -171,6 +171,7 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
   const bool first = ctx.iteration == 0;
   const double c_kernel = (first ? kFirstIterationCauchyScale : cfg_.kernel_scale) * cfg_.noise_std;
   const bool gm = !first && cfg_.kernel == RobustKernel::kGemanMcClure;
+  auto weight = [gm, w](double u2) { return gm ? w / ((1.0 + u2) * (1.0 + u2)) : w / (1.0 + u2); };
   // One row of eq. (14): its Jacobian H, residual r and robust weight wi; false when the row is not used.
   auto row = [&](size_t i, Eigen::Matrix<double, 1, 12>& H, double& r, double& wi, double& wg) {
     if (!valid_[i]) return false;
@@ -182,14 +183,19 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
     // on a roof matched to the beam under it, a leg's edge): it is dropped rather than merely down-weighted.
     if (gate > 0.0 && !first && std::abs(r) > gate) return false;
     // Robust weight (iteratively reweighted): thin structure and mixed neighbourhoods do not bias the pose.
-    const double u2 = (r / c_kernel) * (r / c_kernel);
-    wi = gm ? w / ((1.0 + u2) * (1.0 + u2)) : w / (1.0 + u2);
     // The plane's own error: variance noise_std^2 + (k e)^2 (lidar.plane_spread_factor), so that a neighbourhood
-    // that is not quite a plane (across a structure's edge, a curved wall, a rough rib) pulls less.
-    // The degeneracy measure and the map drift read the information without it (information()).
-    wg = wi;
+    // that is not quite a plane (across a structure's edge, a curved wall, a rough rib) pulls less: f = noise_std^2 /
+    // (noise_std^2 + (k e)^2). The kernel judges the residual against noise_std (a row far off is suspect, whatever
+    // its plane).
     const double q = spread_k * planes_[i].spread;
-    wi *= noise2 / (noise2 + q * q);
+    const double f = noise2 / (noise2 + q * q);
+    const double u2 = (r / c_kernel) * (r / c_kernel);
+    wi = weight(u2) * f;
+    // The degeneracy measure and the map drift read the information without the spread weight and with the kernel
+    // at the residual over the row's own std (u^2 f): a row whose offset its plane's spread explains counts in full,
+    // so that a structured stretch (the steel sets' edges) still counts as structured (information()). At k = 0,
+    // f = 1 and wg = wi.
+    wg = spread_k > 0.0 ? weight(u2 * f) : wi;
     return true;
   };
   RowSums sums(estimate_extrinsic_ ? 12 : 6, spread_k > 0.0);

@@ -80,7 +80,9 @@ void LidarUpdater::advance_anchor(FilterState& b, bool building_map) const {
   G.block<3, 3>(idx::kPos, 3).setIdentity();
   G.block<3, 3>(idx::kPosGM, 3).setIdentity();
   Eigen::Matrix<double, 6, 1> q;
-  q << Eigen::Vector3d::Constant(cfg_.map.drift_rot * cfg_.map.drift_rot * d),
+  // Rotation in G: roll and pitch drift_rot, yaw (about G's vertical; the walls hold it well) drift_yaw.
+  const double q_tilt = cfg_.map.drift_rot * cfg_.map.drift_rot * d;
+  q << q_tilt, q_tilt, cfg_.map.drift_yaw * cfg_.map.drift_yaw * d,
       Eigen::Vector3d::Constant(cfg_.map.drift_pos * cfg_.map.drift_pos * d);
   Eigen::Matrix<double, 6, 6> Q = q.asDiagonal();
   if (cfg_.map.drift_scan > 0.0 && registering_) {

@@ -99,7 +99,7 @@ void summarise(ConsistencyResult& r) {
   for (auto& a : r.axes) a = AxisConsistency{};
   std::vector<double> pose, position;
   for (const ScanConsistency& s : r.scans) {
-    for (std::size_t k = 0; k < 6; ++k) {
+    for (std::size_t k = 0; k < kConsistencyAxes.size(); ++k) {
       AxisConsistency& a = r.axes[k];
       const double u = s.error[k] / s.sigma[k];
       ++a.n;
@@ -167,6 +167,8 @@ ConsistencyResult evaluate_consistency(const std::string& scans_path, const Traj
       s.sigma[static_cast<size_t>(k)] = std::sqrt(Ppp(k, k));
       s.error[static_cast<size_t>(3 + k)] = e(k);
       s.sigma[static_cast<size_t>(3 + k)] = std::sqrt(r.P(k, k));
+      s.error[static_cast<size_t>(6 + k)] = e(3 + k);  // G's x, y, z
+      s.sigma[static_cast<size_t>(6 + k)] = std::sqrt(r.P(3 + k, 3 + k));
     }
     const auto it = std::lower_bound(gt.stamps.begin(), gt.stamps.end(), r.t);
     s.distance = path_length[std::min<std::size_t>(static_cast<std::size_t>(it - gt.stamps.begin()), gt.size() - 1)];
@@ -234,10 +236,12 @@ std::string format_consistency(const ConsistencyResult& r) {
   std::snprintf(buf, sizeof buf, "%-10s %8s %14s %16s %14s\n", "axis", "n", "within 3 sigma", "RMS(e / sigma)",
                 "max |e|");
   o << buf;
-  for (std::size_t k = 0; k < 6; ++k) {
+  for (std::size_t k = 0; k < kConsistencyAxes.size(); ++k) {
     const AxisConsistency& a = r.axes[k];
-    std::snprintf(buf, sizeof buf, "%-10s %8zu %13.1f%% %16.3f %14.4f %s\n", kConsistencyAxes[k], a.n,
-                  100.0 * a.share_within_3sigma(), a.rms_normalized(), a.max_abs_error, k < 3 ? "m" : "rad");
+    const std::string name = k < 6 ? kConsistencyAxes[k] : std::string(kConsistencyAxes[k]) + " (G)";
+    std::snprintf(buf, sizeof buf, "%-10s %8zu %13.1f%% %16.3f %14.4f %s\n", name.c_str(), a.n,
+                  100.0 * a.share_within_3sigma(), a.rms_normalized(), a.max_abs_error,
+                  is_rotation_axis(k) ? "rad" : "m");
     o << buf;
   }
   std::snprintf(buf, sizeof buf, "NEES pose (6 dof): mean %.2f, median %.2f; position (3 dof): mean %.2f, median %.2f\n",
@@ -265,7 +269,7 @@ std::string format_consistency(const ConsistencyResult& r) {
 std::string consistency_json(const ConsistencyResult& r) {
   std::ostringstream o;
   o << "{\"axes\": {";
-  for (std::size_t k = 0; k < 6; ++k) {
+  for (std::size_t k = 0; k < kConsistencyAxes.size(); ++k) {
     const AxisConsistency& a = r.axes[k];
     o << (k ? ", " : "") << "\"" << kConsistencyAxes[k] << "\": {\"n\": " << a.n
       << ", \"within_3sigma\": " << a.within_3sigma << ", \"share_within_3sigma\": " << json_number(a.share_within_3sigma())
@@ -300,7 +304,7 @@ void write_consistency_csv(const ConsistencyResult& r, const std::string& path) 
   for (const ScanConsistency& s : r.scans) {
     std::snprintf(buf, sizeof buf, "%.6f", s.t);
     out << buf << "," << s.mode;
-    for (std::size_t k = 0; k < 6; ++k) {
+    for (std::size_t k = 0; k < kConsistencyAxes.size(); ++k) {
       std::snprintf(buf, sizeof buf, ",%.9g,%.9g", s.error[k], s.sigma[k]);
       out << buf;
     }

@@ -139,7 +139,9 @@ void visit_config(V& v, C& c) {
     v.number("local_radius", c.map.local_radius, positive("m"), "voxels farther than this from the robot are removed");
     v.number("output_resolution", c.map.output_resolution, non_negative("m"), "leaf of the saved global map.pcd");
     v.number("drift_rot", c.map.drift_rot, non_negative("rad/sqrt(m)"),
-             "random walk of the map anchor's rotation per metre travelled (the map's drift; beyond the paper)");
+             "random walk of the map anchor's roll and pitch per metre travelled (the map's drift; beyond the paper)");
+    v.number("drift_yaw", c.map.drift_yaw, non_negative("rad/sqrt(m)"),
+             "random walk of the map anchor's yaw (about G's vertical) per metre travelled");
     v.number("drift_pos", c.map.drift_pos, non_negative("m/sqrt(m)"),
              "random walk of the map anchor's translation per metre travelled");
     v.number("drift_scan", c.map.drift_scan, non_negative("1/m"),

@@ -105,6 +105,40 @@ TEST(WeakAxisDrift, IsTheScanVarianceSquaredOverTheThresholdAlongEachAxis) {
                tp * tp * Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-15);
 }
 
+// The map's drift per metre (map.drift_rot on roll and pitch, map.drift_yaw on yaw about G's vertical, map.drift_pos)
+// against its closed form: common to the map anchor (in G) and the pose (its rotation in the body frame).
+TEST(MapDrift, RollPitchYawAndPositionRandomWalksPerMetre) {
+  Config cfg;
+  cfg.map.drift_rot = 5e-4;
+  cfg.map.drift_yaw = 1e-4;
+  cfg.map.drift_pos = 1e-3;
+  const LidarUpdater lidar(cfg);  // no scan registered yet: no drift_scan
+  FilterState b;
+  b.x.R_G_I = so3::Exp(Eigen::Vector3d(0.1, -0.05, 1.2));
+  b.x.p_G_ref = Eigen::Vector3d(1.0, 2.0, 0.5);
+  b.x.p_G_I = b.x.p_G_ref + Eigen::Vector3d(3.0, 4.0, 0.0);  // 5 m since the last epoch
+  FilterState still = b;
+  lidar.advance_anchor(still, false);  // not building the map: no drift
+  EXPECT_EQ(still.P.norm(), 0.0);
+  lidar.advance_anchor(b, true);
+  const double d = 5.0;
+  const Eigen::Vector3d q_rot(cfg.map.drift_rot * cfg.map.drift_rot * d, cfg.map.drift_rot * cfg.map.drift_rot * d,
+                              cfg.map.drift_yaw * cfg.map.drift_yaw * d);
+  const Eigen::Matrix3d Q_G = q_rot.asDiagonal();
+  const Eigen::Matrix3d R_I_G = b.x.R_G_I.transpose();
+  const double tol = 1e-18;
+  EXPECT_LT((b.P.block<3, 3>(idx::kRotGM, idx::kRotGM) - Q_G).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT((b.P.block<3, 3>(idx::kRot, idx::kRot) - R_I_G * Q_G * R_I_G.transpose()).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT((b.P.block<3, 3>(idx::kRot, idx::kRotGM) - R_I_G * Q_G).cwiseAbs().maxCoeff(), tol);
+  const Eigen::Matrix3d Q_p = cfg.map.drift_pos * cfg.map.drift_pos * d * Eigen::Matrix3d::Identity();
+  for (const int a : {idx::kPos, idx::kPosGM}) {
+    for (const int c : {idx::kPos, idx::kPosGM}) EXPECT_LT((b.P.block<3, 3>(a, c) - Q_p).cwiseAbs().maxCoeff(), tol);
+  }
+  // The yaw (G's z) drifts drift_yaw^2 per metre, roll and pitch drift_rot^2: 25x apart here.
+  EXPECT_NEAR(b.P(idx::kRotGM + 2, idx::kRotGM + 2) / b.P(idx::kRotGM, idx::kRotGM), 0.04, 1e-12);
+  EXPECT_EQ(b.x.p_G_ref, b.x.p_G_I);  // the anchor's reference moved to the robot
+}
+
 // LIW's exit level and the wheel scale's teaching level (wheel.teach_ratio) are the same test at two ratios of the
 // threshold, on the axes degeneracy.combine names.
 TEST(ModeSwitch, ExitAndTeachingLevelsAreRatiosOfTheThreshold) {

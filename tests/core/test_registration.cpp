@@ -191,7 +191,7 @@ TEST(Registration, NormalEquationsEqualThoseOfPointToPlaneRows) {
   std::vector<Eigen::Vector3f> scan_L;
   for (const auto& p : scene(0.23)) scan_L.push_back((R_true.transpose() * (p.cast<double>() - p_true)).cast<float>());
   LidarConfig lcfg;
-  lcfg.plane_spread_factor = 2.0;  // the planes' spread weight on (off by default)
+  lcfg.plane_spread_factor = 2.0;  // the planes' spread weight on (the default)
   const double w = 1.0 / (lcfg.noise_std * lcfg.noise_std), c = 3.0 * lcfg.noise_std;
   const float max_d2 = static_cast<float>(lcfg.max_neighbor_dist * lcfg.max_neighbor_dist);
   for (const bool extrinsic : {false, true}) {
@@ -232,7 +232,9 @@ TEST(Registration, NormalEquationsEqualThoseOfPointToPlaneRows) {
       const double wi = w / (1.0 + (r / c) * (r / c)) * (1.0 / w) / (1.0 / w + q * q);
       if (q > 0.3 * lcfg.noise_std) ++spread_rows;
       A += wi * H.transpose() * H;
-      A_geometry += w / (1.0 + (r / c) * (r / c)) * H.leftCols<6>().transpose() * H.leftCols<6>();
+      // The measure's rows: no spread weight, the kernel at the residual over the row's own std.
+      const double f = (1.0 / w) / (1.0 / w + q * q);
+      A_geometry += w / (1.0 + (r / c) * (r / c) * f) * H.leftCols<6>().transpose() * H.leftCols<6>();
       b += wi * r * H.transpose();
       cost += wi * r * r;
       ++m;
@@ -242,7 +244,8 @@ TEST(Registration, NormalEquationsEqualThoseOfPointToPlaneRows) {
     EXPECT_EQ(counts.used, m);
     EXPECT_EQ(ne.rows, m);
     EXPECT_NEAR(ne.cost, cost, 1e-9 * cost);
-    // information() is the geometry's: the degeneracy measure and the map drift do not see the spread weight.
+    // information() is the geometry's: the degeneracy measure and the map drift do not see the spread weight, and
+    // a row's kernel weight there is taken at its residual over its own std (its plane's spread explains the rest).
     EXPECT_LT((model.information() - A_geometry).cwiseAbs().maxCoeff(), 1e-9 * A_geometry.cwiseAbs().maxCoeff());
     EXPECT_GT((A_geometry - A.topLeftCorner<6, 6>()).cwiseAbs().maxCoeff(), 1e-3 * A_geometry.cwiseAbs().maxCoeff());
     const int blocks[] = {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL};

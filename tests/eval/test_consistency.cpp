@@ -96,7 +96,7 @@ TEST(Consistency, ErrorsDrawnFromTheReportedCovarianceAreConsistent) {
   const Mat6 P = correlated_covariance();
   const auto res = evaluate_consistency(dir.write("scans.csv", scans_with_errors(gt, P, P, 7)), gt);
   ASSERT_EQ(res.scans.size(), 1000u);  // the INIT row is not evaluated
-  for (std::size_t k = 0; k < 6; ++k) {
+  for (std::size_t k = 0; k < kConsistencyAxes.size(); ++k) {
     SCOPED_TRACE(kConsistencyAxes[k]);
     EXPECT_GT(res.axes[k].share_within_3sigma(), 0.985);
     EXPECT_NEAR(res.axes[k].rms_normalized(), 1.0, 0.08);
@@ -111,7 +111,8 @@ TEST(Consistency, ACovarianceTenTimesTooSmallIsFlagged) {
   const Trajectory gt = circle_gt();
   const Mat6 P = correlated_covariance();
   const auto res = evaluate_consistency(dir.write("scans.csv", scans_with_errors(gt, P, P / 100.0, 3)), gt);
-  for (std::size_t k = 0; k < 6; ++k) {
+  for (std::size_t k = 0; k < kConsistencyAxes.size(); ++k) {
+    SCOPED_TRACE(kConsistencyAxes[k]);
     EXPECT_LT(res.axes[k].share_within_3sigma(), 0.3);
     EXPECT_NEAR(res.axes[k].rms_normalized(), 10.0, 1.0);
   }
@@ -138,6 +139,11 @@ TEST(Consistency, AlongAndLateralFollowTheGroundTruthHeading) {
   EXPECT_NEAR(c.sigma[0], std::sqrt(std::pow(std::cos(yaw), 2) * 0.04 + std::pow(std::sin(yaw), 2) * 1e-4), 1e-9);
   EXPECT_EQ(c.mode, "LIW");
   for (int a = 3; a < 6; ++a) EXPECT_NEAR(c.error[static_cast<std::size_t>(a)], 0.0, 1e-7);
+  // G's own axes: the error and sigma as the file has them, whatever the heading.
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(c.error[static_cast<std::size_t>(6 + a)], e_G(a), 1e-9);
+  EXPECT_NEAR(c.sigma[6], 0.2, 1e-12);
+  EXPECT_NEAR(c.sigma[7], 0.01, 1e-12);
+  EXPECT_NEAR(c.sigma[8], 0.01, 1e-12);
 }
 
 TEST(Consistency, PoolingAddsTheScansOfEveryRun) {

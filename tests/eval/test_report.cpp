@@ -134,7 +134,7 @@ TEST(Report, ConsistencySeriesAndFigure) {
   std::string line;
   std::getline(csv, line);
   EXPECT_EQ(line, "t,e_along,s_along,e_lateral,s_lateral,e_vertical,s_vertical,e_roll,s_roll,e_pitch,s_pitch,e_yaw,"
-                  "s_yaw,mode");
+                  "s_yaw,e_x,s_x,e_y,s_y,e_z,s_z,mode");
   int rows_read = 0;
   while (std::getline(csv, line)) {
     std::vector<double> v;

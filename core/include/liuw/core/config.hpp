@@ -93,10 +93,10 @@ struct LidarConfig {
   int num_neighbors = 5;         ///< [num_neighbors] k of the k-nearest-neighbour plane fit
   double max_neighbor_dist = 1.5;///< [max_neighbor_dist] farthest neighbour accepted [m]
   double plane_threshold = 0.1;  ///< [plane_threshold] max distance of a neighbour to its fitted plane [m]
-  double plane_spread_factor = 0.0;  ///< [plane_spread_factor] k: a row's variance is noise_std^2 + (k e)^2, e the
+  double plane_spread_factor = 2.0;  ///< [plane_spread_factor] k: a row's variance is noise_std^2 + (k e)^2, e the
                                      ///< largest distance of its neighbours to their plane (the plane's own error,
                                      ///< e.g. a neighbourhood across a structure's edge); 0 = every plane alike
-                                     ///< (the default; docs/design.md, "The plane's spread")
+                                     ///< (docs/design.md, "The plane's spread")
   double max_residual = 0.5;     ///< [max_residual] point-to-plane outlier rejection in the first iteration [m]
   bool deskew = true;            ///< [deskew] backward propagation of every point to the scan end
   int min_matches = 20;          ///< [min_matches] fewer matched planes than this: the scan brings no update
@@ -113,7 +113,8 @@ struct MapConfig {
   double min_point_distance = 0.15; ///< [min_point_distance] a new point closer than this to a stored one is dropped
   double local_radius = 100.0;      ///< [local_radius] voxels farther than this from the robot are removed [m]
   double output_resolution = 0.2;   ///< [output_resolution] leaf of the saved global map.pcd [m]
-  double drift_rot = 5e-4;          ///< [drift_rot] map anchor rotation random walk [rad/sqrt(m)] (beyond the paper)
+  double drift_rot = 5e-4;          ///< [drift_rot] map anchor roll / pitch random walk [rad/sqrt(m)] (not in paper)
+  double drift_yaw = 1e-4;          ///< [drift_yaw] map anchor yaw (about G's vertical) random walk [rad/sqrt(m)]
   double drift_pos = 1e-3;          ///< [drift_pos] map anchor translation random walk [m/sqrt(m)]
   double drift_scan = 20.0;         ///< [drift_scan] map translation drift where the LiDAR is weak: per metre,
                                     ///< drift_scan sigma^4 / threshold_p^2 along each axis of the scan's own position

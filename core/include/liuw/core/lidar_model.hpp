@@ -44,7 +44,8 @@ class LidarModel : public MeasurementModel {
   RowCounts linearize(const State& x, const LinearizeContext& ctx, NormalEquations& ne) override;
   /// The LiDAR's information on the pose in the map, [dtheta (body), dp_M], of the last linearisation, before the
   /// LIW projection and without the planes' spread weight (lidar.plane_spread_factor; the robust kernel's weight is
-  /// kept), which the degeneracy measure and the map drift read (zero when fewer than min_matches planes matched).
+  /// taken at the residual over the row's own std), which the degeneracy measure and the map drift read (zero when
+  /// fewer than min_matches planes matched).
   const Eigen::Matrix<double, 6, 6>& information() const { return information_; }
   /// x with its pose expressed in the map frame M (T_M_I), the frame the map's points are stored in.
   static State pose_in_map(const State& x);

@@ -33,9 +33,10 @@ class LidarUpdater {
                  const DegeneracyResult& degeneracy, std::vector<MeasurementModel*>& models);
   /// Planes matched by the model in `update` (0 when the model did not run).
   size_t matched(const UpdateResult& update, const std::vector<MeasurementModel*>& models) const;
-  /// Moves the map anchor's reference to the robot's prior position at t_k and adds the map's drift (map.drift_rot,
-  /// map.drift_pos, and map.drift_scan along the axes the last scan constrained weakly, per metre travelled since
-  /// the last epoch) to its covariance: the map built from the scans inherits their registration errors.
+  /// Moves the map anchor's reference to the robot's prior position at t_k and adds the map's drift (map.drift_rot
+  /// on roll and pitch, map.drift_yaw on yaw, map.drift_pos, and map.drift_scan along the axes the last scan
+  /// constrained weakly, per metre travelled since the last epoch) to its covariance: the map built from the scans
+  /// inherits their registration errors.
   void advance_anchor(FilterState& prior, bool building_map) const;
   /// The pose covariance relative to the map, [dtheta (body), dp (G)], that the prior and the last linearisation's
   /// LiDAR information (before LIW's projection) give: degeneracy's "scan" covariance (eq. 15-17).

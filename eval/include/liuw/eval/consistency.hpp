@@ -1,10 +1,10 @@
 // Filter consistency against ground truth (as OpenVINS' ov_eval checks it): does the reported pose covariance cover
 // the real error? Per scan of `liuw run`'s scans.csv (pose and the 6x6 pose covariance: var_* and cov_* columns),
-// the error against the ground truth interpolated at the scan's time, on six axes: along the roadway, lateral and
-// vertical (from the ground truth's heading), and the body-frame rotation error Log(R_gt^T R_est) as roll, pitch,
-// yaw. Per axis: the share of scans with |e| <= 3 sigma and RMS(e / sigma) (1 for a consistent filter, < 1/3 when
-// sigma is inflated more than 3x, > 1 when overconfident); and the pose NEES e^T P^-1 e (6 dof, consistent mean 6)
-// and the position NEES (3 dof, mean 3).
+// the error against the ground truth interpolated at the scan's time, on nine axes: along the roadway, lateral and
+// vertical (from the ground truth's heading), the body-frame rotation error Log(R_gt^T R_est) as roll, pitch, yaw,
+// and (the simplest check anyone can run) the position error along G's own x, y, z. Per axis: the share of scans
+// with |e| <= 3 sigma and RMS(e / sigma) (1 for a consistent filter, < 1/3 when sigma is inflated more than 3x, > 1
+// when overconfident); and the pose NEES e^T P^-1 e (6 dof, consistent mean 6) and the position NEES (3 dof, mean 3).
 #pragma once
 
 #include <array>
@@ -15,15 +15,18 @@
 
 namespace liuw::eval {
 
-/// The six axes, in this order.
-constexpr std::array<const char*, 6> kConsistencyAxes = {"along", "lateral", "vertical", "roll", "pitch", "yaw"};
+/// The nine axes, in this order: the roadway's (from the ground truth's heading), the body-frame rotation, G's.
+constexpr std::array<const char*, 9> kConsistencyAxes = {"along", "lateral", "vertical", "roll", "pitch",
+                                                         "yaw",   "x",       "y",        "z"};
+/// Whether axis k is a rotation (rad) rather than a position (m).
+constexpr bool is_rotation_axis(std::size_t k) { return k >= 3 && k < 6; }
 
 /// One scan: its time, mode, error and sigma per axis, and the NEES.
 struct ScanConsistency {
   double t = 0.0;
   std::string mode;
-  std::array<double, 6> error{};  ///< [m] for along/lateral/vertical, [rad] for roll/pitch/yaw
-  std::array<double, 6> sigma{};
+  std::array<double, 9> error{};  ///< [m] for along/lateral/vertical and x/y/z, [rad] for roll/pitch/yaw
+  std::array<double, 9> sigma{};
   double nees_pose = 0.0, nees_position = 0.0;
   double distance = 0.0;     ///< ground-truth path length from the ground truth's start to t [m]
   /// The scan's LiDAR translation information along the roadway, u^T I u (scans.csv info_* columns) [1/m^2];
@@ -56,7 +59,7 @@ struct AxisConsistency {
 };
 
 struct ConsistencyResult {
-  std::array<AxisConsistency, 6> axes;
+  std::array<AxisConsistency, 9> axes;  ///< in the order of kConsistencyAxes
   std::vector<ScanConsistency> scans;
   double nees_pose_mean = 0.0, nees_pose_median = 0.0;
   double nees_position_mean = 0.0, nees_position_median = 0.0;
