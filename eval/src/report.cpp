@@ -109,7 +109,7 @@ void write_series(const RunFolder& run, const Trajectory* gt, const std::string&
   }
 }
 
-/// Per scan of a run with the full pose covariance in scans.csv: error and sigma on the six axes of
+/// Per scan of a run with the full pose covariance in scans.csv: error and sigma on the nine axes of
 /// evaluate_consistency (metres, radians). Returns false (nothing written) when the run has no ground truth or its
 /// scans.csv lacks the covariance columns (folders of older versions); any other problem of the file is an
 /// EvalError naming it, not a figure silently left out.

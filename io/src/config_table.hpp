@@ -141,7 +141,8 @@ void visit_config(V& v, C& c) {
     v.number("drift_rot", c.map.drift_rot, non_negative("rad/sqrt(m)"),
              "random walk of the map anchor's roll and pitch per metre travelled (the map's drift; beyond the paper)");
     v.number("drift_yaw", c.map.drift_yaw, non_negative("rad/sqrt(m)"),
-             "random walk of the map anchor's yaw (about G's vertical) per metre travelled");
+             "random walk of the map anchor's yaw (about G's vertical) per metre travelled (chosen on simulated "
+             "walls: raise it where the heading drifts faster)");
     v.number("drift_pos", c.map.drift_pos, non_negative("m/sqrt(m)"),
              "random walk of the map anchor's translation per metre travelled");
     v.number("drift_scan", c.map.drift_scan, non_negative("1/m"),

@@ -2,6 +2,8 @@
 // (eq. 18-19) with its hysteresis.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "liuw/core/degeneracy.hpp"
 #include "liuw/core/lidar_updater.hpp"
 #include "liuw/core/mode_switch.hpp"
@@ -137,6 +139,20 @@ TEST(MapDrift, RollPitchYawAndPositionRandomWalksPerMetre) {
   // The yaw (G's z) drifts drift_yaw^2 per metre, roll and pitch drift_rot^2: 25x apart here.
   EXPECT_NEAR(b.P(idx::kRotGM + 2, idx::kRotGM + 2) / b.P(idx::kRotGM, idx::kRotGM), 0.04, 1e-12);
   EXPECT_EQ(b.x.p_G_ref, b.x.p_G_I);  // the anchor's reference moved to the robot
+  // Common to the map and the pose registered to it: the pose relative to the map gains nothing (the scan
+  // covariance's T, the LiDAR rows' own parametrisation).
+  EXPECT_LT(lidar.scan_covariance(b).cwiseAbs().maxCoeff(), 1e-18);
+  // Independently of the covariance's layout: the error-state's third anchor-rotation component turns the map about
+  // G's vertical (its heading moves, its tilt does not), the first tilts it (State::boxplus).
+  StateVec dx = StateVec::Zero();
+  dx(idx::kRotGM + 2) = 0.01;
+  const Eigen::Matrix3d R_yawed = b.x.boxplus(dx).R_G_M;
+  EXPECT_NEAR(std::atan2(R_yawed(1, 0), R_yawed(0, 0)), 0.01, 1e-12);
+  EXPECT_NEAR(R_yawed(2, 2), 1.0, 1e-12);
+  dx.setZero();
+  dx(idx::kRotGM) = 0.01;
+  const Eigen::Matrix3d R_tilted = b.x.boxplus(dx).R_G_M;
+  EXPECT_NEAR(std::acos(R_tilted(2, 2)), 0.01, 1e-9);
 }
 
 // LIW's exit level and the wheel scale's teaching level (wheel.teach_ratio) are the same test at two ratios of the

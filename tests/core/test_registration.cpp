@@ -4,6 +4,7 @@
 
 #include <iostream>
 #include <random>
+#include <string>
 
 #include "liuw/core/ieskf.hpp"
 #include "liuw/core/lidar_model.hpp"
@@ -174,8 +175,9 @@ TEST(Registration, FirstIterationKernelIsNotMistakenForConvergence) {
 
 // LidarModel's normal equations (its per-row accumulation, with and without the extrinsic columns) against an
 // independent accumulation of point_to_plane rows (whose Jacobian test_models checks by finite differences) over
-// the same associations (VoxelMap::knn and fit_plane, as documented for eq. 14), at the first iteration's Cauchy
-// weight (3 sigma).
+// the same associations (VoxelMap::knn and fit_plane, as documented for eq. 14): at the first iteration's Cauchy
+// weight (3 sigma) and at the configured Geman-McClure weight (kernel_scale sigma) of the next one, with the planes'
+// spread weight (lidar.plane_spread_factor 2, the default) and without it (0: every plane alike).
 TEST(Registration, NormalEquationsEqualThoseOfPointToPlaneRows) {
   const VoxelMap map = dense_scene_map();
   State x;
@@ -190,75 +192,112 @@ TEST(Registration, NormalEquationsEqualThoseOfPointToPlaneRows) {
   const Eigen::Vector3d p_true = p_G_L + Eigen::Vector3d(0.03, -0.01, 0.01);
   std::vector<Eigen::Vector3f> scan_L;
   for (const auto& p : scene(0.23)) scan_L.push_back((R_true.transpose() * (p.cast<double>() - p_true)).cast<float>());
-  LidarConfig lcfg;
-  lcfg.plane_spread_factor = 2.0;  // the planes' spread weight on (the default)
-  const double w = 1.0 / (lcfg.noise_std * lcfg.noise_std), c = 3.0 * lcfg.noise_std;
-  const float max_d2 = static_cast<float>(lcfg.max_neighbor_dist * lcfg.max_neighbor_dist);
-  for (const bool extrinsic : {false, true}) {
-    SCOPED_TRACE(extrinsic ? "with extrinsic" : "pose only");
-    LidarModel model(lcfg, map, extrinsic, 1);
-    model.points_L() = scan_L;
-    NormalEquations ne;
-    LinearizeContext ctx;
-    ctx.iteration = 0;
-    const RowCounts counts = model.linearize(x, ctx, ne);
-    {  // the rows computed on two threads and summed in point order: the same sums bit for bit
-      LidarModel model2(lcfg, map, extrinsic, 2);
-      model2.points_L() = scan_L;
-      NormalEquations ne2;
-      model2.linearize(x, ctx, ne2);
-      EXPECT_EQ(ne2.HtWH, ne.HtWH);
-      EXPECT_EQ(ne2.HtWr, ne.HtWr);
-      EXPECT_EQ(ne2.cost, ne.cost);
-      EXPECT_EQ(model2.information(), model.information());  // the threads' rows carry the weight without spread
-    }
+  for (const double k : {2.0, 0.0}) {
+    LidarConfig lcfg;
+    lcfg.plane_spread_factor = k;
+    ASSERT_EQ(lcfg.kernel, RobustKernel::kGemanMcClure);
+    ASSERT_EQ(lcfg.inlier_gate, 0.0);  // no row dropped at the second iteration
+    const double w = 1.0 / (lcfg.noise_std * lcfg.noise_std);
+    const float max_d2 = static_cast<float>(lcfg.max_neighbor_dist * lcfg.max_neighbor_dist);
+    for (const int iteration : {0, 1}) {
+      // The robust weight of a row at u^2 = (r / c)^2: Cauchy at 3 sigma first, then Geman-McClure.
+      const double c = (iteration == 0 ? 3.0 : lcfg.kernel_scale) * lcfg.noise_std;
+      auto kernel = [&](double u2) { return iteration == 0 ? w / (1.0 + u2) : w / ((1.0 + u2) * (1.0 + u2)); };
+      for (const bool extrinsic : {false, true}) {
+        SCOPED_TRACE(std::string(extrinsic ? "with extrinsic" : "pose only") + ", k " + std::to_string(k) +
+                     ", iteration " + std::to_string(iteration));
+        LidarModel model(lcfg, map, extrinsic, 1);
+        model.points_L() = scan_L;
+        NormalEquations ne;
+        LinearizeContext ctx;
+        ctx.iteration = 0;  // associates the scan
+        RowCounts counts = model.linearize(x, ctx, ne);
+        if (iteration == 1) {
+          ne = NormalEquations{};
+          ctx.iteration = 1;  // the same associations, the configured kernel
+          counts = model.linearize(x, ctx, ne);
+        }
+        {  // the rows computed on two threads and summed in point order: the same sums bit for bit
+          LidarModel model2(lcfg, map, extrinsic, 2);
+          model2.points_L() = scan_L;
+          NormalEquations ne2;
+          LinearizeContext ctx2;
+          ctx2.iteration = 0;
+          model2.linearize(x, ctx2, ne2);
+          if (iteration == 1) {
+            ne2 = NormalEquations{};
+            ctx2.iteration = 1;
+            model2.linearize(x, ctx2, ne2);
+          }
+          EXPECT_EQ(ne2.HtWH, ne.HtWH);
+          EXPECT_EQ(ne2.HtWr, ne.HtWr);
+          EXPECT_EQ(ne2.cost, ne.cost);
+          EXPECT_EQ(model2.information(), model.information());  // the threads' rows carry the measure's weight
+        }
 
-    Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
-    Eigen::Matrix<double, 6, 6> A_geometry = Eigen::Matrix<double, 6, 6>::Zero();  // without the spread weight
-    Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
-    double cost = 0.0;
-    int m = 0, spread_rows = 0;
-    for (const auto& p : scan_L) {
-      const Eigen::Vector3d p_G = R_G_L * p.cast<double>() + p_G_L;
-      Eigen::Vector3f nn[16];
-      float d2[16];
-      const int found = map.knn(p_G.cast<float>(), lcfg.num_neighbors, max_d2, nn, d2);
-      Plane pl;
-      if (found < lcfg.num_neighbors || !fit_plane(nn, found, lcfg.plane_threshold, pl)) continue;
-      if (std::abs(pl.n.dot(p_G) + pl.d) > lcfg.max_residual) continue;
-      Eigen::Matrix<double, 1, 12> H;
-      const double r = -point_to_plane(x, p.cast<double>(), pl, &H);
-      const double q = lcfg.plane_spread_factor * pl.spread;  // the plane's own error (lidar.plane_spread_factor)
-      const double wi = w / (1.0 + (r / c) * (r / c)) * (1.0 / w) / (1.0 / w + q * q);
-      if (q > 0.3 * lcfg.noise_std) ++spread_rows;
-      A += wi * H.transpose() * H;
-      // The measure's rows: no spread weight, the kernel at the residual over the row's own std.
-      const double f = (1.0 / w) / (1.0 / w + q * q);
-      A_geometry += w / (1.0 + (r / c) * (r / c) * f) * H.leftCols<6>().transpose() * H.leftCols<6>();
-      b += wi * r * H.transpose();
-      cost += wi * r * r;
-      ++m;
-    }
-    ASSERT_GT(m, 500);
-    EXPECT_GT(spread_rows, 20);  // neighbourhoods across the scene's edges: the spread's weight is exercised
-    EXPECT_EQ(counts.used, m);
-    EXPECT_EQ(ne.rows, m);
-    EXPECT_NEAR(ne.cost, cost, 1e-9 * cost);
-    // information() is the geometry's: the degeneracy measure and the map drift do not see the spread weight, and
-    // a row's kernel weight there is taken at its residual over its own std (its plane's spread explains the rest).
-    EXPECT_LT((model.information() - A_geometry).cwiseAbs().maxCoeff(), 1e-9 * A_geometry.cwiseAbs().maxCoeff());
-    EXPECT_GT((A_geometry - A.topLeftCorner<6, 6>()).cwiseAbs().maxCoeff(), 1e-3 * A_geometry.cwiseAbs().maxCoeff());
-    const int blocks[] = {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL};
-    const int nb = extrinsic ? 4 : 2;
-    const double scale = A.topLeftCorner<6, 6>().cwiseAbs().maxCoeff();
-    for (int i = 0; i < 4; ++i) {
-      for (int j = 0; j < 4; ++j) {
-        const Eigen::Matrix3d want = (i < nb && j < nb) ? Eigen::Matrix3d(A.block<3, 3>(3 * i, 3 * j))
-                                                        : Eigen::Matrix3d::Zero();
-        EXPECT_LT((ne.HtWH.block<3, 3>(blocks[i], blocks[j]) - want).cwiseAbs().maxCoeff(), 1e-9 * scale) << i << j;
+        Eigen::Matrix<double, 12, 12> A = Eigen::Matrix<double, 12, 12>::Zero();
+        Eigen::Matrix<double, 6, 6> A_measure = Eigen::Matrix<double, 6, 6>::Zero();  // what information() must be
+        Eigen::Matrix<double, 6, 6> A_raw = Eigen::Matrix<double, 6, 6>::Zero();  // kernel at the raw residual
+        Eigen::Matrix<double, 12, 1> b = Eigen::Matrix<double, 12, 1>::Zero();
+        double cost = 0.0;
+        int m = 0, spread_rows = 0;
+        for (const auto& p : scan_L) {
+          const Eigen::Vector3d p_G = R_G_L * p.cast<double>() + p_G_L;
+          Eigen::Vector3f nn[16];
+          float d2[16];
+          const int found = map.knn(p_G.cast<float>(), lcfg.num_neighbors, max_d2, nn, d2);
+          Plane pl;
+          if (found < lcfg.num_neighbors || !fit_plane(nn, found, lcfg.plane_threshold, pl)) continue;
+          if (std::abs(pl.n.dot(p_G) + pl.d) > lcfg.max_residual) continue;
+          Eigen::Matrix<double, 1, 12> H;
+          const double r = -point_to_plane(x, p.cast<double>(), pl, &H);
+          const double q = k * pl.spread;  // the plane's own error (lidar.plane_spread_factor)
+          const double f = (1.0 / w) / (1.0 / w + q * q);  // noise_std^2 / (noise_std^2 + q^2)
+          const double u2 = (r / c) * (r / c);
+          const double wi = kernel(u2) * f;
+          if (q > 0.3 * lcfg.noise_std) ++spread_rows;
+          A += wi * H.transpose() * H;
+          // The measure's rows: no spread weight, the kernel at the residual over the row's own std.
+          const Eigen::Matrix<double, 6, 6> HtH = H.leftCols<6>().transpose() * H.leftCols<6>();
+          A_measure += kernel(u2 * f) * HtH;
+          A_raw += kernel(u2) * HtH;
+          b += wi * r * H.transpose();
+          cost += wi * r * r;
+          ++m;
+        }
+        ASSERT_GT(m, 500);
+        EXPECT_EQ(counts.used, m);
+        EXPECT_EQ(ne.rows, m);
+        EXPECT_NEAR(ne.cost, cost, 1e-9 * cost);
+        const double tol = 1e-9 * A_measure.cwiseAbs().maxCoeff();
+        // information() is the geometry's: the degeneracy measure and the map drift do not see the spread weight,
+        // and a row's kernel weight there is taken at its residual over its own std (its plane's spread explains
+        // the rest). At k = 0 it is the rows' own information, A's pose block.
+        EXPECT_LT((model.information() - A_measure).cwiseAbs().maxCoeff(), tol);
+        if (k > 0.0) {
+          EXPECT_GT(spread_rows, 20);  // neighbourhoods across the scene's edges: the spread's weight is exercised
+          // Neither the rows' information nor the kernel at the raw residual: the test tells the three apart.
+          EXPECT_GT((A_measure - A.topLeftCorner<6, 6>()).cwiseAbs().maxCoeff(), 1e-3 * A_measure.cwiseAbs().maxCoeff());
+          EXPECT_GT((A_measure - A_raw).cwiseAbs().maxCoeff(), 1e3 * tol);
+        } else {
+          EXPECT_EQ(spread_rows, 0);
+          EXPECT_LT((model.information() - A.topLeftCorner<6, 6>()).cwiseAbs().maxCoeff(), tol);
+        }
+        const int blocks[] = {idx::kRot, idx::kPos, idx::kRotIL, idx::kPosIL};
+        const int nb = extrinsic ? 4 : 2;
+        const double scale = A.topLeftCorner<6, 6>().cwiseAbs().maxCoeff();
+        for (int i = 0; i < 4; ++i) {
+          for (int j = 0; j < 4; ++j) {
+            const Eigen::Matrix3d want = (i < nb && j < nb) ? Eigen::Matrix3d(A.block<3, 3>(3 * i, 3 * j))
+                                                            : Eigen::Matrix3d::Zero();
+            EXPECT_LT((ne.HtWH.block<3, 3>(blocks[i], blocks[j]) - want).cwiseAbs().maxCoeff(), 1e-9 * scale)
+                << i << j;
+          }
+          const Eigen::Vector3d want_b = i < nb ? Eigen::Vector3d(b.segment<3>(3 * i)) : Eigen::Vector3d::Zero();
+          EXPECT_LT((ne.HtWr.segment<3>(blocks[i]) - want_b).cwiseAbs().maxCoeff(), 1e-9 * b.cwiseAbs().maxCoeff())
+              << i;
+        }
       }
-      const Eigen::Vector3d want_b = i < nb ? Eigen::Vector3d(b.segment<3>(3 * i)) : Eigen::Vector3d::Zero();
-      EXPECT_LT((ne.HtWr.segment<3>(blocks[i]) - want_b).cwiseAbs().maxCoeff(), 1e-9 * b.cwiseAbs().maxCoeff()) << i;
     }
   }
 }

@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -144,6 +145,31 @@ TEST(Consistency, AlongAndLateralFollowTheGroundTruthHeading) {
   EXPECT_NEAR(c.sigma[6], 0.2, 1e-12);
   EXPECT_NEAR(c.sigma[7], 0.01, 1e-12);
   EXPECT_NEAR(c.sigma[8], 0.01, 1e-12);
+  // The nine axes in the table (positions in m, rotations in rad), the JSON and the CSV.
+  const std::string table = format_consistency(res);
+  EXPECT_NE(table.find("yaw "), std::string::npos) << table;
+  std::istringstream lines(table);
+  int g_rows = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("x (G)", 0) == 0 || line.rfind("y (G)", 0) == 0 || line.rfind("z (G)", 0) == 0) {
+      ++g_rows;
+      EXPECT_EQ(line.substr(line.size() - 2), " m") << line;
+    }
+    if (line.rfind("pitch", 0) == 0) {
+      EXPECT_EQ(line.substr(line.size() - 4), " rad") << line;
+    }
+  }
+  EXPECT_EQ(g_rows, 3) << table;
+  // x: |e| = 0.3 m against sigma 0.2 m, within 3 sigma; max |e| 0.3000.
+  EXPECT_NE(table.find("0.3000 m"), std::string::npos) << table;
+  const std::string json = consistency_json(res);
+  EXPECT_NE(json.find("\"z\": {\"n\": 1, \"within_3sigma\": 1"), std::string::npos) << json;
+  const std::string csv_path = dir.path("cons.csv");
+  write_consistency_csv(res, csv_path);
+  std::ifstream csv(csv_path);
+  std::string head;
+  std::getline(csv, head);
+  EXPECT_NE(head.find(",e_yaw,sigma_yaw,e_x,sigma_x,e_y,sigma_y,e_z,sigma_z,nees_pose"), std::string::npos) << head;
 }
 
 TEST(Consistency, PoolingAddsTheScansOfEveryRun) {

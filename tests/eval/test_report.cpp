@@ -140,13 +140,18 @@ TEST(Report, ConsistencySeriesAndFigure) {
     std::vector<double> v;
     std::istringstream cells(line);
     for (std::string c; std::getline(cells, c, ',');) v.push_back(std::atof(c.c_str()));
-    ASSERT_GE(v.size(), 13u) << line;
+    ASSERT_GE(v.size(), 19u) << line;
     EXPECT_NEAR(v[1], 0.0, 1e-9) << line;               // along: on time
     EXPECT_NEAR(std::abs(v[3]), 0.5, 1e-9) << line;     // lateral: the offset
     EXPECT_NEAR(v[2], 0.2, 1e-9) << line;               // sigma along x = sqrt(0.04)
     EXPECT_NEAR(v[4], 0.3, 1e-9) << line;               // sigma lateral = sqrt(0.09)
     EXPECT_NEAR(v[6], 0.4, 1e-9) << line;               // sigma vertical = sqrt(0.16)
     EXPECT_NEAR(v[8], 0.01, 1e-9) << line;              // roll sigma = sqrt(1e-4)
+    EXPECT_NEAR(v[13], 0.0, 1e-9) << line;              // G's x: on time
+    EXPECT_NEAR(v[14], 0.2, 1e-9) << line;              // sigma x = sqrt(0.04)
+    EXPECT_NEAR(std::abs(v[15]), 0.5, 1e-9) << line;    // G's y: the offset
+    EXPECT_NEAR(v[16], 0.3, 1e-9) << line;              // sigma y = sqrt(0.09)
+    EXPECT_NEAR(v[18], 0.4, 1e-9) << line;              // sigma z = sqrt(0.16)
     ++rows_read;
   }
   EXPECT_EQ(rows_read, 31);

@@ -332,8 +332,9 @@ TEST_F(RunFaults, LiwEndsWhenStructureReturnsAndTheCovarianceCoversTheError) {
   double in_liw = 0.0;
   for (size_t k = 1; k < liw.size(); ++k) in_liw += liw[k].second - liw[k].first;
   EXPECT_GT(in_liw, 0.9 * (t_end - low2)) << "after the steel sets LIW holds to the end";
-  // Consistency on every axis (measured: along 100 % within 3 sigma with RMS(e/sigma) 0.66, the lowest share
-  // vertical 98.3 %, RMS 0.56-1.35): at least 90 % within 3 sigma, RMS between 1/3 and 3.
+  // Consistency on every axis, G's x / y / z too (measured before lidar.plane_spread_factor 2: along 100 % within
+  // 3 sigma with RMS(e/sigma) 0.66, the lowest share vertical 98.3 %, RMS 0.56-1.35): at least 90 % within 3 sigma,
+  // RMS between 1/3 and 3.
   const eval::ConsistencyResult c = eval::evaluate_consistency(out_ + "/scans.csv", eval::read_tum(sim_ + "/groundtruth.tum"));
   for (size_t a = 0; a < c.axes.size(); ++a) {
     EXPECT_GE(c.axes[a].share_within_3sigma(), 0.90) << eval::kConsistencyAxes[a];

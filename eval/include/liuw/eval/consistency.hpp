@@ -84,7 +84,7 @@ InformationDrops information_drops(const std::vector<ScanConsistency>& scans, do
 /// The pooled result of several runs (e.g. several seeds): scans and per-axis counts added.
 ConsistencyResult pool(const std::vector<ConsistencyResult>& runs);
 
-/// A table of the six axes and the NEES.
+/// A table of the nine axes and the NEES.
 std::string format_consistency(const ConsistencyResult& result);
 /// {"axes": {"along": {"n", "within_3sigma", "share_within_3sigma", "rms_normalized", "max_abs_error"}, ...},
 ///  "nees_pose_mean", ...}
