@@ -37,7 +37,8 @@ SurfaceRoughness::SurfaceRoughness(double std, double scale, uint64_t seed)
 }
 
 double SurfaceRoughness::lattice(int64_t i, int64_t j, int64_t k) const {
-  // Two uniforms from the cell's hash, then Box-Muller.
+  // Two uniforms from the cell's hash, then Box-Muller: the field is stateless (any cell, any order, any thread),
+  // so no engine and std::normal_distribution, whose state would have to be built per lookup (8 per point).
   const uint64_t cell = static_cast<uint64_t>(i) * 0x9E3779B97F4A7C15ULL ^
                         static_cast<uint64_t>(j) * 0xC2B2AE3D27D4EB4FULL ^
                         static_cast<uint64_t>(k) * 0x165667B19E3779F9ULL;

@@ -346,6 +346,41 @@ TEST_F(RunFaults, LiwEndsWhenStructureReturnsAndTheCovarianceCoversTheError) {
   EXPECT_LT(std::abs(c.scans.back().error[0]), 0.005 * 200.0);
 }
 
+// Issue 12 (UWB that corrects what it observes) against the layout's own limit: with accelerometer biases of
+// 2.5 mg (bias_tilt's), the z sigma at the end of coverage is what scripts/uwb_bound.py computes as the
+// Cramer-Rao bound of the ranges received and the start prior (docs/evaluation.md, "What the UWB layout allows").
+// Below the bound the filter would claim more than the data hold; well above it, it would waste the ranges.
+TEST_F(RunFaults, ZSigmaAtTheEndOfCoverageIsTheLayoutsBound) {
+  simulate_and_run(std::string("name: tilt_bound\nseed: 33\nduration: 88.0\n") + kCommon +
+                   "imu: {accel_bias: [0.025, -0.025, 0.0]}\nprior: {accel_bias_std: 0.003}\n");
+  if (HasFatalFailure()) return;
+  size_t last_liu = scans_.rows.size();
+  for (size_t i = 0; i < scans_.rows.size(); ++i)
+    if (scans_.text(i, "mode") == "LIU") last_liu = i;
+  ASSERT_LT(last_liu, scans_.rows.size()) << "never in LIU";
+  const double t_end = scans_.num(last_liu, "t");
+  ASSERT_LT(t_end, gt_->t0() + 86.0) << "LIU must end inside the data (the tag leaves the sphere at 82.7 s)";
+  const CmdResult b = run_cmd("/usr/bin/python3 '" + std::string(LIUW_SOURCE_DIR) + "/scripts/uwb_bound.py' --config '" +
+                                  sim_ + "/config.yaml' --trajectory '" + sim_ + "/groundtruth.tum' --ranges '" + sim_ +
+                                  "/uwb_ranges_truth.csv'",
+                              dir_.path().string());
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(b.out, m, std::regex(R"(ranges \+ start prior +([0-9.]+) +([0-9.]+) +([0-9.]+))")))
+      << b.out;
+  const double bound_z = std::stod(m[3].str()) / 100.0;
+  const double sigma_z = std::sqrt(scans_.num(last_liu, "var_pz"));
+  const Eigen::Vector3d p(scans_.num(last_liu, "x"), scans_.num(last_liu, "y"), scans_.num(last_liu, "z"));
+  const double e_z = p.z() - gt_->position(t_end).z();
+  std::cout << "[ end of coverage ] t " << t_end - gt_->t0() << " s: sigma_z " << sigma_z << " m, bound " << bound_z
+            << " m, e_z " << e_z << " m\n";
+  // Measured: sigma_z 0.02966 m against the bound's 0.0296 m; e_z +0.049 m (1.6 sigma: over issue 12's 3 cm, as
+  // about a third of the seeds must be with this layout).
+  EXPECT_GE(sigma_z, 0.95 * bound_z) << "overconfident: below the Cramer-Rao bound";
+  EXPECT_LE(sigma_z, 1.25 * bound_z) << "the ranges are not used";
+  EXPECT_LE(std::abs(e_z), 3.0 * sigma_z);
+}
+
 // Issue 13 end to end: UWB at the start, 100 m of plain roadway in LIW with a +20 % wheel slip over 15 m (about
 // 2.6 m of drift along the roadway), then a second anchor cluster around x = 160 m. Its first second of ranges is
 // checked jointly and corrects the drift at once; the zone's later ranges pass their gate.

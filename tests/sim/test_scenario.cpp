@@ -93,6 +93,14 @@ TEST(SimScenario, ErrorsNameKeyAndLine) {
   EXPECT_THROW(parse_scenario("tunnel: {segments: [{type: spiral}]}\n"), ScenarioError);
   EXPECT_THROW(parse_scenario("seed: [1\n"), ScenarioError);
   EXPECT_THROW(parse_scenario("control_points: 1\n"), ScenarioError);
+  try {  // the roughness lattice needs cells of at least 1 mm (SurfaceRoughness): said by the reader, with the line
+    parse_scenario("seed: 3\nlidar:\n  roughness: 0.02\n  roughness_scale: 0.0005\n", "rough.yaml");
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("rough.yaml:4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("lidar.roughness_scale"), std::string::npos) << e.what();
+  }
+  EXPECT_DOUBLE_EQ(parse_scenario("lidar: {roughness_scale: 0.001}\n").lidar.roughness_scale, 0.001);
   EXPECT_EQ(parse_scenario("control_points: 40\n").control_points, 40);
   EXPECT_THROW(resolve_scenario("no_such_scenario"), ScenarioError);
 }
