@@ -115,13 +115,14 @@ def bound(rows, range_std, prior_info):
     return np.linalg.inv(info)
 
 
-def _positive(path, key, v):
+def _positive(path, key, v, lo=1e-9, hi=1e3):
+    """A std or radius for the bound: within [lo, hi] (beyond, the information matrix under- or overflows)."""
     try:
         x = float(v)
     except (TypeError, ValueError):
         raise BadInput(f"{path}: {key}: not a number ({v!r})")
-    if not (x > 0.0 and math.isfinite(x)):
-        raise BadInput(f"{path}: {key}: must be > 0 for a bound (got {v!r})")
+    if not (lo <= x <= hi):
+        raise BadInput(f"{path}: {key}: must be within [{lo:g}, {hi:g}] for a bound (got {v!r})")
     return x
 
 
@@ -153,7 +154,7 @@ def read_config(path):
         t_iu = (c.get("extrinsics") or {}).get("T_I_U") or {}
         return {"anchors": anchors, "range_std": _positive(path, "uwb.range_std", u["range_std"]),
                 "center": _vec3(path, "uwb.sphere_center", u["sphere_center"]),
-                "radius": _positive(path, "uwb.sphere_radius", u["sphere_radius"]),
+                "radius": _positive(path, "uwb.sphere_radius", u["sphere_radius"], 1e-3, 1e6),
                 "p_I_U": _vec3(path, "extrinsics.T_I_U.translation", t_iu.get("translation", [0.0, 0.0, 0.0])),
                 "pos_std": _positive(path, "init.pos_std", init["pos_std"]),
                 "rot_std": _positive(path, "init.rot_std", init["rot_std"]),
@@ -182,6 +183,9 @@ def read_tum(path):
                     raise BadInput(f"{path}:{n}: not finite: '{s}'")
                 if math.sqrt(sum(x * x for x in row[4:])) < 1e-6:
                     raise BadInput(f"{path}:{n}: the quaternion is zero")
+                if rows and row[0] <= rows[-1][0]:
+                    raise BadInput(f"{path}:{n}: time stamps are not increasing (t = {row[0]:.6f} after "
+                                   f"{rows[-1][0]:.6f})")
                 rows.append(row)
     except OSError as exc:
         raise BadInput(f"{path}: {exc}")
@@ -189,11 +193,7 @@ def read_tum(path):
         raise BadInput(f"{path}: not a text file (TUM: t x y z qx qy qz qw per line)")
     if len(rows) < 2:
         raise BadInput(f"{path}: fewer than two poses")
-    a = np.array(rows)
-    bad = np.nonzero(np.diff(a[:, 0]) <= 0)[0]
-    if len(bad):
-        raise BadInput(f"{path}: time stamps are not increasing (pose {bad[0] + 2} at t = {a[bad[0] + 1, 0]:.6f})")
-    return a
+    return np.array(rows)
 
 
 def _nlos_flag(path, n, v):
@@ -228,9 +228,11 @@ def read_ranges(path, anchors):
                     raise BadInput(f"{path}:{n}: t is not finite")
                 if a not in anchors:
                     raise BadInput(f"{path}:{n}: anchor {a} is not in the config's uwb.anchors")
-                out.append((t, a, _nlos_flag(path, n, row.get("nlos"))))
+                out.append((t, a, _nlos_flag(path, n, row.get("nlos")), n))
     except OSError as exc:
         raise BadInput(f"{path}: {exc}")
+    except csv.Error as exc:
+        raise BadInput(f"{path}: not a readable CSV ({exc})")
     except UnicodeDecodeError:
         raise BadInput(f"{path}: not a text file (CSV with the columns t, anchor[, nlos])")
     return out
@@ -268,13 +270,16 @@ def geometry(cfg, traj, ranges, distance=None, names=("trajectory", "ranges")):
     t_end = t[i_end]
     g = {"t_end": t_end, "d_end": dist[i_end], "p_e": p[i_end], "p_start": p[0], "nlos_left_out": 0}
     tag_list, anchor_list = [], []
-    for tr, a, nlos in ranges:
+    for tr, a, nlos, line in ranges:
         if tr < t[0] or tr > t_end:
             continue
         if nlos:
             g["nlos_left_out"] += 1
             continue
-        tag_list.append(interpolate(t, tags, tr))
+        tag = interpolate(t, tags, tr)
+        if np.linalg.norm(tag - cfg["anchors"][a]) < 1e-3:
+            raise BadInput(f"{names[1]}:{line}: the tag is within 1 mm of anchor {a}: no direction to bound")
+        tag_list.append(tag)
         anchor_list.append(cfg["anchors"][a])
     if not tag_list:
         raise BadInput(f"{names[1]}: no range between the trajectory's start and the end point (t {t[0]:.3f} - "
@@ -320,23 +325,54 @@ def map_estimate(cfg, g, ranges_meas, start_meas, rot_meas, iterations=8):
     return x
 
 
-def monte_carlo(cfg, g, n, rng, tilt=None):
-    """n draws of the truth from the prior (tilt held at [roll, pitch] rad if given); the errors e_z of the MAP."""
+def draw_truth(cfg, g, rng, tilt=None):
+    """A true rigid motion [dp, dtheta] from the prior: the rotation from the rotation prior (roll and pitch held at
+    `tilt` if given), the start moved from p_start by a draw of the position prior."""
     p_e, p0 = g["p_e"], g["p_start"]
-    errs = np.empty(n)
+    th = rng.normal(size=3) * np.array([cfg["rot_std"], cfg["rot_std"], cfg["yaw_std"]])
+    if tilt is not None:
+        th[:2] = tilt
+    start_error = rng.normal(size=3) * cfg["pos_std"]
+    dp = p0 + start_error - p_e - exp_so3(th) @ (p0 - p_e)  # so that moved(p0) = p0 + start_error
+    return np.concatenate([dp, th])
+
+
+def monte_carlo(cfg, g, n, rng, tilt=None):
+    """n draws of the truth from the prior (tilt held at [roll, pitch] rad if given); the MAP's errors (n x 6)."""
+    p_e, p0 = g["p_e"], g["p_start"]
+    errs = np.empty((n, 6))
     for k in range(n):
-        th = rng.normal(size=3) * np.array([cfg["rot_std"], cfg["rot_std"], cfg["yaw_std"]])
-        if tilt is not None:
-            th[:2] = tilt
-        start_error = rng.normal(size=3) * cfg["pos_std"]
-        # The true rigid motion: rotation th, and the start moved by start_error (the prior says "at p0").
-        dp = p0 + start_error - p_e - exp_so3(th) @ (p0 - p_e)
-        x_true = np.concatenate([dp, th])
+        x_true = draw_truth(cfg, g, rng, tilt)
         true_ranges = np.linalg.norm(moved(g["tags"], p_e, x_true) - g["anchors"], axis=1)
         meas = true_ranges + rng.normal(size=len(true_ranges)) * cfg["range_std"]
         x_hat = map_estimate(cfg, g, meas, p0, np.zeros(3))
-        errs[k] = x_hat[2] - x_true[2]
+        errs[k] = x_hat - x_true
     return errs
+
+
+def linearised_error(cfg, g, tilt=None):
+    """Mean and covariance of the MAP's error in the linear model. Drawn from the prior, the error is zero-mean with
+    the bound's covariance C. With the tilt held at t, its prior rows measure 0 where the truth is t: the mean is
+    -C L t (L the tilt's prior information) and the covariance C (I_all - L) C, I_all the whole information."""
+    rows = [range_row(tag, a, g["p_e"]) for tag, a in zip(g["tags"], g["anchors"])]
+    prior = prior_information(g["p_start"], g["p_e"], cfg["pos_std"], cfg["rot_std"], cfg["yaw_std"])
+    H = np.array(rows)
+    info = H.T @ H / cfg["range_std"] ** 2 + prior
+    C = np.linalg.inv(info)
+    if tilt is None:
+        return np.zeros(6), C
+    L = np.zeros((6, 6))
+    L[3, 3] = L[4, 4] = 1.0 / cfg["rot_std"] ** 2
+    t = np.zeros(6)
+    t[3:5] = tilt
+    return -C @ L @ t, C @ (info - L) @ C
+
+
+def share_over(mean, std, threshold):
+    """P(|e| > threshold) for e ~ N(mean, std^2)."""
+    def phi(x):
+        return 0.5 * (1.0 + math.erf(x / math.sqrt(2.0)))
+    return 1.0 - phi((threshold - mean) / std) + phi((-threshold - mean) / std)
 
 
 def fmt(v, scale, limit):
@@ -399,22 +435,51 @@ def self_test():
     C = np.linalg.inv(prior_information(back, p_e, ps, s_th, s_th))
     check("start prior: sigma_z", math.sqrt(C[2, 2]), math.sqrt(ps ** 2 + L * L * s_th ** 2), 1e-9)
     check("start prior: cov(dz, dtheta_y)", C[2, 4] / (L * s_th ** 2), -1.0, 1e-9)
-    # 4. The Monte Carlo of the MAP against the bound (two anchors low on either side of a 20 m drive).
+    # 4. The Monte Carlo of the MAP against the linear model (three anchors beside a 20 m drive, chosen so that
+    # the six sigmas differ): every axis's mean and std, with the start errors drawn from the prior and with the
+    # tilt held. 400 draws: a std's relative standard error is about 1 / sqrt(800) = 3.5 % (allow 14 %), a
+    # mean's std / 20 (allow 4 of them).
     g = {"p_e": np.array([20.0, 0.0, 0.0]), "p_start": np.zeros(3), "t_end": 0.0, "d_end": 20.0, "nlos_left_out": 0}
     xs = np.linspace(0.0, 20.0, 60)
     g["tags"] = np.array([[x, 0.0, 0.0] for x in xs for _ in range(3)])
-    g["anchors"] = np.array([[3.0, 2.0, 2.5], [5.0, -2.0, -0.8], [4.0, 2.0, -0.8]] * len(xs))
+    g["anchors"] = np.array([[3.0, 2.0, 4.0], [5.0, -2.0, -3.0], [4.0, 1.5, -3.0]] * len(xs))
     cfg = {"range_std": 0.05, "pos_std": 0.02, "rot_std": 0.003, "yaw_std": 0.006}
-    sz = compute(cfg, g)["all"][2]
-    e = monte_carlo(cfg, g, 400, np.random.default_rng(3))
-    # 400 draws: the std's relative standard error is about 1 / sqrt(800) = 3.5 %; allow 4 of them.
-    check("Monte Carlo std z against the bound", float(np.std(e)), sz, 0.14 * sz)
-    check("Monte Carlo mean z (averaged over the prior: none)", float(np.mean(e)) / sz, 0.0, 0.2)
+    for tilt in (None, np.array([0.004, -0.003])):
+        mean, cov = linearised_error(cfg, g, tilt)
+        e = monte_carlo(cfg, g, 400, np.random.default_rng(3 if tilt is None else 4), tilt)
+        what = "drawn" if tilt is None else "held"
+        for j in range(6):
+            sd = math.sqrt(cov[j, j])
+            if sd < 1e-9:  # the roll, held, about the drive's own line: the ranges see it only to second order
+                check(f"Monte Carlo, tilt {what}: axis {j} constant", float(np.std(e[:, j])) / cfg["rot_std"], 0.0, 0.01)
+                check(f"Monte Carlo, tilt {what}: axis {j} mean", (float(np.mean(e[:, j])) - mean[j]) / cfg["rot_std"],
+                      0.0, 0.01)
+                continue
+            check(f"Monte Carlo, tilt {what}: std of axis {j}", float(np.std(e[:, j])) / sd, 1.0, 0.14)
+            check(f"Monte Carlo, tilt {what}: mean of axis {j}", (float(np.mean(e[:, j])) - mean[j]) / sd, 0.0, 0.2)
+    # The geometry must make these checks bite: the held tilt moves z by a good part of its sigma, and the
+    # position sigmas differ by more than the tolerance (an error taken on the wrong axis would show).
+    mean_held, cov_held = linearised_error(cfg, g, np.array([0.004, -0.003]))
+    if abs(mean_held[2]) < 0.5 * math.sqrt(cov_held[2, 2]):
+        failures.append("case 4's geometry: the held tilt hardly moves z")
+    sig = np.sort(np.sqrt(np.diag(linearised_error(cfg, g)[1]))[:3])
+    if np.min(sig[1:] / sig[:-1]) < 1.3:
+        failures.append(f"case 4's geometry: position sigmas too alike ({sig})")
+    check("share_over: a centred N(0, 1) over 1.96", share_over(0.0, 1.0, 1.959964), 0.05, 1e-6)
+    # The truth's draws follow the prior the MAP uses: the start's error and the rotation, axis by axis (2000
+    # draws: 1.6 % relative standard error of a std; allow 6 %).
+    r = np.random.default_rng(5)
+    truths = np.array([draw_truth(cfg, g, r) for _ in range(2000)])
+    start_errors = np.array([moved(g["p_start"], g["p_e"], x)[0] - g["p_start"] for x in truths])
+    for j in range(3):
+        check(f"drawn start error, axis {j}: std", float(np.std(start_errors[:, j])) / cfg["pos_std"], 1.0, 0.06)
+    for j, want in enumerate((cfg["rot_std"], cfg["rot_std"], cfg["yaw_std"])):
+        check(f"drawn rotation, axis {j}: std", float(np.std(truths[:, 3 + j])) / want, 1.0, 0.06)
     # 5. Through the files: the tag at the centre of six anchors on the axes, n ranges each. The IMU is turned
     # 90 deg about z with T_I_U = [0.5, 0, 0], so the tag is 0.5 m along G's y from it: the IMU stands at
     # (0, -0.5, 0). With the rotation pinned by its prior, the IMU and the tag move alike and per axis
-    # 1 / sigma_p^2 = 2 n / range_std^2 + 1 / pos_std^2. Without a prior the turn about y (the lever's own axis)
-    # is not observed.
+    # 1 / sigma_p^2 = 2 n / range_std^2 + 1 / pos_std^2. Without a prior the rotation is not observed (all the
+    # ranges come from one point).
     with tempfile.TemporaryDirectory() as d:
         anchors = [[10, 0, 0], [-10, 0, 0], [0, 10, 0], [0, -10, 0], [0, 0, 10], [0, 0, -10]]
         cfg = {"uwb": {"range_std": 0.05, "sphere_center": [0, 0, 0], "sphere_radius": 30.0,
@@ -495,8 +560,10 @@ def main():
         return 1 if self_test() else 0
     if not (a.config and a.trajectory and a.ranges):
         ap.error("--config, --trajectory and --ranges are required (or --self-test)")
-    if a.monte_carlo < 0 or not a.threshold > 0:
-        ap.error("--monte-carlo must be >= 0 and --threshold > 0")
+    if a.monte_carlo < 0 or not a.threshold > 0 or a.seed < 0:
+        ap.error("--monte-carlo and --seed must be >= 0, --threshold > 0")
+    if a.tilt is not None and not all(math.isfinite(v) and abs(v) < 100.0 for v in a.tilt):
+        ap.error("--tilt: two finite angles in mrad, each under 100")
     try:
         cfg = read_config(a.config)
         g = geometry(cfg, read_tum(a.trajectory), read_ranges(a.ranges, cfg["anchors"]), a.distance,
@@ -507,11 +574,15 @@ def main():
     print_result(g, compute(cfg, g))
     if a.monte_carlo:
         tilt = None if a.tilt is None else np.array(a.tilt) / 1000.0
-        e = monte_carlo(cfg, g, a.monte_carlo, np.random.default_rng(a.seed), tilt)
+        e = monte_carlo(cfg, g, a.monte_carlo, np.random.default_rng(a.seed), tilt)[:, 2]
+        mean, cov = linearised_error(cfg, g, tilt)
+        m, sd = mean[2], math.sqrt(cov[2, 2])
         what = "drawn from the prior" if tilt is None else f"held at roll {a.tilt[0]:+.2f}, pitch {a.tilt[1]:+.2f} mrad"
         print(f"Monte Carlo, {a.monte_carlo} draws (tilt {what}; MAP of the exact rigid model): e_z mean "
               f"{100 * np.mean(e):+.2f} cm, std {100 * np.std(e):.2f} cm; |e_z| > {100 * a.threshold:.1f} cm in "
               f"{100 * np.mean(np.abs(e) > a.threshold):.1f} % of the draws")
+        print(f"linear model: e_z mean {100 * m:+.2f} cm, std {100 * sd:.2f} cm; |e_z| > {100 * a.threshold:.1f} cm "
+              f"with probability {100 * share_over(m, sd, a.threshold):.1f} %")
     return 0
 
 

@@ -369,6 +369,9 @@ TEST_F(RunFaults, ZSigmaAtTheEndOfCoverageIsTheLayoutsBound) {
   ASSERT_TRUE(std::regex_search(b.out, m, std::regex(R"(ranges \+ start prior +([0-9.]+) +([0-9.]+) +([0-9.]+))")))
       << b.out;
   const double bound_z = std::stod(m[3].str()) / 100.0;
+  std::smatch m_end;  // the script's end point: where the tag first leaves the sphere, the filter's LIU end
+  ASSERT_TRUE(std::regex_search(b.out, m_end, std::regex(R"(end: t ([0-9.]+) s)"))) << b.out;
+  EXPECT_NEAR(std::stod(m_end[1].str()), t_end, 0.5);
   const double sigma_z = std::sqrt(scans_.num(last_liu, "var_pz"));
   const Eigen::Vector3d p(scans_.num(last_liu, "x"), scans_.num(last_liu, "y"), scans_.num(last_liu, "z"));
   const double e_z = p.z() - gt_->position(t_end).z();
