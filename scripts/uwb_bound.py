@@ -106,10 +106,14 @@ def prior_information(p_start, p_e, pos_std, rot_std, yaw_std, part="all"):
     return info
 
 
-def bound(rows, range_std, prior_info):
-    """Covariance of [dp, dtheta]: (H^T H / range_std^2 + prior)^-1; None where the pose is not observable."""
+def rows_information(rows, range_std):
+    """H^T H / range_std^2 of the range rows."""
     H = np.asarray(rows, dtype=float).reshape(-1, 6)
-    info = H.T @ H / range_std ** 2 + prior_info
+    return H.T @ H / range_std ** 2
+
+
+def bound(info):
+    """Covariance of [dp, dtheta], info^-1; None where the pose is not observable."""
     if np.linalg.matrix_rank(info) < 6:
         return None
     return np.linalg.inv(info)
@@ -288,13 +292,22 @@ def geometry(cfg, traj, ranges, distance=None, names=("trajectory", "ranges")):
     return g
 
 
+def range_information(cfg, g):
+    """The information of every range of g on [dp, dtheta]."""
+    return rows_information([range_row(tag, a, g["p_e"]) for tag, a in zip(g["tags"], g["anchors"])],
+                            cfg["range_std"])
+
+
+def start_prior(cfg, g, part="all"):
+    return prior_information(g["p_start"], g["p_e"], cfg["pos_std"], cfg["rot_std"], cfg["yaw_std"], part)
+
+
 def compute(cfg, g):
     """The bound's sigmas with the whole prior and with parts of it."""
-    rows = [range_row(tag, a, g["p_e"]) for tag, a in zip(g["tags"], g["anchors"])]
+    ranges_info = range_information(cfg, g)
     res = {}
     for part in PRIOR_PARTS:
-        C = bound(rows, cfg["range_std"],
-                  prior_information(g["p_start"], g["p_e"], cfg["pos_std"], cfg["rot_std"], cfg["yaw_std"], part))
+        C = bound(ranges_info + start_prior(cfg, g, part))
         res[part] = None if C is None else np.sqrt(np.diag(C))
     return res
 
@@ -354,10 +367,7 @@ def linearised_error(cfg, g, tilt=None):
     """Mean and covariance of the MAP's error in the linear model. Drawn from the prior, the error is zero-mean with
     the bound's covariance C. With the tilt held at t, its prior rows measure 0 where the truth is t: the mean is
     -C L t (L the tilt's prior information) and the covariance C (I_all - L) C, I_all the whole information."""
-    rows = [range_row(tag, a, g["p_e"]) for tag, a in zip(g["tags"], g["anchors"])]
-    prior = prior_information(g["p_start"], g["p_e"], cfg["pos_std"], cfg["rot_std"], cfg["yaw_std"])
-    H = np.array(rows)
-    info = H.T @ H / cfg["range_std"] ** 2 + prior
+    info = range_information(cfg, g) + start_prior(cfg, g)
     C = np.linalg.inv(info)
     if tilt is None:
         return np.zeros(6), C
@@ -424,7 +434,7 @@ def self_test():
     p_e = np.zeros(3)
     back = np.array([-L, 0.0, 0.0])
     rows = [range_row(p_e, p_e + [0, 0, 9.0], p_e)] * n + [range_row(back, back + [0, 0, 9.0], p_e)] * n
-    C = bound(rows, s, np.diag([1e6, 1e6, 0.0, 1e6, 1.0 / s_th ** 2, 1e6]))
+    C = bound(rows_information(rows, s) + np.diag([1e6, 1e6, 0.0, 1e6, 1.0 / s_th ** 2, 1e6]))
     a, b = n / s ** 2, 1.0 / s_th ** 2
     check("two points: sigma_z", math.sqrt(C[2, 2]), math.sqrt((a * L * L + b) / (a * a * L * L + 2 * a * b)), 1e-9)
     check("two points: sigma_pitch", math.sqrt(C[4, 4]), math.sqrt(2 * a / (a * a * L * L + 2 * a * b)), 1e-9)

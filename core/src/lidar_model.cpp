@@ -164,6 +164,7 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
   const double noise2 = cfg_.noise_std * cfg_.noise_std;
   const double w = 1.0 / noise2;
   const double spread_k = cfg_.plane_spread_factor;
+  const bool spread_weighted = spread_k > 0.0;  // the rows' weights carry the planes' spread
   const double gate = cfg_.inlier_gate * cfg_.noise_std;
   // The first iteration uses a wide Cauchy weight so that a prior off by decimetres (after a blackout) still pulls
   // the scan in; from the second on, the configured (by default redescending) kernel.
@@ -195,10 +196,10 @@ RowCounts LidarModel::linearize(const State& x_G, const LinearizeContext& ctx, N
     // at the residual over the row's own std (u^2 f): a row whose offset its plane's spread explains counts in full,
     // so that a structured stretch (the steel sets' edges) still counts as structured (information()). At k = 0,
     // f = 1 and wg = wi.
-    wg = spread_k > 0.0 ? weight(u2 * f) : wi;
+    wg = spread_weighted ? weight(u2 * f) : wi;
     return true;
   };
-  RowSums sums(estimate_extrinsic_ ? 12 : 6, spread_k > 0.0);
+  RowSums sums(estimate_extrinsic_ ? 12 : 6, spread_weighted);
   if (threads_ == 1) {
     Eigen::Matrix<double, 1, 12> H = Eigen::Matrix<double, 1, 12>::Zero();  // columns 6-11 stay 0 without extrinsic
     double r = 0.0, wi = 0.0, wg = 0.0;

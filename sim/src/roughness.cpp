@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -31,8 +32,10 @@ SurfaceRoughness::SurfaceRoughness(double std, double scale, uint64_t seed)
       // fixed and the std is off by up to 16 %. Tilted, every face sees all fractions, hence the std of space.
       R_Q_G_(Eigen::AngleAxisd(0.9, Eigen::Vector3d(1.0, 2.0, 3.0).normalized()).toRotationMatrix()),
       offset_(0.31, 0.47, 0.73) {
-  if (std_ > 0.0 && !(scale_ >= 1e-3)) {
-    throw std::invalid_argument("lidar.roughness_scale must be >= 0.001 m (got " + std::to_string(scale_) + ")");
+  if (std_ > 0.0 && !(scale_ >= kMinScale)) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "lidar.roughness_scale must be >= %g m (got %g)", kMinScale, scale_);
+    throw std::invalid_argument(buf);
   }
 }
 

@@ -2,6 +2,7 @@
 
 #include "liuw/io/yaml_fields.hpp"
 #include "liuw/sim/random.hpp"
+#include "liuw/sim/roughness.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -102,7 +103,7 @@ void visit_scenario(V& v, Scenario& s) {
     v.number("azimuth_step_deg", l.azimuth_step_deg, positive("deg"), "");
     v.number("range_noise", l.range_noise, non_negative("m"), "");
     v.number("roughness", l.roughness, non_negative("m"), "std of every surface's deviation along its normal");
-    v.number("roughness_scale", l.roughness_scale, io::at_least(1e-3, "m"), "the roughness's correlation length");
+    v.number("roughness_scale", l.roughness_scale, io::at_least(SurfaceRoughness::kMinScale, "m"), "the roughness's correlation length");
     v.number("dropout", l.dropout, non_negative(), "");
     v.number("min_range", l.min_range, non_negative("m"), "");
     v.number("dust_cap", l.dust_cap, positive("m"), "");

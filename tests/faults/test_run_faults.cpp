@@ -373,8 +373,7 @@ TEST_F(RunFaults, ZSigmaAtTheEndOfCoverageIsTheLayoutsBound) {
   ASSERT_TRUE(std::regex_search(b.out, m_end, std::regex(R"(end: t ([0-9.]+) s)"))) << b.out;
   EXPECT_NEAR(std::stod(m_end[1].str()), t_end, 0.5);
   const double sigma_z = std::sqrt(scans_.num(last_liu, "var_pz"));
-  const Eigen::Vector3d p(scans_.num(last_liu, "x"), scans_.num(last_liu, "y"), scans_.num(last_liu, "z"));
-  const double e_z = p.z() - gt_->position(t_end).z();
+  const double e_z = scans_.num(last_liu, "z") - gt_->position(t_end).z();
   std::cout << "[ end of coverage ] t " << t_end - gt_->t0() << " s: sigma_z " << sigma_z << " m, bound " << bound_z
             << " m, e_z " << e_z << " m\n";
   // Measured: sigma_z 0.02966 m against the bound's 0.0296 m; e_z +0.049 m (1.6 sigma: over issue 12's 3 cm, as

@@ -15,7 +15,9 @@ namespace liuw::sim {
 /// correlation is 0.67 at half a `scale`, 0.19 at one and 0 beyond two.
 class SurfaceRoughness {
  public:
-  /// Throws std::invalid_argument for std > 0 with scale < 1 mm.
+  /// The smallest correlation length (lattice cell) [m]; the scenario reader asks the same of lidar.roughness_scale.
+  static constexpr double kMinScale = 1e-3;
+  /// Throws std::invalid_argument for std > 0 with scale < kMinScale.
   SurfaceRoughness(double std, double scale, uint64_t seed);
   bool enabled() const { return std_ > 0.0; }
   /// The surface's deviation at p [m], positive away from the sensor's side (the face recedes: a longer range).
